@@ -1,0 +1,37 @@
+# Every target sets up what it needs first, so a fresh clone needs only Python 3.11.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: help setup test test-fast demo lab bench clean
+
+help:
+	@echo "make demo   grade the bundled sample submissions and show the results"
+	@echo "make test   run every test"
+	@echo "make lab    open the student notebooks in JupyterLab"
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test,lab]'
+	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "not kernel"
+
+demo: $(STAMP)
+	$(BIN)/python -m grader demo
+
+lab: $(STAMP)
+	$(BIN)/jgrade release --out build/student
+	cd build/student && ../../$(BIN)/jupyter lab
+
+clean:
+	rm -rf $(VENV) build demo-output .pytest_cache
