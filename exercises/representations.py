@@ -1,0 +1,140 @@
+"""Notebook 05 declared: E_p, E_r and the analytic Jacobian."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import reference as ref
+from reference.representations import POSITION_KINDS, ROTATION_KINDS
+
+from .cases import random_position_coordinates, random_robot_case, random_rotation_coordinates
+from .common import as_form, pick_form
+from .spec import Case, Exercise, Mistake, Task
+
+
+def _position_hidden(rng, k):
+    out = []
+    for j in range(k):
+        kind = POSITION_KINDS[j % 3]
+        x = random_position_coordinates(rng, kind)
+        out.append(Case(f"{kind} at x_p = {np.round(x, 4).tolist()}", (kind, as_form(x, pick_form(rng))),
+                        shown={"kind": kind, "x_p": x.tolist()}))
+    return out
+
+
+def _rotation_hidden(rng, k):
+    out = []
+    for j in range(k):
+        kind = ROTATION_KINDS[j % 4]
+        x = random_rotation_coordinates(rng, kind)
+        out.append(Case(f"{kind}", (kind, as_form(x, pick_form(rng))), shown={"kind": kind, "x_r": x.tolist()}))
+    return out
+
+
+def _analytic_hidden(rng, k):
+    out = []
+    for j in range(k):
+        rc = random_robot_case(rng)
+        J0 = ref.basic_jacobian(rc.robot.dh, rc.robot.joint_types, rc.q)
+        pk, rk = POSITION_KINDS[j % 3], ROTATION_KINDS[j % 4]
+        E_p = ref.E_position(pk, random_position_coordinates(rng, pk))
+        E_r = ref.E_rotation(rk, random_rotation_coordinates(rng, rk))
+        out.append(Case(f"{rc.robot.n}-joint J0, {pk} E_p, {rk} E_r",
+                        (as_form(J0, pick_form(rng)), as_form(E_p, pick_form(rng)), as_form(E_r, pick_form(rng))),
+                        shown={"J0": J0.tolist(), "E_p": E_p.tolist(), "E_r": E_r.tolist()}))
+    return out
+
+
+def _singular_hidden(rng, k):
+    out = []
+    for j in range(k):
+        kind = ROTATION_KINDS[j % 4]
+        singular = kind.startswith("euler") and (j // 4) % 2 == 0
+        x = random_rotation_coordinates(rng, kind, singular=singular)
+        label = f"{kind}" + (" at a representation singularity" if singular else "")
+        out.append(Case(label, (kind, as_form(x, pick_form(rng))), shown={"kind": kind, "x_r": x.tolist()}))
+    return out
+
+
+def _dp_dx(kind, x_p):
+    """d(x, y, z)/d(x_p): the matrix E_p inverts."""
+    a, b, c = np.asarray(x_p, dtype=float).reshape(3)
+    if kind == "cartesian":
+        return np.eye(3)
+    if kind == "cylindrical":
+        return np.array([[np.cos(b), -a * np.sin(b), 0], [np.sin(b), a * np.cos(b), 0], [0, 0, 1.0]])
+    r, th, ph = a, b, c
+    return np.array([
+        [np.sin(th) * np.cos(ph), r * np.cos(th) * np.cos(ph), -r * np.sin(th) * np.sin(ph)],
+        [np.sin(th) * np.sin(ph), r * np.cos(th) * np.sin(ph), r * np.sin(th) * np.cos(ph)],
+        [np.cos(th), -r * np.sin(th), 0.0],
+    ])
+
+
+def _E_r_wrong(kind, x_r, *, mistake):
+    E = ref.E_rotation(kind, x_r)
+    if mistake == "inverse" and E.shape == (3, 3):
+        return np.linalg.inv(E)
+    if mistake == "body" and kind == "quaternion":
+        x = np.asarray(x_r, dtype=float).reshape(4)
+        return 0.5 * np.vstack([-x[1:], x[0] * np.eye(3) + ref.skew(x[1:])])
+    if mistake == "rows" and kind == "direction_cosines":
+        x = np.asarray(x_r, dtype=float).reshape(-1)
+        return ref.E_rotation(kind, x.reshape(3, 3).ravel(order="F"))  # stacked rows read as columns
+    if mistake == "transposed" and E.shape == (3, 3):
+        return E.T
+    return E
+
+
+def _singular_swapped(kind, x_r):
+    swap = {"euler_zyz": "euler_zyx", "euler_zyx": "euler_zyz"}
+    return ref.representation_singular(swap.get(kind, kind), x_r)
+
+
+EXERCISE = Exercise(
+    name="05_representations",
+    title="Representations: E_p, E_r and the analytic Jacobian",
+    tasks=(
+        Task("E_position", 1, ref.E_position, _position_hidden,
+             lambda: [Case("cylindrical at (2, 0, 0)", ("cylindrical", [2.0, 0.0, 0.0])),
+                      Case("spherical at (1, pi/2, 0)", ("spherical", [1.0, np.pi / 2, 0.0])),
+                      Case("cartesian", ("cartesian", [0.1, 0.2, 0.3]))],
+             mistakes=(
+            Mistake("inverse", "E_p maps v to the coordinate rates: it is the inverse of d(x, y, z)/d(x_p)",
+                    lambda kind, x: _dp_dx(kind, x)),
+            Mistake("transposed", "your matrix is the transpose of E_p", lambda kind, x: ref.E_position(kind, x).T),
+        )),
+        Task("E_rotation", 2, ref.E_rotation, _rotation_hidden,
+             lambda: [Case("ZYX at (0.3, 0.2, 0.1)", ("euler_zyx", [0.3, 0.2, 0.1])),
+                      Case("ZYZ at (0.3, 1.0, -0.4)", ("euler_zyz", [0.3, 1.0, -0.4])),
+                      Case("quaternion of 90 degrees about z", ("quaternion", [np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])),
+                      Case("direction cosines of the identity", ("direction_cosines", np.eye(3).ravel().tolist()))],
+             mistakes=(
+            Mistake("inverse", "E_r maps w to the angle rates; yours maps the rates to w (it is the inverse)",
+                    lambda kind, x: _E_r_wrong(kind, x, mistake="inverse")),
+            Mistake("body-frame quaternion rate", "with w in frame 0, epsdot = (eta I - skew(eps)) w / 2; "
+                    "+ skew(eps) is the rate for w in the body frame", lambda kind, x: _E_r_wrong(kind, x, mistake="body")),
+            Mistake("direction cosines stacked by rows", "x_r stacks the columns r1, r2, r3 of R",
+                    lambda kind, x: _E_r_wrong(kind, x, mistake="rows")),
+            Mistake("transposed", "your matrix is the transpose of E_r", lambda kind, x: _E_r_wrong(kind, x, mistake="transposed")),
+        )),
+        Task("analytic_jacobian", 1, ref.analytic_jacobian, _analytic_hidden,
+             lambda: [Case("one revolute joint about z, cylindrical and quaternion",
+                           ([[0.0], [1.0], [0.0], [0.0], [0.0], [1.0]], ref.E_position("cylindrical", [1.0, 0.0, 0.0]).tolist(),
+                            ref.E_rotation("quaternion", [1.0, 0.0, 0.0, 0.0]).tolist()))],
+             mistakes=(
+            Mistake("[w; v] order", "J0's rows are [v; w]: E_p multiplies the first three rows, E_r the last three",
+                    lambda J, E_p, E_r: np.vstack([np.asarray(E_p, float) @ np.asarray(J, float).reshape(6, -1)[3:],
+                                                   np.asarray(E_r, float) @ np.asarray(J, float).reshape(6, -1)[:3]])),
+        )),
+        Task("representation_singular", 1, ref.representation_singular, _singular_hidden,
+             lambda: [Case("ZYZ at beta = 0", ("euler_zyz", [0.3, 0.0, 0.5])),
+                      Case("ZYX at beta = 0", ("euler_zyx", [0.3, 0.0, 0.5])),
+                      Case("ZYX at beta = pi/2", ("euler_zyx", [0.3, np.pi / 2, 0.5])),
+                      Case("a quaternion", ("quaternion", [1.0, 0.0, 0.0, 0.0]))],
+             compare="bool", mistakes=(
+            Mistake("ZYZ and ZYX swapped", "ZYZ loses a degree of freedom where sin(beta) = 0, ZYX where cos(beta) = 0",
+                    _singular_swapped),
+        )),
+    ),
+)

@@ -1,0 +1,92 @@
+"""What an exercise is: a notebook's tasks, each with its cases, its comparison and its mistakes.
+
+A task is a declaration: its name (the curriculum function), its points, how to draw its hidden
+cases from a seeded generator, its fixed public cases, how an answer is compared, and the
+known-wrong answers of its common mistakes. How cases are drawn lives in ``cases.py`` and
+``families.py``; how answers are compared in ``checks.py``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+Status = Literal["passed", "wrong", "raised", "missing", "timeout", "kernel_died", "bad_output"]
+STATUSES: tuple[str, ...] = ("passed", "wrong", "raised", "missing", "timeout", "kernel_died", "bad_output")
+
+#: Hidden cases per task unless the task says otherwise.
+DEFAULT_K = 20
+
+
+@dataclass(frozen=True)
+class Case:
+    """One call of a graded function: its arguments, and what a reader needs to know about it.
+
+    ``args`` and ``kwargs`` are what the student's function receives (lists, tuples, numbers,
+    strings, NumPy arrays, SymPy objects). ``label`` names the case for feedback ("planar 2R at
+    q = 0"); ``shown`` holds the inputs as a student should see them (the robot, q).
+    """
+
+    label: str
+    args: tuple[Any, ...]
+    kwargs: Mapping[str, Any] = field(default_factory=dict)
+    shown: Mapping[str, Any] = field(default_factory=dict)
+    tags: tuple[str, ...] = ()
+    #: What the grader needs to build the expected value beyond the arguments (never sent to
+    #: the kernel), e.g. a family's singular configurations.
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Mistake:
+    """A known-wrong answer: a function with the task's signature that makes one common mistake."""
+
+    name: str
+    hint: str
+    wrong: Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One graded function of a notebook."""
+
+    name: str
+    points: float
+    reference: Callable[..., Any]
+    hidden: Callable[[np.random.Generator, int], list[Case]]
+    public: Callable[[], list[Case]]
+    compare: str = "allclose"
+    compare_options: Mapping[str, Any] = field(default_factory=dict)
+    mistakes: tuple[Mistake, ...] = ()
+    k: int = DEFAULT_K
+    #: For comparisons that need more than the reference's return value (``zero_sets``):
+    #: builds the expected value from the case. ``None`` means ``reference(*args, **kwargs)``.
+    expect: Callable[[Case], Any] | None = None
+
+    def expected(self, case: Case) -> Any:
+        """The correct answer for ``case``, from the reference."""
+        if self.expect is not None:
+            return self.expect(case)
+        return self.reference(*case.args, **dict(case.kwargs))
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """One notebook: its canonical name (``"03_explicit_jacobian"``), title and tasks in order."""
+
+    name: str
+    title: str
+    tasks: tuple[Task, ...]
+
+    def task(self, name: str) -> Task:
+        for t in self.tasks:
+            if t.name == name:
+                return t
+        raise KeyError(f"{self.name} has no task {name!r}")
+
+    @property
+    def max_score(self) -> float:
+        return float(sum(t.points for t in self.tasks))
