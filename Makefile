@@ -4,12 +4,13 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: help setup test test-fast demo lab bench clean
+.PHONY: help setup test test-fast demo lab notebooks clean
 
 help:
 	@echo "make demo   grade the bundled sample submissions and show the results"
 	@echo "make test   run every test"
 	@echo "make lab    open the student notebooks in JupyterLab"
+	@echo "make notebooks  refresh the notebooks' given and check cells after changing exercises/"
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -32,6 +33,9 @@ demo: $(STAMP)
 lab: $(STAMP)
 	$(BIN)/jgrade release --out build/student
 	cd build/student && ../../$(BIN)/jupyter lab
+
+notebooks: $(STAMP)
+	$(BIN)/python -c "from grader.release import refresh_in_place; refresh_in_place()"
 
 clean:
 	rm -rf $(VENV) build demo-output .pytest_cache

@@ -167,7 +167,7 @@ def load_robot(path_or_mapping: str | os.PathLike | Mapping[str, Any]) -> Robot:
     except OSError as exc:
         raise RobotFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
     try:
-        data = json.loads(text, object_pairs_hook=_no_duplicate_keys, parse_constant=_no_constants)
+        data = json.loads(text, object_pairs_hook=_no_duplicate_keys)  # NaN/Infinity: _number names the field
     except RobotFileError as exc:
         raise RobotFileError(f"{path}: {exc}") from None
     except json.JSONDecodeError as exc:
@@ -344,8 +344,8 @@ def _number(value: Any, where: str) -> float:
         x = float(value)
     except OverflowError:
         raise RobotFileError(f"{where}: expected a finite number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise RobotFileError(f"{where}: expected a finite number, got {value!r}")
+    if not math.isfinite(x):  # spelled as JSON spells it: NaN, Infinity, -Infinity
+        raise RobotFileError(f"{where}: expected a finite number, got {json.dumps(x)}")
     return x
 
 
@@ -389,10 +389,6 @@ def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
             raise RobotFileError(f"{key}: key appears twice")
         out[key] = value
     return out
-
-
-def _no_constants(token: str) -> float:
-    raise RobotFileError(f"not valid JSON: {token} is not a JSON number (a robot file holds finite numbers)")
 
 
 def _json_type(value: Any) -> str:

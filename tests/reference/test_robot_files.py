@@ -234,7 +234,7 @@ def test_overflowing_number_1e400(tmp_path):
     text = json.dumps(good_mapping()).replace('"a": 0.1', '"a": 1e400')
     assert "1e400" in text
     msg = load_error(tmp_path, text)
-    assert "joints[1].a" in msg and "finite" in msg and "inf" in msg
+    assert "joints[1].a" in msg and "finite" in msg and "Infinity" in msg  # as JSON spells it
 
 
 def test_overflowing_integer_literal(tmp_path):
@@ -257,11 +257,6 @@ def test_non_finite_token_is_rejected(tmp_path, token):
     assert token in msg
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reference bug: a NaN/Infinity token is rejected by the JSON parse_constant hook, before the "
-    "field is known, so the message does not name the field (contract: errors name the offending field)",
-)
 @pytest.mark.parametrize("token", ["NaN", "Infinity", "-Infinity"])
 def test_non_finite_token_message_names_the_field(tmp_path, token):
     text = json.dumps(good_mapping()).replace('"theta": -0.5', f'"theta": {token}')

@@ -1,0 +1,100 @@
+"""``jgrade solve``: solution notebooks, each answer cell filled with the reference's own code.
+
+The code is taken from ``reference/`` at the moment of solving, so a solution cannot drift from
+the reference. A reference function may lean on private helpers (argument checks, say); those
+are copied in too, so each answer cell runs on its own in the notebook.
+"""
+
+from __future__ import annotations
+
+import builtins
+import inspect
+import textwrap
+import types
+from pathlib import Path
+
+import reference
+
+from . import cells
+
+#: Names the notebook itself provides: the given cell's helpers.
+GIVEN = frozenset({"fk_all", "dh_transform", "draw_robot", "draw_planar"})
+
+
+def solution_source(name: str, defined: set[str]) -> str:
+    """The source of an answer cell for the graded function ``name``.
+
+    ``defined`` holds names the notebook already has (the given helpers and the notebook's
+    graded functions); everything else the reference function needs is included.
+    """
+    func = getattr(reference, name)
+    imports: dict[str, str] = {}
+    blocks: list[str] = []
+    seen: set[str] = set()
+
+    def visit(f: types.FunctionType) -> None:
+        for ref_name in sorted(_names(f.__code__)):
+            if ref_name in seen or ref_name == f.__name__ or ref_name.startswith("__"):
+                continue
+            if ref_name in f.__globals__:
+                value = f.__globals__[ref_name]
+            elif hasattr(builtins, ref_name):
+                continue
+            else:
+                continue  # an attribute name, not a global
+            if isinstance(value, types.ModuleType):
+                seen.add(ref_name)
+                if value.__name__ == ref_name:
+                    imports[ref_name] = f"import {ref_name}"
+                else:
+                    imports[ref_name] = f"import {value.__name__} as {ref_name}"
+            elif ref_name in defined and ref_name != name:
+                continue
+            elif isinstance(value, types.FunctionType) and value.__module__.startswith("reference"):
+                seen.add(ref_name)
+                visit(value)
+                blocks.append(textwrap.dedent(inspect.getsource(value)))
+            elif isinstance(value, (int, float, str, tuple, frozenset)) and not isinstance(value, bool):
+                seen.add(ref_name)
+                blocks.append(f"{ref_name} = {value!r}\n")
+
+    seen.add(name)
+    visit(func)
+    body = textwrap.dedent(inspect.getsource(func))
+    parts = [
+        f"# YOUR ANSWER: {name}\n# Solution: the reference implementation, with the helpers it uses.\n",
+        "from __future__ import annotations\n",
+        "\n".join(imports[k] for k in sorted(imports)) + "\n",
+        *(b + "\n" for b in blocks),
+        body,
+    ]
+    return "\n".join(p.rstrip("\n") + "\n" for p in parts if p.strip()).rstrip() + "\n"
+
+
+def solve_notebook(nb, exercise) -> object:
+    defined = set(GIVEN) | {t.name for t in exercise.tasks}
+    for cell in nb.cells:
+        if cells.role(cell) == "answer":
+            cell.source = solution_source(cells.function_of(cell), defined)
+    return nb
+
+
+def main(*, out: Path, source: Path = cells.NOTEBOOKS_DIR) -> int:
+    """Write the solved notebooks to ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    count = 0
+    for path, exercise in cells.course_notebooks(source):
+        nb = solve_notebook(cells.refresh(cells.read(path), exercise), exercise)
+        cells.write(nb, out / path.name)
+        count += 1
+    print(f"solved {count} notebooks into {out}")
+    return 0
+
+
+def _names(code: types.CodeType) -> set[str]:
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            names |= _names(const)
+    return names
