@@ -27,7 +27,14 @@ from refcheck_helpers import (
     some_rotations,
 )
 from reference import (
+    E_position,
+    E_rotation,
+    analytic_jacobian,
     basic_jacobian,
+    lost_direction,
+    p_in_vectors,
+    tip_twist,
+    tool_jacobian,
     change_jacobian_frame,
     end_effector_jacobian,
     fk_all,
@@ -269,9 +276,23 @@ def test_numeric_functions_accept_lists_and_tuples():
         basic_jacobian(((0, 0, 0, 0), (0, 1, 0, 0)), "RR", (0, 0)),
         basic_jacobian([[0, 0, 0, 0], [0, 1, 0, 0]], ["R", "R"], [0, 0]),
     ]
+    dh, jt, q = ((0, 0, 0, 0), (PI / 2, 0.5, 0, 0), (0, 1, 0, 0)), ("R", "P", "R"), (0.1, 0.2, 0.3)
+    omega, v = propagate_velocities(dh, jt, q, [1, 0, 1])
+    outs += [
+        omega, v,
+        tip_twist(dh, jt, q, (1, 0, 1)),
+        p_in_vectors(list(dh), "RPR", list(q)),
+        tool_jacobian(dh, "RPR", q, (0, 0, 1)),
+        fk_all(dh, "RPR", q),
+        E_position("spherical", (1, 1, 1)),
+        E_rotation("euler_zyz", (0.1, 0.5, 0.2)),
+        E_rotation("quaternion", (1, 0, 0, 0)),
+        analytic_jacobian(np.eye(6).tolist(), np.eye(3).tolist(), ((1, 0, 0), (0, 1, 0), (0, 0, 1))),
+        lost_direction([[1, 1], [0, 0]]),
+    ]
     for out in outs:
         assert isinstance(out, np.ndarray) and out.dtype == np.float64
-    np.testing.assert_array_equal(outs[-1], outs[-2])
+    np.testing.assert_array_equal(outs[7], outs[8])
     # integer input, float output, same numbers
     np.testing.assert_array_equal(skew([1, 2, 3]), skew(np.array([1.0, 2.0, 3.0])))
 
@@ -283,6 +304,25 @@ def test_column_vectors_count_as_vectors():
     np.testing.assert_array_equal(skew(np.reshape(w, (1, 3))), skew(w))
     np.testing.assert_array_equal(point_velocity(np.reshape(w, (3, 1)), w, [[1], [0], [0]]),
                                   point_velocity(w, w, [1, 0, 0]))
+
+
+def test_column_joint_vectors_are_accepted():
+    """q and qd given as (n, 1) columns give the same answers as flat (n,) vectors."""
+    dh, jt = random_robot(np.random.default_rng(9), n=3, family="mixed")
+    q, qd = np.array([0.1, -0.4, 0.7]), np.array([1.0, 0.5, -0.2])
+    np.testing.assert_array_equal(basic_jacobian(dh, jt, q[:, None]), basic_jacobian(dh, jt, q))
+    np.testing.assert_array_equal(tip_twist(dh, jt, q[:, None], qd[:, None]), tip_twist(dh, jt, q, qd))
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="reference bug (conventions.as_array): a (1, 1) column for a (1,) vector is squeezed to () and "
+    "rejected, so a one-joint robot cannot take q / qd as columns, although (n, 1) works for n >= 2",
+)
+def test_column_joint_vectors_are_accepted_for_one_joint():
+    np.testing.assert_array_equal(basic_jacobian([[0, 0, 0, 0]], "R", [[0.3]]), basic_jacobian([[0, 0, 0, 0]], "R", [0.3]))
+    omega, v = propagate_velocities([[0, 0, 0, 0]], "R", [0.3], [[1.0]])
+    np.testing.assert_allclose(omega, [[0, 0, 1]])
 
 
 @pytest.mark.parametrize(

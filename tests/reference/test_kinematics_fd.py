@@ -4,9 +4,10 @@ Independence: the expected values never come from the function under test. They 
 (a) 6th-order central differences of ``fk_all`` (the FK the curriculum hands out), with the angular
 part taken from the skew part of Rdot R^T, (b) a local forward kinematics written as the literal
 modified-DH product of 4x4 matrices, or (c) SymPy differentiation of a symbolic DH product that is
-built in this file. The finite-difference error is ~1e-11 with h = 1e-3 (truncation ~h^6, round-off
-~1e-16/h), so the tolerances below (atol 1e-9) are 100x looser than the method's error and far
-tighter than any convention mistake (a wrong sign, frame, row order or joint index is O(1)).
+built in this file. With h = 1e-3 the finite-difference error (truncation ~h^6, round-off ~1e-16/h)
+measures at most ~1e-12 on these robots (links of size <= 1), so the tolerances below (rtol 1e-7,
+atol 1e-9) leave a wide margin, yet any convention mistake (a wrong sign, frame, row order or joint
+index) is O(1) and fails.
 """
 
 from __future__ import annotations
