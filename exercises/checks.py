@@ -78,11 +78,24 @@ def exact_bool(expected, got):
     return False, f"expected a bool (True or False), got {_describe(got)}"
 
 
+def _plain(x):
+    """``x`` with every symbol replaced by a plain one of the same name: ``q1`` is ``q1``,
+    whatever assumptions (real, positive) either side declared it with."""
+    import sympy as sp
+
+    if isinstance(x, sp.MatrixBase):
+        return sp.ImmutableMatrix(x.rows, x.cols, [_plain(e) for e in x])
+    if isinstance(x, sp.Basic):
+        return x.xreplace({s: sp.Symbol(s.name) for s in x.free_symbols if isinstance(s, sp.Symbol)})
+    return x
+
+
 def sympy_equal(expected, got):
     import sympy as sp
 
     if not isinstance(got, (sp.Basic, sp.MatrixBase)):
         return False, f"expected a SymPy expression or Matrix, got {_describe(got)}"
+    expected, got = _plain(expected), _plain(got)
     if isinstance(expected, sp.MatrixBase):
         if not isinstance(got, sp.MatrixBase):
             return False, f"expected a SymPy Matrix of shape {expected.shape}, got a scalar expression"
@@ -121,17 +134,15 @@ def zero_sets(expected, got, rel=1e-7):
     if not isinstance(got, (list, tuple)) or not all(isinstance(g, sp.Basic) for g in got):
         return False, f"expected a list of SymPy expressions, got {_describe(got)}"
     names = list(expected["symbols"])
-    syms = sp.symbols(names, real=True)
-    rename = {s: t for s in set().union(*[g.free_symbols for g in got]) if isinstance(s, sp.Symbol)
-              for t in syms if s.name == t.name}
-    got = [g.xreplace(rename) for g in got]
+    syms = sp.symbols(names)
+    got = [_plain(g) for g in got]
     stray = set().union(*[g.free_symbols for g in got]) - set(syms) if got else set()
     if stray:
         return False, f"expressions may only use {', '.join(names)}; found {', '.join(sorted(map(str, stray)))}"
     if not got:
         return False, "returned an empty list, but the Jacobian is singular somewhere"
     funcs = [sp.lambdify(syms, g, "math") for g in got]
-    det = sp.lambdify(syms, expected["det"], "math")
+    det = sp.lambdify(syms, _plain(expected["det"]), "math")
     scale = max(1.0, max(abs(_value(det, p)) for p in expected["regular_points"]))
 
     def vanish(f, p):

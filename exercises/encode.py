@@ -15,7 +15,8 @@ import sympy as sp
 def encode(value: Any) -> Any:
     """``value`` as JSON-able data: arrays, tuples and SymPy objects tagged with ``_type``."""
     if isinstance(value, np.ndarray):
-        return {"_type": "ndarray", "shape": list(value.shape), "data": np.asarray(value, float).ravel().tolist()}
+        data = [x if np.isfinite(x) else repr(x) for x in np.asarray(value, float).ravel().tolist()]
+        return {"_type": "ndarray", "shape": list(value.shape), "data": data}
     if isinstance(value, (sp.Basic, sp.MatrixBase)):
         return {"_type": "sympy", "srepr": sp.srepr(value)}
     if isinstance(value, tuple):
@@ -27,5 +28,7 @@ def encode(value: Any) -> Any:
     if isinstance(value, (np.bool_, bool)):
         return bool(value)
     if isinstance(value, (np.floating, np.integer)):
-        return value.item()
+        return encode(value.item())
+    if isinstance(value, float) and not np.isfinite(value):
+        return {"_type": "float", "value": repr(value)}  # JSON cannot spell NaN or infinity
     return value

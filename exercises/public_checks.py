@@ -14,6 +14,8 @@ def _decode(value):
             return np.array(value["data"], dtype=float).reshape(value["shape"])
         if kind == "tuple":
             return tuple(_decode(v) for v in value["items"])
+        if kind == "float":
+            return float(value["value"])
         if kind == "sympy":
             import sympy
 

@@ -7,6 +7,7 @@ are copied in too, so each answer cell runs on its own in the notebook.
 
 from __future__ import annotations
 
+import ast
 import builtins
 import inspect
 import textwrap
@@ -33,7 +34,7 @@ def solution_source(name: str, defined: set[str]) -> str:
     seen: set[str] = set()
 
     def visit(f: types.FunctionType) -> None:
-        for ref_name in sorted(_names(f.__code__)):
+        for ref_name in sorted(_names(f.__code__) | _default_names(f)):
             if ref_name in seen or ref_name == f.__name__ or ref_name.startswith("__"):
                 continue
             if ref_name in f.__globals__:
@@ -72,10 +73,14 @@ def solution_source(name: str, defined: set[str]) -> str:
 
 
 def solve_notebook(nb, exercise) -> object:
-    defined = set(GIVEN) | {t.name for t in exercise.tasks}
+    """Fill every answer cell. A graded function answered earlier in the notebook is used as
+    it stands; one answered later is copied in as a helper, since it does not exist yet."""
+    defined = set(GIVEN)
     for cell in nb.cells:
         if cells.role(cell) == "answer":
-            cell.source = solution_source(cells.function_of(cell), defined)
+            name = cells.function_of(cell)
+            cell.source = solution_source(name, defined | {name})
+            defined.add(name)
     return nb
 
 
@@ -90,6 +95,14 @@ def main(*, out: Path, source: Path = cells.NOTEBOOKS_DIR) -> int:
         count += 1
     print(f"solved {count} notebooks into {out}")
     return 0
+
+
+def _default_names(f: types.FunctionType) -> set[str]:
+    """Names used in the default values of ``f``'s parameters (evaluated where it is defined)."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(f)))
+    node = tree.body[0]
+    defaults = [*node.args.defaults, *[d for d in node.args.kw_defaults if d is not None]]
+    return {n.id for d in defaults for n in ast.walk(d) if isinstance(n, ast.Name)}
 
 
 def _names(code: types.CodeType) -> set[str]:

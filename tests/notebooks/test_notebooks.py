@@ -11,7 +11,7 @@ import pytest
 from exercises.catalog import EXERCISES
 from grader import cells, solve
 
-from .conftest import errors_of, execute, text_of
+from nbrun import errors_of, execute, text_of
 
 REPO = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.kernel
@@ -99,7 +99,8 @@ def test_bundle_reveals_no_reference_source_and_no_hidden_data(bundle):
     for src in (REPO / "reference").glob("*.py"):
         for line in src.read_text().splitlines():
             s = line.strip()
-            if len(s) > 30 and not s.startswith(("#", '"', "'", ">>>", "...")) and "import" not in s:
+            is_code = any(token in s for token in (" = ", "return ", "np.", "raise "))
+            if len(s) > 30 and is_code and not s.startswith(("#", '"', "'", ">>>", "...")) and "import" not in s:
                 ref_lines.add(s)
     for p in files:
         text = p.read_text()

@@ -12,8 +12,6 @@ index) is O(1) and fails.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 import sympy as sp
@@ -76,7 +74,8 @@ def test_basic_jacobian_matches_finite_differences(case):
                                    err_msg=f"column {i} (joint {i + 1}, type {jt[i]})")
 
 
-@settings(max_examples=40, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, derandomize=True, database=None, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(
     n=st.integers(2, 7),
     seed=st.integers(0, 2**32 - 1),

@@ -331,6 +331,11 @@ def test_binary_file(tmp_path):
     assert "<file>" in msg and "text" in msg
 
 
+def test_binary_file_that_happens_to_be_utf8(tmp_path):
+    msg = load_error(tmp_path, b"\x00\x01\x02\x03binary\x7f", "blob.json")
+    assert "<file>" in msg and "not valid JSON" in msg
+
+
 def test_missing_file(tmp_path):
     with pytest.raises(RobotFileError) as info:
         load_robot(tmp_path / "nowhere.json")

@@ -1,0 +1,57 @@
+"""Seeds from a keyed hash: the instructor's secret and who and what is being graded.
+
+A student never sees the secret, so cannot recompute the seed; a regrade with the same secret
+draws the same cases; two students draw different robots.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import secrets
+from pathlib import Path
+
+import numpy as np
+
+SECRET_BYTES = 32
+
+
+def derive_seed(secret: bytes, *parts: str) -> int:
+    """A 64-bit seed from ``secret`` and ``parts`` (student, notebook, task).
+
+    Examples
+    --------
+    >>> derive_seed(b"k" * 32, "alice", "03_explicit_jacobian", "basic_jacobian") == derive_seed(
+    ...     b"k" * 32, "alice", "03_explicit_jacobian", "basic_jacobian")
+    True
+    """
+    h = hashlib.blake2b("\x1f".join(parts).encode(), key=secret, digest_size=8)
+    return int.from_bytes(h.digest(), "big")
+
+
+def rng_for(secret: bytes, student: str, notebook: str, task: str) -> np.random.Generator:
+    return np.random.default_rng(derive_seed(secret, student, notebook, task))
+
+
+def seed_label(secret: bytes, student: str, notebook: str) -> str:
+    """A short public label of the seed, for reports: it names the draw without revealing it."""
+    h = hashlib.blake2b(f"label\x1f{student}\x1f{notebook}".encode(), key=secret, digest_size=6)
+    return "seed-" + h.hexdigest()
+
+
+def load_secret(path: Path | None, default_dir: Path) -> tuple[bytes, Path, bool]:
+    """Read the instructor's secret; create it (readable by its owner only) when absent.
+
+    Returns ``(secret, path, created)``.
+    """
+    path = Path(path) if path is not None else default_dir / "jgrade-secret.key"
+    if path.exists():
+        data = path.read_bytes().strip()
+        if len(data) < 16:
+            raise ValueError(f"{path}: a secret must hold at least 16 bytes, found {len(data)}")
+        return data, path, False
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w") as f:
+        f.write(secrets.token_hex(SECRET_BYTES) + "\n")
+    return path.read_bytes().strip(), path, True
