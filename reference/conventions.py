@@ -58,12 +58,11 @@ def as_array(x: Any, name: str, shape: tuple[int | None, ...]) -> FloatArray:
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}: expected an array of numbers, got {type(x).__name__} ({exc})") from None
     if not _fits(arr.shape, shape):
-        squeezed = arr.reshape([s for s in arr.shape if s != 1])
-        if len(squeezed.shape) == len(shape) and _fits(squeezed.shape, shape):
-            arr = squeezed
-        else:
+        fitted = _drop_unit_axes(arr, shape)
+        if fitted is None:
             want = tuple("n" if s is None else s for s in shape)
             raise ValueError(f"{name}: expected shape {_fmt(want)}, got {arr.shape}")
+        arr = fitted
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: expected finite numbers, got {arr.tolist()!r}")
     return arr
@@ -153,6 +152,16 @@ def _ndim(x: Any) -> int:
         return int(np.ndim(x))
     except (TypeError, ValueError):  # ragged or not numeric: as_array reports it
         return -1
+
+
+def _drop_unit_axes(arr: FloatArray, shape: tuple[int | None, ...]) -> FloatArray | None:
+    """``arr`` reshaped to ``shape`` when the two differ only by axes of length one, else ``None``."""
+    actual = [s for s in arr.shape if s != 1]
+    wanted = [s for s in shape if s != 1]
+    if len(actual) != len(wanted) or not all(w is None or w == a for w, a in zip(wanted, actual)):
+        return None
+    sizes = iter(actual)
+    return arr.reshape([1 if s == 1 else next(sizes) for s in shape])
 
 
 def _fits(actual: tuple[int, ...], wanted: tuple[int | None, ...]) -> bool:

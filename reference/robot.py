@@ -293,6 +293,7 @@ def fk_all(dh: DHTable, joint_types: str, q: FloatArray) -> FloatArray:
 def _parse(data: Any, default_name: str) -> Robot:
     if not isinstance(data, Mapping):
         raise RobotFileError(f"top level: expected a JSON object, got {_json_type(data)}")
+    _check_duplicates(data, "")
     for key in data:
         if key not in _REQUIRED_KEYS + _OPTIONAL_KEYS:
             allowed = ", ".join(_REQUIRED_KEYS + _OPTIONAL_KEYS)
@@ -319,6 +320,7 @@ def _parse(data: Any, default_name: str) -> Robot:
         where = f"joints[{i}]"
         if not isinstance(joint, Mapping):
             raise RobotFileError(f"{where}: expected an object, got {_json_type(joint)}")
+        _check_duplicates(joint, f"{where}.")
         for key in joint:
             if key not in _JOINT_KEYS:
                 raise RobotFileError(f"{where}.{key}: unknown key (allowed: {', '.join(_JOINT_KEYS)})")
@@ -382,16 +384,31 @@ def _rigid_problem(T: FloatArray) -> str | None:
     return None
 
 
+class _JSONObject(dict):
+    """A parsed JSON object that remembers keys it saw twice, so the error can say where."""
+
+    duplicates: tuple[str, ...] = ()
+
+
 def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
+    out = _JSONObject()
+    twice = []
     for key, value in pairs:
         if key in out:
-            raise RobotFileError(f"{key}: key appears twice")
+            twice.append(key)
         out[key] = value
+    out.duplicates = tuple(twice)
     return out
 
 
+def _check_duplicates(mapping: Any, where: str) -> None:
+    for key in getattr(mapping, "duplicates", ()):
+        raise RobotFileError(f"{where}{key}: key appears twice")
+
+
 def _json_type(value: Any) -> str:
+    if isinstance(value, dict):
+        return "an object"
     names = {bool: "a boolean", int: "a number", float: "a number", str: "a string", list: "a list",
              type(None): "null", dict: "an object"}
     return names.get(type(value), type(value).__name__)

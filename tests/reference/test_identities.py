@@ -314,11 +314,6 @@ def test_column_joint_vectors_are_accepted():
     np.testing.assert_array_equal(tip_twist(dh, jt, q[:, None], qd[:, None]), tip_twist(dh, jt, q, qd))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reference bug (conventions.as_array): a (1, 1) column for a (1,) vector is squeezed to () and "
-    "rejected, so a one-joint robot cannot take q / qd as columns, although (n, 1) works for n >= 2",
-)
 def test_column_joint_vectors_are_accepted_for_one_joint():
     np.testing.assert_array_equal(basic_jacobian([[0, 0, 0, 0]], "R", [[0.3]]), basic_jacobian([[0, 0, 0, 0]], "R", [0.3]))
     omega, v = propagate_velocities([[0, 0, 0, 0]], "R", [0.3], [[1.0]])

@@ -361,11 +361,6 @@ def test_duplicate_joint_key(tmp_path):
     assert re.search(r"\bd\b", msg) and "twice" in msg  # names the key "d"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reference weakness: the duplicate-key hook runs inside json.loads without the path, so a key "
-    "repeated in a joint is reported as 'd', not 'joints[0].d' (contract: errors name the offending field)",
-)
 def test_duplicate_joint_key_message_names_the_joint(tmp_path):
     text = json.dumps(good_mapping()).replace('"d": 0.3,', '"d": 0.3, "d": 0.4,')
     assert "joints[0].d" in load_error(tmp_path, text)

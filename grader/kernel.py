@@ -1,0 +1,221 @@
+"""A submission's kernel: run its notebook as the student left it, then call its functions.
+
+Built on nbclient's ``NotebookClient``. The three failures nbclient tells apart are kept apart
+here: a cell that raises is the student's business (the run goes on), a cell that times out is
+interrupted (and its kernel restarted if it does not answer), and a kernel that dies is
+restarted with the notebook re-run without the cell that killed it.
+"""
+
+from __future__ import annotations
+
+import json
+import secrets
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from nbclient import NotebookClient
+from nbclient.exceptions import CellTimeoutError, DeadKernelError
+
+from .options import Options
+
+HARNESS = (Path(__file__).resolve().parent / "kernel_harness.py").read_text(encoding="utf-8")
+MIME = "application/x-jgrade-result+json"
+
+
+class KernelLost(Exception):
+    """The kernel died or stopped answering; it has to be restarted."""
+
+    def __init__(self, reason: str, cell_index: int | None = None):
+        super().__init__(reason)
+        self.reason = reason
+        self.cell_index = cell_index
+
+
+@dataclass
+class RunLog:
+    """What happened while the notebook ran: for the instructor's eyes and the feedback."""
+
+    cells_run: int = 0
+    cells_raised: list[int] = field(default_factory=list)
+    cells_timed_out: list[int] = field(default_factory=list)
+    cells_killed_kernel: list[int] = field(default_factory=list)
+    restarts: int = 0
+    seconds: float = 0.0
+
+
+class Session:
+    """One kernel for one submission, in a work folder of its own that is removed afterwards."""
+
+    def __init__(self, nb, options: Options, source_name: str = "submission.ipynb"):
+        self.nb = nb
+        self.options = options
+        self.workdir = Path(tempfile.mkdtemp(prefix="jgrade-"))
+        self.source_name = source_name
+        self.client: NotebookClient | None = None
+        self.log = RunLog()
+        self.skip: set[int] = set()
+        self._call = None
+
+    # --- lifecycle -------------------------------------------------------------------------
+
+    def start(self) -> None:
+        self.client = NotebookClient(
+            self.nb,
+            kernel_name=self.options.kernel_name,
+            timeout=int(self.options.cell_timeout),
+            allow_errors=True,
+            interrupt_on_timeout=False,
+            shutdown_kernel="immediate",
+            resources={"metadata": {"path": str(self.workdir)}},
+        )
+        self.client.km = self.client.create_kernel_manager()
+        self.client.start_new_kernel(cwd=str(self.workdir), env=_kernel_env())
+        self.client.start_new_kernel_client()
+        self._call = None
+
+    def stop(self) -> None:
+        if self.client is not None and self.client.km is not None:
+            try:
+                self.client._cleanup_kernel()
+            except Exception:  # noqa: BLE001 - a kernel that is already gone is stopped
+                pass
+        self.client = None
+
+    def close(self) -> None:
+        self.stop()
+        shutil.rmtree(self.workdir, ignore_errors=True)
+
+    def restart(self) -> None:
+        self.log.restarts += 1
+        self.stop()
+        self.start()
+
+    # --- the notebook ----------------------------------------------------------------------
+
+    def run_notebook(self) -> None:
+        """Run every code cell in order, skipping cells that killed an earlier kernel.
+
+        Raises ``KernelLost`` when the kernel dies or cannot be brought back from a timeout;
+        the caller restarts and runs again (the offending cell is then skipped).
+        """
+        start = time.perf_counter()
+        client = self.client
+        assert client is not None
+        for index, cell in enumerate(self.nb.cells):
+            if cell.cell_type != "code" or index in self.skip:
+                continue
+            try:
+                client.execute_cell(cell, index)
+                self.log.cells_run += 1
+                if any(o.get("output_type") == "error" for o in cell.get("outputs", [])):
+                    self.log.cells_raised.append(index)
+            except CellTimeoutError:
+                self.log.cells_timed_out.append(index)
+                if not self._interrupt():
+                    self.skip.add(index)
+                    raise KernelLost("a cell ran past the cell timeout and the kernel did not respond", index)
+            except DeadKernelError:
+                self.skip.add(index)
+                self.log.cells_killed_kernel.append(index)
+                raise KernelLost("the kernel died while running a cell", index)
+            finally:
+                cell.outputs = []  # the grader reads values, never outputs
+        self.log.seconds += time.perf_counter() - start
+
+    def _interrupt(self) -> bool:
+        """Interrupt the kernel and see whether it answers again within a few seconds."""
+        assert self.client is not None
+        try:
+            self.client.km.interrupt_kernel()
+            probe = _cell("pass")
+            saved = self.client.timeout
+            self.client.timeout = 5
+            try:
+                self.client.execute_cell(probe, -1)
+            finally:
+                self.client.timeout = saved
+            return True
+        except (CellTimeoutError, DeadKernelError, RuntimeError):
+            return False
+
+    # --- calls -----------------------------------------------------------------------------
+
+    def call(self, name: str, cases: list[dict], first: int = 0) -> list[dict]:
+        """Call the student's ``name`` on ``cases[first:]``; one result dict per case reached.
+
+        A case that hangs past its timeout in a way the kernel cannot stop, or that kills the
+        kernel, ends the list early: its result is the last one, with status ``timeout`` or
+        ``kernel_died``, and the caller restarts the kernel to go on with the next case.
+        """
+        assert self.client is not None
+        if self._call is None:
+            self._call = f"_jgrade_call_{secrets.token_hex(6)}"
+            install = _cell(
+                HARNESS
+                + f"\n{self._call} = __jgrade_install({MIME!r}, {self.options.max_value_bytes}, {self.options.call_timeout})\n"
+                + "del __jgrade_install\n"
+            )
+            self.client.execute_cell(install, -1)
+        cell = _cell(f"{self._call}({name!r}, {json.dumps(json.dumps(cases))}, {first})")
+        saved = self.client.timeout
+        self.client.timeout = int(self.options.call_timeout * (len(cases) - first) + 10)
+        lost = None
+        try:
+            self.client.execute_cell(cell, -1)
+        except CellTimeoutError:
+            lost = "timeout"
+        except DeadKernelError:
+            lost = "kernel_died"
+        finally:
+            self.client.timeout = saved
+        results = _results(cell)
+        if lost is not None:
+            reached = first + len(results)
+            if reached < len(cases):
+                message = (f"the call did not return within {self.options.call_timeout:g} s and could not be stopped"
+                           if lost == "timeout" else "the kernel died during this call")
+                results.append({"index": reached, "status": lost, "message": message})
+            raise_after = KernelLost(lost)
+            raise_after.results = results  # type: ignore[attr-defined]
+            raise raise_after
+        return results
+
+
+def _results(cell) -> list[dict]:
+    out = []
+    for o in cell.get("outputs", []):
+        data = o.get("data", {}) if o.get("output_type") in ("display_data", "execute_result") else {}
+        if MIME in data:
+            payload = data[MIME]
+            if isinstance(payload, str):
+                try:
+                    payload = json.loads(payload)
+                except ValueError:
+                    continue
+            if isinstance(payload, dict) and isinstance(payload.get("index"), int):
+                out.append(payload)
+    # keep the first result per index, in order
+    seen, ordered = set(), []
+    for r in out:
+        if r["index"] not in seen:
+            seen.add(r["index"])
+            ordered.append(r)
+    return ordered
+
+
+def _cell(source: str):
+    import nbformat
+
+    return nbformat.v4.new_code_cell(source)
+
+
+def _kernel_env() -> dict[str, str]:
+    import os
+
+    env = {k: v for k, v in os.environ.items() if not k.startswith("JGRADE")}
+    env["MPLBACKEND"] = "agg"
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
