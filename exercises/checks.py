@@ -187,6 +187,37 @@ def unit_left_null(expected, got, tol=1e-6):
     return True, "ok"
 
 
+def matches_mistake(kind, expected, wrong, got, **knobs):
+    """Whether ``got`` is the same (wrong) answer as ``wrong``, the value of a known mistake.
+
+    Values are compared as the task compares answers; lists of singular conditions by where
+    they vanish on the case's sample points, and lost directions up to sign."""
+    if kind == "zero_sets":
+        return _vanishing_pattern(expected, wrong) == _vanishing_pattern(expected, got) is not None
+    if kind == "unit_left_null":
+        return allclose_up_to_sign(wrong, got)[0]
+    return compare(kind, wrong, got, **knobs)[0]
+
+
+def _vanishing_pattern(expected, exprs):
+    import sympy as sp
+
+    if isinstance(exprs, sp.Basic) and not isinstance(exprs, sp.MatrixBase):
+        exprs = [exprs]
+    if not isinstance(exprs, (list, tuple)) or not all(isinstance(e, sp.Basic) for e in exprs):
+        return None
+    syms = sp.symbols(list(expected["symbols"]))
+    try:
+        funcs = [sp.lambdify(syms, _plain(e), "math") for e in exprs]
+    except Exception:  # noqa: BLE001
+        return None
+    pattern = []
+    for p in [*expected["singular_points"], *expected["regular_points"]]:
+        pattern.append(any(abs(v) <= 1e-7 * max(1.0, _size(f, p)) for f in funcs
+                           for v in [_value(f, p)] if v is not None))
+    return tuple(pattern)
+
+
 _KINDS = {
     "unit_left_null": unit_left_null,
     "allclose": allclose,

@@ -59,8 +59,7 @@ def _check(name, func):
             print(f"    expected: {_show(expected)}")
             print(f"    got:      {_show(got)}")
             for mistake in case["mistakes"]:
-                same, _ = compare(spec["compare"], _decode(mistake["value"]), got, **spec["options"])
-                if same:
+                if matches_mistake(spec["compare"], expected, _decode(mistake["value"]), got, **spec["options"]):
                     print(f"    This looks like a known mistake, {mistake['name']}: {mistake['hint']}")
                     break
             return

@@ -43,7 +43,7 @@ def _conditions_hidden(rng, k):
 
 def _conditions_expected(case: Case) -> dict:
     J = case.args[0]
-    return {**case.extra, "det": ref.jacobian_determinant(J), "reference": ref.singular_conditions(*case.args)}
+    return {**case.extra, "det": ref.jacobian_determinant(J)}
 
 
 def _numeric_hidden(rng, k, *, singular_only=False):

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from grader.options import DEFAULT
+
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="jgrade", description="The Jacobian course's grader.")
@@ -15,6 +17,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, required=True, help="folder to write the bundle to")
     p = sub.add_parser("solve", help="write solution notebooks filled with the reference's code")
     p.add_argument("--out", type=Path, required=True, help="folder to write the solved notebooks to")
+    p = sub.add_parser("grade", help="grade submitted notebooks on per-student hidden cases")
+    p.add_argument("paths", nargs="+", type=Path, metavar="PATH",
+                   help="a notebook, or a folder of <student>/<notebook>.ipynb")
+    p.add_argument("--out", type=Path, required=True, help="results folder")
+    p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
+    p.add_argument("--student", help="student id for a lone notebook (default: its folder's name)")
+    p.add_argument("--workers", type=int, default=DEFAULT.workers, help="parallel submissions (default: one per core)")
+    p.add_argument("--force", action="store_true", help="regrade even unchanged submissions")
+    p.add_argument("--cases", action="append", default=[], metavar="TASK=K", help="hidden cases for a task")
+    p.add_argument("--cell-timeout", type=float, default=DEFAULT.cell_timeout, help="seconds per notebook cell")
+    p.add_argument("--call-timeout", type=float, default=DEFAULT.call_timeout, help="seconds per call of a function")
+    p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: OUT/gradebook.sqlite)")
     args = parser.parse_args(argv)
     if args.command == "demo":
         from grader import demo
@@ -24,12 +38,30 @@ def main(argv: list[str] | None = None) -> int:
         from grader import release
 
         return release.main(out=args.out)
+    if args.command == "grade":
+        from grader import grade
+
+        try:
+            cases = dict(_task_count(c) for c in args.cases)
+        except ValueError as exc:
+            parser.error(str(exc))
+        options = DEFAULT.with_(workers=args.workers, force=args.force, cases=cases, cell_timeout=args.cell_timeout,
+                                call_timeout=args.call_timeout, gradebook=args.gradebook)
+        return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
+                          options=options)
     if args.command == "solve":
         from grader import solve
 
         return solve.main(out=args.out)
     parser.error(f"unknown command {args.command!r}")
     return 2
+
+
+def _task_count(text: str) -> tuple[str, int]:
+    name, _, k = text.partition("=")
+    if not name or not k.isdigit() or int(k) < 1:
+        raise ValueError(f"--cases: expected TASK=K with K a positive integer, got {text!r}")
+    return name, int(k)
 
 
 if __name__ == "__main__":

@@ -1,33 +1,74 @@
-"""``jgrade demo``: show the course's main job on bundled material."""
+"""``make demo``: grade a few bundled sample students and show the results.
+
+The students: ``ada`` hands in the solved notebooks, ``ben`` the same with typical mistakes,
+``cleo`` the notebooks as released (blank), and ``dev`` a broken file and a stray notebook.
+They are built fresh from the notebooks, so they always match the current course.
+"""
 
 from __future__ import annotations
 
+import csv
+import importlib.util
+import shutil
 from pathlib import Path
 
-import numpy as np
+from . import cells, grade, release, solve
 
-import reference
-from reference import basic_jacobian, fk_all, is_singular, load_robot, manipulability, tool_jacobian
-
-ROBOTS = Path(__file__).resolve().parent.parent / "exercises" / "robots"
+ROOT = Path(__file__).resolve().parent.parent
+SAMPLES = ROOT / "samples"
 
 
-def main(*, robots_dir: Path = ROBOTS) -> int:
-    """Show the reference at work on each bundled robot: its pose, Jacobian and singularity."""
-    np.set_printoptions(precision=4, suppress=True, linewidth=100)
-    for path in sorted(robots_dir.glob("*.json")):
-        robot = load_robot(path)
-        q = np.linspace(0.2, 0.2 * robot.n, robot.n)
-        T = fk_all(robot.dh, robot.joint_types, q)
-        J0 = basic_jacobian(robot.dh, robot.joint_types, q)
-        J_tool = tool_jacobian(robot.dh, robot.joint_types, q, robot.tool[:3, 3])
-        print(f"== {robot.name} ({robot.joint_types}) at q = {q}")
-        print(f"frame {robot.n} origin in frame 0: {T[-1][:3, 3]}")
-        print("basic Jacobian J0 (rows vx vy vz wx wy wz):")
-        print(J0)
-        print(f"tool point Jacobian, first row: {J_tool[0]}")
-        rows = np.flatnonzero(np.abs(J_tool).sum(axis=1) > 1e-12)[: robot.n]  # the rows it can move
-        names = " ".join(np.array(["vx", "vy", "vz", "wx", "wy", "wz"])[rows])
-        print(f"singular: {is_singular(J_tool)}; manipulability in ({names}): {manipulability(J_tool[rows]):.4g}\n")
-    print(f"{len(reference.GRADED)} notebooks, {sum(map(len, reference.GRADED.values()))} graded functions in reference/")
-    return 0
+def build_submissions(folder: Path) -> Path:
+    """Write the sample students' submissions into ``folder`` (``<student>/<notebook>.ipynb``)."""
+    if folder.exists():
+        shutil.rmtree(folder)
+    staging = folder.parent / "staging"
+    release.main(out=staging / "released")
+    solve.main(out=staging / "solved")
+    mistakes = _load_mistakes()
+    for student in ("ada", "ben", "cleo", "dev"):
+        (folder / student).mkdir(parents=True)
+    for path in sorted((staging / "solved").glob("*.ipynb")):
+        shutil.copy(path, folder / "ada" / path.name)
+        nb = cells.read(path)
+        for cell in nb.cells:
+            if cells.role(cell) == "answer" and cells.function_of(cell) in mistakes.get(path.stem, {}):
+                code = mistakes[path.stem][cells.function_of(cell)]
+                if code is None:
+                    released = cells.read(staging / "released" / path.name)
+                    code = next(c.source for c in released.cells
+                                if cells.role(c) == "answer" and cells.function_of(c) == cells.function_of(cell))
+                cell.source = code.strip() + "\n"
+        cells.write(nb, folder / "ben" / path.name)
+    for path in sorted((staging / "released").glob("*.ipynb")):
+        shutil.copy(path, folder / "cleo" / path.name)
+    shutil.copy(SAMPLES / "broken" / "02_velocity_propagation.ipynb", folder / "dev" / "02_velocity_propagation.ipynb")
+    shutil.copy(SAMPLES / "broken" / "my_notes.ipynb", folder / "dev" / "my_notes.ipynb")
+    shutil.copy(staging / "solved" / "01_rigid_motion.ipynb", folder / "dev" / "01_rigid_motion.ipynb")
+    shutil.rmtree(staging)
+    return folder
+
+
+def main(*, out: Path = ROOT / "demo-output") -> int:
+    submissions = build_submissions(out / "submissions")
+    results = out / "results"
+    print(f"\nGrading the sample students in {submissions} ...\n")
+    code = grade.main(paths=[submissions], out=results, secret_file=SAMPLES / "demo-secret.key")
+    print()
+    with open(results / "grades.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    short = [h.split("_", 1)[0] if h[:2].isdigit() else h for h in rows[0]]
+    widths = [max(len(s), *(len(r[i]) for r in rows[1:])) for i, s in enumerate(short)]
+    print("  ".join(s.ljust(w) for s, w in zip(short, widths)))
+    for r in rows[1:]:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
+    print(f"\nFeedback for each student: {results}/<student>/feedback.md (and .html)")
+    print(f"Per-notebook results: {results}/<student>/<notebook>.json; gradebook: {results}/gradebook.sqlite")
+    return code
+
+
+def _load_mistakes() -> dict:
+    spec = importlib.util.spec_from_file_location("typical_mistakes", SAMPLES / "typical_mistakes.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.MISTAKES

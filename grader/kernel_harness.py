@@ -103,8 +103,12 @@ def __jgrade_install(mime, max_bytes, call_timeout):
     def call_cases(name, cases_json, first):
         cases = json.loads(cases_json)
         func = user_ns.get(name)
+        timeouts = 0
         for index in range(first, len(cases)):
             case = cases[index]
+            if timeouts >= 2:  # it hangs every time: do not spend a timeout on each case
+                _send({"index": index, "status": "timeout", "message": "not run: the two cases before it timed out"})
+                continue
             if func is None or not callable(func):
                 what = "not defined" if func is None else f"a {type(func).__name__}, not a function"
                 _send({"index": index, "status": "missing", "message": f"{name} is {what} after the notebook ran"})
@@ -141,7 +145,9 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                            "message": f"the returned value is too large ({len(text)} bytes encoded, limit {max_bytes})"})
                 else:
                     _publish(data={mime: text}, metadata={})
+                timeouts = 0
             except _CallTimeout:
+                timeouts += 1
                 _send({"index": index, "status": "timeout", "message": f"the call took longer than {call_timeout:g} s"})
             finally:
                 signal.setitimer(signal.ITIMER_REAL, 0)

@@ -18,7 +18,7 @@ from typing import Any
 import nbformat
 
 from exercises.catalog import EXERCISES
-from exercises.checks import compare
+from exercises.checks import compare, matches_mistake
 from exercises.encode import encode
 from exercises.spec import Case, Exercise, Task
 
@@ -140,7 +140,7 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
         return CaseResult(index, "passed", "")
     for name, hint, wrong in planned.mistakes:
         try:
-            same = compare(task.compare, wrong, value, **task.compare_options)[0]
+            same = matches_mistake(task.compare, planned.expected, wrong, value, **task.compare_options)
         except Exception:  # noqa: BLE001
             same = False
         if same:
@@ -166,7 +166,6 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
         return base
     base.update(notebook=exercise.name, max_score=exercise.max_score, seed=seed_label(secret, student, exercise.name))
     planned = plan(exercise, secret, student, options)
-    timings = {"plan": time.perf_counter() - started}
     session = Session(nb, options)
     results: dict[str, list[CaseResult]] = {t.name: [] for t in exercise.tasks}
     out_of_restarts = None
@@ -205,15 +204,13 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
             results[task.name].sort(key=lambda r: r.index)
     finally:
         session.close()
-    timings["total"] = time.perf_counter() - started
     tasks = [_task_result(t, planned[t.name], results[t.name]) for t in exercise.tasks]
     base.update(tasks=tasks, score=round(sum(t["score"] for t in tasks), 6))
     base["run"] = {"cells_run": session.log.cells_run, "cells_raised": session.log.cells_raised,
                    "cells_timed_out": session.log.cells_timed_out,
                    "cells_that_killed_the_kernel": session.log.cells_killed_kernel,
                    "restarts": session.log.restarts}
-    base["seconds"] = round(timings["total"], 3)
-    return base
+    return base  # no timings in the result: a regrade must be byte-identical
 
 
 def identify_by_name(path: Path) -> Exercise:

@@ -1,0 +1,220 @@
+"""Grading many submissions: find them, grade them in parallel, write every result exactly once.
+
+A submission that cannot be graded is a result (with ``error`` set); the batch goes on. Results
+reach the gradebook one transaction each as they complete, so an interrupted batch resumes on
+the next run with everything already graded reused, unless ``force`` is set.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import __version__
+from .feedback import write_feedback
+from .options import Options
+from .pipeline import content_hash, grade_notebook, identify_by_name, load, identify, SubmissionError
+from .results import Gradebook, write_grades_csv, write_result
+from .seeds import seed_label
+
+
+@dataclass(frozen=True)
+class Submission:
+    student: str
+    path: Path
+
+
+class UsageError(Exception):
+    """The grader was asked for something it cannot do (bad paths, bad arguments)."""
+
+
+def discover(paths: list[Path], student: str | None = None) -> tuple[list[Submission], list[str]]:
+    """Submissions in ``paths``, and every student id seen (also those with no notebook at all).
+
+    A path is a notebook (graded for ``student``, by default its folder's name), a folder of
+    notebooks (one student's), or a folder of student folders (``<student>/<notebook>.ipynb``).
+    """
+    subs: list[Submission] = []
+    students: list[str] = []
+    for p in map(Path, paths):
+        if not p.exists():
+            raise UsageError(f"{p}: no such file or folder")
+        if p.is_file():
+            who = student or p.resolve().parent.name
+            subs.append(Submission(who, p))
+            students.append(who)
+            continue
+        children = sorted(c for c in p.iterdir() if not c.name.startswith("."))
+        folders = [c for c in children if c.is_dir()]
+        notebooks = [c for c in children if c.is_file() and c.suffix == ".ipynb"]
+        if folders:
+            for folder in folders:
+                students.append(folder.name)
+                for nb in sorted(folder.rglob("*.ipynb")):
+                    if not any(part.startswith(".") for part in nb.relative_to(folder).parts):
+                        subs.append(Submission(folder.name, nb))
+        if notebooks and not folders:
+            who = student or p.resolve().name
+            students.append(who)
+            subs.extend(Submission(who, nb) for nb in notebooks)
+    return subs, students
+
+
+def _grade_job(sub: Submission, secret: bytes, options: Options) -> dict:
+    try:
+        return grade_notebook(sub.path, sub.student, secret, options)
+    except RuntimeError as exc:  # no kernel could run it: an infrastructure failure, not cached
+        return {"student": sub.student, "notebook": _name_for(sub.path), "score": 0.0,
+                "max_score": _max_for(sub.path), "tasks": [], "error": f"no kernel could run it: {exc}",
+                "seed": None, "grader_version": __version__, "infrastructure": True}
+
+
+def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, student: str | None = None,
+        progress=sys.stderr) -> dict:
+    """Grade everything in ``paths`` into ``out``; return a summary."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    subs, students = discover(paths, student)
+    book = Gradebook(options.gradebook or out / "gradebook.sqlite")
+    workers = options.workers or os.cpu_count() or 1
+    started = time.time()
+    done: list[dict] = []
+    todo: list[tuple[Submission, str]] = []
+    for sub in subs:
+        digest = content_hash(sub.path) if sub.path.exists() else ""
+        name = _name_for(sub.path)
+        cached = None if options.force else book.lookup(sub.student, name, digest, __version__,
+                                                           seed_label(secret, sub.student, name))
+        if cached is not None:
+            write_result(out, cached)
+            done.append(cached)
+        else:
+            todo.append((sub, digest))
+    reused = len(done)
+    bar = _Progress(len(subs), reused, progress)
+    infrastructure = 0
+    try:
+        if workers == 1 or len(todo) <= 1:
+            for sub, digest in todo:
+                result = _grade_job(sub, secret, options)
+                infrastructure += _finish(result, digest, book, out, done, bar)
+        else:
+            with cf.ProcessPoolExecutor(max_workers=min(workers, len(todo))) as pool:
+                futures = {pool.submit(_grade_job, sub, secret, options): (sub, digest) for sub, digest in todo}
+                for fut in cf.as_completed(futures):
+                    sub, digest = futures[fut]
+                    try:
+                        result = fut.result()
+                    except Exception as exc:  # noqa: BLE001 - a worker that crashed grades nothing
+                        result = {"student": sub.student, "notebook": _name_for(sub.path), "score": 0.0,
+                                  "max_score": _max_for(sub.path), "tasks": [], "seed": None,
+                                  "error": f"the grader's worker failed on this submission: {type(exc).__name__}: {exc}",
+                                  "grader_version": __version__, "infrastructure": True}
+                    infrastructure += _finish(result, digest, book, out, done, bar)
+    finally:
+        bar.close()
+        results = book.latest()
+        wanted = {(s.student, _name_for(s.path)) for s in subs}
+        mine = [r for r in results if (r["student"], r["notebook"]) in wanted]
+        for extra in done:  # results not cached (infrastructure failures) still count for this run
+            if (extra["student"], extra["notebook"]) not in {(r["student"], r["notebook"]) for r in mine}:
+                mine.append(extra)
+        write_grades_csv(out, students, mine)
+        by_student: dict[str, list[dict]] = {}
+        for r in mine:
+            by_student.setdefault(r["student"], []).append(r)
+        for who in set(students):
+            write_feedback(out, who, by_student.get(who, []))
+        book.close()
+    return _summary(mine, students, reused, infrastructure, len(todo), time.time() - started)
+
+
+def _finish(result: dict, digest: str, book: Gradebook, out: Path, done: list, bar) -> int:
+    infra = bool(result.pop("infrastructure", False))
+    result.pop("file", None)
+    if not infra:
+        book.store(result, digest)
+    write_result(out, result)
+    done.append(result)
+    bar.step(result)
+    return int(infra)
+
+
+def _name_for(path: Path) -> str:
+    """The result's name: the canonical notebook when recognised, else the file's stem."""
+    try:
+        return identify(load(path, Options()), path).name
+    except SubmissionError:
+        try:
+            return identify_by_name(path).name
+        except SubmissionError:
+            return Path(path).stem
+    except Exception:  # noqa: BLE001
+        return Path(path).stem
+
+
+def _max_for(path: Path) -> float:
+    try:
+        return identify_by_name(path).max_score
+    except SubmissionError:
+        return 0.0
+
+
+def _summary(results, students, reused, infrastructure, graded, seconds) -> dict:
+    failed = [r for r in results if r.get("error")]
+    per_nb: dict[str, list[float]] = {}
+    mistakes: Counter = Counter()
+    for r in results:
+        if not r.get("error"):
+            per_nb.setdefault(r["notebook"], []).append(r["score"] / r["max_score"] if r["max_score"] else 0)
+        for t in r.get("tasks", []):
+            for name, count in t.get("feedback", {}).get("mistakes", {}).items():
+                mistakes[f"{t['name']}: {name}"] += 1
+    return {
+        "students": len(set(students)),
+        "submissions": len(results),
+        "graded_now": graded,
+        "reused": reused,
+        "failed_to_grade": len(failed),
+        "infrastructure_failures": infrastructure,
+        "mean_per_notebook": {k: round(sum(v) / len(v), 4) for k, v in sorted(per_nb.items())},
+        "common_mistakes": mistakes.most_common(5),
+        "seconds": round(seconds, 1),
+    }
+
+
+class _Progress:
+    def __init__(self, total: int, already: int, stream):
+        self.total, self.count, self.stream = total, already, stream
+        self.errors = 0
+        self.start = time.time()
+        self.fresh = 0
+        self._draw("")
+
+    def step(self, result: dict) -> None:
+        self.count += 1
+        self.fresh += 1
+        self.errors += bool(result.get("error"))
+        self._draw(f"{result['student']}/{result['notebook']}")
+
+    def _draw(self, last: str) -> None:
+        if self.stream is None:
+            return
+        elapsed = time.time() - self.start
+        left = self.total - self.count
+        eta = f"{int(elapsed / self.fresh * left)}s" if self.fresh else "?"
+        width = 24
+        filled = int(width * self.count / self.total) if self.total else width
+        self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.count}/{self.total} graded"
+                          f" · {self.errors} could not be graded · ETA {eta} {last[:40]:<40}")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.stream is not None:
+            self.stream.write("\n")
+            self.stream.flush()

@@ -1,0 +1,54 @@
+"""``jgrade grade``: grade submissions into a results folder, a gradebook and ``grades.csv``."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from . import batch
+from .options import Options
+from .seeds import load_secret
+
+
+def default_secret_dir() -> Path:
+    base = os.environ.get("XDG_CONFIG_HOME") or str(Path.home() / ".config")
+    return Path(base) / "jgrade"
+
+
+def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, student: str | None = None,
+         options: Options = Options(), stream=sys.stdout) -> int:
+    """Grade ``paths`` into ``out``. Exit status 0 when every submission has its result file."""
+    try:
+        secret, secret_path, created = load_secret(secret_file, default_secret_dir())
+    except (OSError, ValueError) as exc:
+        print(f"jgrade grade: cannot use the secret: {exc}", file=sys.stderr)
+        return 2
+    if created:
+        print(f"created a new instructor secret in {secret_path} — keep it; the same secret gives the same grades",
+              file=stream)
+    else:
+        print(f"using the instructor secret in {secret_path}", file=stream)
+    try:
+        summary = batch.run(paths=paths, out=out, secret=secret, options=options, student=student)
+    except batch.UsageError as exc:
+        print(f"jgrade grade: {exc}", file=sys.stderr)
+        return 2
+    print(format_summary(summary, out), file=stream)
+    if summary["submissions"] and summary["infrastructure_failures"] == summary["graded_now"] and summary["graded_now"]:
+        print("jgrade grade: no submission could be run by a kernel; is the Jupyter kernel installed?", file=sys.stderr)
+        return 1
+    return 0
+
+
+def format_summary(s: dict, out: Path) -> str:
+    lines = [
+        f"graded {s['graded_now']} submission(s), reused {s['reused']} unchanged, "
+        f"{s['failed_to_grade']} could not be graded; {s['students']} student(s) in {s['seconds']} s",
+    ]
+    if s["mean_per_notebook"]:
+        lines.append("mean score per notebook: " + ", ".join(f"{k} {v:.0%}" for k, v in s["mean_per_notebook"].items()))
+    if s["common_mistakes"]:
+        lines.append("most common mistakes: " + "; ".join(f"{k} ({n})" for k, n in s["common_mistakes"]))
+    lines.append(f"results in {out}/ (grades.csv, <student>/feedback.md, <student>/<notebook>.json)")
+    return "\n".join(lines)

@@ -1,0 +1,123 @@
+"""The harness and the judge without a kernel: every task's right answer passes, and every known
+mistake is judged wrong on its own task and named.
+
+The harness is the very source sent into kernels, run here in-process with a stand-in for
+IPython's display publisher, so the values cross the same JSON boundary as in grading.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from exercises.catalog import EXERCISES
+from grader import codec
+from grader.kernel import HARNESS, MIME
+from grader.options import Options
+from grader.pipeline import judge, plan
+
+TASKS = [(ex, t) for ex in EXERCISES.values() for t in ex.tasks]
+
+
+class FakeIPython:
+    def __init__(self, user_ns):
+        self.user_ns = user_ns
+        self.sent = []
+        self.display_pub = self
+
+    def publish(self, data, metadata=None):
+        payload = data[MIME]
+        self.sent.append(json.loads(payload) if isinstance(payload, str) else payload)
+
+
+def run_harness(user_ns: dict, name: str, wire: list[dict], call_timeout: float = 5.0) -> list[dict]:
+    ip = FakeIPython(user_ns)
+    ns = {"get_ipython": lambda: ip}
+    exec(compile(HARNESS, "kernel_harness", "exec"), ns)
+    call = ns["__jgrade_install"](MIME, Options().max_value_bytes, call_timeout)
+    call(name, json.dumps(wire), 0)
+    return ip.sent
+
+
+@pytest.fixture(scope="module")
+def plans():
+    options = Options(cases={"jacobian_by_differentiation": 4, "jacobian_determinant": 5, "singular_conditions": 5})
+    return {ex.name: plan(ex, b"s" * 32, "student-1", options) for ex in EXERCISES.values()}
+
+
+@pytest.mark.parametrize("ex,task", TASKS, ids=[t.name for _, t in TASKS])
+def test_the_reference_passes_and_each_mistake_is_named(plans, ex, task):
+    planned = plans[ex.name][task.name]
+    wire = [p.wire for p in planned]
+    sent = run_harness({task.name: task.reference}, task.name, wire)
+    assert [s["index"] for s in sent] == list(range(len(planned)))
+    verdicts = [judge(task, planned[s["index"]], s) for s in sent]
+    assert {v.status for v in verdicts} == {"passed"}, [v.message for v in verdicts if v.status != "passed"][:2]
+    for mistake in task.mistakes:
+        sent = run_harness({task.name: mistake.wrong}, task.name, wire)
+        verdicts = [judge(task, planned[s["index"]], s) for s in sent]
+        wrong = [v for v in verdicts if v.status != "passed"]
+        assert wrong, f"{task.name}: '{mistake.name}' passes every hidden case"
+        assert any(v.mistake == mistake.name for v in wrong), (mistake.name, [(v.status, v.mistake, v.message) for v in wrong][:3])
+
+
+def test_statuses_for_broken_answers():
+    ex = EXERCISES["01_rigid_motion"]
+    task = ex.task("skew")
+    planned = plan(ex, b"s" * 32, "s", Options(cases={"skew": 3}))["skew"]
+    wire = [p.wire for p in planned]
+
+    def status_of(func, ns_name="skew"):
+        sent = run_harness({ns_name: func} if func is not None else {}, "skew", wire, call_timeout=0.5)
+        return [judge(task, planned[s["index"]], s) for s in sent]
+
+    assert {v.status for v in status_of(None)} == {"missing"}
+    assert {v.status for v in status_of(42)} == {"missing"}
+    assert {v.status for v in status_of(lambda w: 1 / 0)} == {"raised"}
+    assert "ZeroDivisionError" in status_of(lambda w: 1 / 0)[0].message
+
+    def hang(w):
+        while True:
+            pass
+
+    hung = status_of(hang)
+    assert [v.status for v in hung] == ["timeout"] * 3
+    assert "not run" in hung[2].message  # after two timeouts the rest are not tried
+    assert {v.status for v in status_of(lambda w: (x for x in w))} == {"bad_output"}
+    assert {v.status for v in status_of(lambda w: object())} == {"bad_output"}
+    assert {v.status for v in status_of(lambda w: np.full((3, 3), np.nan))} == {"wrong"}
+    assert {v.status for v in status_of(lambda w: "skew")} == {"wrong"}
+    huge = status_of(lambda w: np.zeros(10_000_000))
+    assert {v.status for v in huge} == {"bad_output"} and "too large" in huge[0].message
+    # an ndarray subclass and a list of lists are graded by value
+    class Sub(np.ndarray):
+        pass
+
+    from reference import skew
+    assert {v.status for v in status_of(lambda w: skew(w).view(Sub))} == {"passed"}
+    assert {v.status for v in status_of(lambda w: skew(w).tolist())} == {"passed"}
+
+
+def test_decoder_refuses_what_is_not_whitelisted():
+    for bad in (
+        {"_type": "sympy", "tree": ["__import__", ["Symbol", "os"]]},
+        {"_type": "sympy", "tree": ["Symbol", "q1; import os"]},
+        {"_type": "sympy", "tree": ["Pow", ["Integer", "10"], ["Integer", "100000"]]},
+        {"_type": "sympy", "tree": ["Integer", "9" * 200]},
+        {"_type": "pickle", "data": "gASV"},
+        {"_type": "ndarray", "shape": [2], "data": [1.0]},
+        {"_type": "ndarray", "shape": [1], "data": ["__import__('os')"]},
+    ):
+        with pytest.raises(codec.DecodeError):
+            codec.decode(bad)
+    deep = ["Symbol", "q1"]
+    for _ in range(500):
+        deep = ["sin", deep]
+    with pytest.raises(codec.DecodeError):
+        codec.decode({"_type": "sympy", "tree": deep})
+    import sympy as sp
+
+    q1 = sp.Symbol("q1")
+    assert codec.decode({"_type": "sympy", "tree": ["Mul", ["Integer", "2"], ["sin", ["Symbol", "q1"]]]}) == 2 * sp.sin(q1)
