@@ -134,7 +134,7 @@ class Session:
             saved = self.client.timeout
             self.client.timeout = 5
             try:
-                self.client.execute_cell(probe, -1)
+                self._execute_extra(probe)
             finally:
                 self.client.timeout = saved
             return True
@@ -158,13 +158,13 @@ class Session:
                 + f"\n{self._call} = __jgrade_install({MIME!r}, {self.options.max_value_bytes}, {self.options.call_timeout})\n"
                 + "del __jgrade_install\n"
             )
-            self.client.execute_cell(install, -1)
+            self._execute_extra(install)
         cell = _cell(f"{self._call}({name!r}, {json.dumps(json.dumps(cases))}, {first})")
         saved = self.client.timeout
         self.client.timeout = int(self.options.call_timeout * (len(cases) - first) + 10)
         lost = None
         try:
-            self.client.execute_cell(cell, -1)
+            self._execute_extra(cell)
         except CellTimeoutError:
             lost = "timeout"
         except DeadKernelError:
@@ -182,6 +182,17 @@ class Session:
             raise_after.results = results  # type: ignore[attr-defined]
             raise raise_after
         return results
+
+
+    def _execute_extra(self, cell) -> None:
+        """Run a cell that is not the student's. nbclient stores an executed cell back at its
+        index in the notebook, so it gets an index of its own, past the end, removed after."""
+        assert self.client is not None
+        self.nb.cells.append(cell)
+        try:
+            self.client.execute_cell(cell, len(self.nb.cells) - 1)
+        finally:
+            self.nb.cells.pop()
 
 
 def _results(cell) -> list[dict]:

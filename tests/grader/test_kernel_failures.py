@@ -1,0 +1,85 @@
+"""A kernel that dies or hangs: restarted, the notebook re-run, grading goes on, nothing judged is lost."""
+
+from __future__ import annotations
+
+import nbformat
+import pytest
+
+from grader import cells, solve
+from grader.options import Options
+from grader.pipeline import grade_notebook
+
+pytestmark = pytest.mark.kernel
+
+
+@pytest.fixture(scope="module")
+def solved_01(tmp_path_factory):
+    out = tmp_path_factory.mktemp("solved")
+    solve.main(out=out)
+    return cells.read(out / "01_rigid_motion.ipynb")
+
+
+def _with(nb, tmp_path, *, answer=None, extra=()):
+    nb = nbformat.from_dict(nb)
+    for cell in nb.cells:
+        if answer and cells.role(cell) == "answer" and cells.function_of(cell) == answer[0]:
+            cell.source = answer[1]
+    for index, source in extra:
+        nb.cells.insert(index, nbformat.v4.new_code_cell(source))
+    # die only when the grader calls, not while the notebook's own check and try cells run
+    nb.cells.insert(0, nbformat.v4.new_code_cell("NOTEBOOK_DONE = False"))
+    nb.cells.append(nbformat.v4.new_code_cell("NOTEBOOK_DONE = True"))
+    path = tmp_path / "01_rigid_motion.ipynb"
+    nbformat.write(nb, str(path))
+    return path
+
+
+def _statuses(result, task):
+    t = next(t for t in result["tasks"] if t["name"] == task)
+    return t["feedback"]["statuses"], t
+
+
+def test_a_function_that_kills_the_kernel_once_costs_one_case(solved_01, tmp_path):
+    dying_skew = (
+        "import os\n"
+        "def skew(w):\n"
+        "    if NOTEBOOK_DONE and not os.path.exists('died-once'):\n"
+        "        open('died-once', 'w').close()\n"
+        "        os._exit(1)\n"
+        "    w1, w2, w3 = w\n"
+        "    return np.array([[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0.0]])\n"
+    )
+    r = grade_notebook(_with(solved_01, tmp_path, answer=("skew", dying_skew)), "s", b"k" * 32, Options())
+    statuses, skew = _statuses(r, "skew")
+    assert statuses == {"kernel_died": 1, "passed": skew["total"] - 1}
+    assert skew["feedback"]["first_failure"]["case"] == 1
+    assert r["run"]["restarts"] == 1
+    assert r["error"] is None
+    assert all(t["passed"] == t["total"] for t in r["tasks"] if t["name"] != "skew")
+
+
+def test_a_top_level_infinite_loop_is_interrupted_and_the_run_goes_on(solved_01, tmp_path):
+    path = _with(solved_01, tmp_path, extra=[(2, "while True:\n    pass\n")])
+    r = grade_notebook(path, "s", b"k" * 32, Options(cell_timeout=3))
+    assert r["run"]["cells_timed_out"] == [3]  # index 3 after the inserted first cell
+    assert r["score"] == r["max_score"]
+
+
+def test_a_cell_that_kills_the_kernel_is_skipped_on_the_rerun(solved_01, tmp_path):
+    path = _with(solved_01, tmp_path, extra=[(3, "import os\nos._exit(3)\n")])
+    r = grade_notebook(path, "s", b"k" * 32, Options())
+    assert r["run"]["cells_that_killed_the_kernel"] == [4]  # index 4 after the inserted first cell
+    assert r["run"]["restarts"] == 1
+    assert r["score"] == r["max_score"]
+
+
+def test_after_too_many_restarts_the_rest_scores_zero_with_the_reason(solved_01, tmp_path):
+    always_dies = "import os\ndef unskew(S):\n    if NOTEBOOK_DONE:\n        os._exit(1)\n"
+    r = grade_notebook(_with(solved_01, tmp_path, answer=("unskew", always_dies)), "s", b"k" * 32,
+                       Options(max_restarts=2))
+    statuses, unskew = _statuses(r, "unskew")
+    assert statuses == {"kernel_died": unskew["total"]}
+    skew = next(t for t in r["tasks"] if t["name"] == "skew")
+    assert skew["passed"] == skew["total"]  # judged before the trouble: kept
+    later = next(t for t in r["tasks"] if t["name"] == "point_velocity")
+    assert later["score"] == 0 and "restarted" in later["feedback"]["first_failure"]["message"]
