@@ -3,8 +3,10 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+KVENV  := .venv-kernel
+KSTAMP := $(KVENV)/.installed
 
-.PHONY: help setup test test-fast demo lab notebooks clean
+.PHONY: help setup kernel-env test test-fast demo lab notebooks clean
 
 help:
 	@echo "make demo   grade the bundled sample submissions and show the results"
@@ -19,15 +21,24 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
-setup: $(STAMP)
+# The students' kernels run in an environment of their own, without this project in it.
+$(KSTAMP): kernel-requirements.txt
+	test -x $(KVENV)/bin/python || $(PYTHON) -m venv $(KVENV)
+	$(KVENV)/bin/python -m pip install --quiet -r kernel-requirements.txt
+	bash tools/install-sandbox.sh
+	touch $(KSTAMP)
 
-test: $(STAMP)
+kernel-env: $(KSTAMP)
+
+setup: $(STAMP) $(KSTAMP)
+
+test: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m pytest
 
-test-fast: $(STAMP)
+test-fast: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m pytest -m "not kernel"
 
-demo: $(STAMP)
+demo: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m grader demo
 
 lab: $(STAMP)
@@ -38,4 +49,4 @@ notebooks: $(STAMP)
 	$(BIN)/python -c "from grader.release import refresh_in_place; refresh_in_place()"
 
 clean:
-	rm -rf $(VENV) build demo-output .pytest_cache
+	rm -rf $(VENV) $(KVENV) build demo-output .pytest_cache

@@ -6,7 +6,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import batch
+from . import batch, sandbox
 from .options import Options
 from .seeds import load_secret
 
@@ -29,6 +29,10 @@ def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, stude
               file=stream)
     else:
         print(f"using the instructor secret in {secret_path}", file=stream)
+    isolation = sandbox.probe(options)
+    print(isolation.describe(), file=stream)
+    for warning in isolation.missing:
+        print(f"jgrade grade: WARNING: {warning}", file=sys.stderr)
     try:
         summary = batch.run(paths=paths, out=out, secret=secret, options=options, student=student)
     except batch.UsageError as exc:

@@ -10,15 +10,21 @@ from __future__ import annotations
 
 import json
 import secrets
+import subprocess
 import shutil
 import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import os
+
+import zmq
+from jupyter_client.manager import AsyncKernelManager
 from nbclient import NotebookClient
 from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
+from . import sandbox
 from .options import Options
 
 HARNESS = (Path(__file__).resolve().parent / "kernel_harness.py").read_text(encoding="utf-8")
@@ -44,6 +50,50 @@ class RunLog:
     cells_killed_kernel: list[int] = field(default_factory=list)
     restarts: int = 0
     seconds: float = 0.0
+    output_dropped: bool = False
+
+
+class SandboxKernelManager(AsyncKernelManager):
+    """A kernel manager whose kernel command comes from ``sandbox.command``."""
+
+    sandbox_command: list[str] = []
+    kernel_uid: int | None = None
+
+    def format_kernel_cmd(self, extra_arguments=None) -> list[str]:
+        if self.kernel_uid is not None:  # the connection file was just written, readable by root only
+            os.chown(self.connection_file, self.kernel_uid, self.kernel_uid)
+        return list(self.sandbox_command)
+
+
+class CappedClient(NotebookClient):
+    """nbclient with a cap on how much output one cell may leave in memory."""
+
+    max_output_bytes = 4 * 1024 * 1024
+
+    def output(self, outs, msg, display_id, cell_index):
+        size = _size(msg.get("content"))
+        used = getattr(self, "_used", {}).get(cell_index, 0)
+        if not hasattr(self, "_used"):
+            self._used = {}
+        if used + size > self.max_output_bytes:
+            if used <= self.max_output_bytes:
+                self._used[cell_index] = self.max_output_bytes + 1
+                self.output_dropped = True
+            return None
+        self._used[cell_index] = used + size
+        return super().output(outs, msg, display_id, cell_index)
+
+
+def _size(content) -> int:
+    if content is None:
+        return 0
+    if isinstance(content, (str, bytes)):
+        return len(content)
+    if isinstance(content, dict):
+        return sum(_size(v) + len(str(k)) for k, v in content.items())
+    if isinstance(content, (list, tuple)):
+        return sum(_size(v) for v in content)
+    return 16
 
 
 class Session:
@@ -54,25 +104,55 @@ class Session:
         self.options = options
         self.workdir = Path(tempfile.mkdtemp(prefix="jgrade-"))
         self.source_name = source_name
+        import nbformat
+
+        nbformat.write(nb, str(self.workdir / source_name))  # the folder holds this submission only
         self.client: NotebookClient | None = None
         self.log = RunLog()
         self.skip: set[int] = set()
         self._call = None
+        self._ipcdirs: list[Path] = []
+        self.isolation = None
 
     # --- lifecycle -------------------------------------------------------------------------
 
     def start(self) -> None:
-        self.client = NotebookClient(
+        self.isolation = sandbox.probe(self.options)
+        ipcdir = Path(tempfile.mkdtemp(prefix="jgrade-ipc-"))
+        self._ipcdirs.append(ipcdir)
+        connection_file = ipcdir / "connection.json"
+        km = SandboxKernelManager(kernel_name=self.options.kernel_name, transport="ipc", ip=str(ipcdir / "kernel"),
+                                  connection_file=str(connection_file))
+        km.sandbox_command = sandbox.command(self.options, self.isolation, workdir=self.workdir, ipcdir=ipcdir,
+                                             connection_file=connection_file)
+        env = sandbox.kernel_env(self.options)
+        if self.isolation.unprivileged_user:
+            uid = sandbox.kernel_uid()
+            km.kernel_uid = uid
+            for path in (self.workdir, ipcdir):
+                os.chown(path, uid, uid)
+        if not self.isolation.filesystem:  # no private /tmp: keep the kernel's files in its work folder
+            home = self.workdir / ".home"
+            env.update(HOME=str(home), MPLCONFIGDIR=str(home / ".matplotlib"), IPYTHONDIR=str(home / ".ipython"),
+                       JUPYTER_CONFIG_DIR=str(home / ".jupyter"), JUPYTER_RUNTIME_DIR=str(home / ".jupyter" / "runtime"))
+        # a kernel cannot make the grader hold a message larger than this
+        km.context.setsockopt(zmq.MAXMSGSIZE, max(4 * self.options.max_value_bytes, self.options.max_output_bytes) + 65536)
+        self.client = CappedClient(
             self.nb,
+            km=km,
             kernel_name=self.options.kernel_name,
             timeout=int(self.options.cell_timeout),
             allow_errors=True,
             interrupt_on_timeout=False,
             shutdown_kernel="immediate",
+            startup_timeout=60,
             resources={"metadata": {"path": str(self.workdir)}},
         )
-        self.client.km = self.client.create_kernel_manager()
-        self.client.start_new_kernel(cwd=str(self.workdir), env=_kernel_env())
+        self.client.max_output_bytes = self.options.max_output_bytes
+        # the kernel's own stdout and stderr go nowhere: what it prints reaches the grader only
+        # through the capped Jupyter channels
+        self.client.start_new_kernel(cwd=str(self.workdir), env=env, stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
         self.client.start_new_kernel_client()
         self._call = None
 
@@ -87,6 +167,8 @@ class Session:
     def close(self) -> None:
         self.stop()
         shutil.rmtree(self.workdir, ignore_errors=True)
+        for d in self._ipcdirs:
+            shutil.rmtree(d, ignore_errors=True)
 
     def restart(self) -> None:
         self.log.restarts += 1
@@ -123,6 +205,8 @@ class Session:
                 raise KernelLost("the kernel died while running a cell", index)
             finally:
                 cell.outputs = []  # the grader reads values, never outputs
+                if getattr(client, "output_dropped", False):
+                    self.log.output_dropped = True
         self.log.seconds += time.perf_counter() - start
 
     def _interrupt(self) -> bool:
@@ -221,12 +305,3 @@ def _cell(source: str):
     import nbformat
 
     return nbformat.v4.new_code_cell(source)
-
-
-def _kernel_env() -> dict[str, str]:
-    import os
-
-    env = {k: v for k, v in os.environ.items() if not k.startswith("JGRADE")}
-    env["MPLBACKEND"] = "agg"
-    env["PYTHONDONTWRITEBYTECODE"] = "1"
-    return env

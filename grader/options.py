@@ -29,7 +29,15 @@ class Options:
     force : bool
         Regrade even when the gradebook holds a result for the same content and grader version.
     kernel_name : str
-        The Jupyter kernel that runs submissions.
+        The Jupyter kernel spec whose name is reported (the command itself comes from ``sandbox``).
+    sandbox : bool
+        Run kernels under bubblewrap when it is available.
+    kernel_python : path, optional
+        The Python that runs kernels (default: ``.venv-kernel``, else the grader's own).
+    memory_mib, max_processes, max_file_mib, cpu_seconds : int
+        rlimits of a kernel: address space, processes of its user, size of a written file, CPU time.
+    max_output_bytes : int
+        Output a cell may produce before the rest is dropped (the grader reads values, not output).
     """
 
     cell_timeout: float = 60.0
@@ -42,6 +50,14 @@ class Options:
     force: bool = False
     kernel_name: str = "python3"
     gradebook: Path | None = None
+    #: Isolation of the kernel (see ``sandbox.py``); every limit is per kernel.
+    sandbox: bool = True
+    kernel_python: Path | None = None
+    memory_mib: int = 2048
+    max_processes: int = 256
+    max_file_mib: int = 64
+    cpu_seconds: int = 900
+    max_output_bytes: int = 4 * 1024 * 1024
 
     def with_(self, **changes) -> "Options":
         return replace(self, **changes)

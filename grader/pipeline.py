@@ -209,8 +209,19 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
     base["run"] = {"cells_run": session.log.cells_run, "cells_raised": session.log.cells_raised,
                    "cells_timed_out": session.log.cells_timed_out,
                    "cells_that_killed_the_kernel": session.log.cells_killed_kernel,
-                   "restarts": session.log.restarts}
+                   "restarts": session.log.restarts,
+                   "output_dropped": session.log.output_dropped,
+                   "isolation": session.isolation.summary() if session.isolation else None,
+                   "limits": limits(options)}
     return base  # no timings in the result: a regrade must be byte-identical
+
+
+def limits(options: Options) -> dict:
+    """The limits a kernel ran under, reported with each result."""
+    return {"cell_timeout_s": options.cell_timeout, "call_timeout_s": options.call_timeout,
+            "memory_mib": options.memory_mib, "processes": options.max_processes, "file_mib": options.max_file_mib,
+            "cpu_s": options.cpu_seconds, "output_bytes": options.max_output_bytes,
+            "value_bytes": options.max_value_bytes, "restarts": options.max_restarts}
 
 
 def identify_by_name(path: Path) -> Exercise:

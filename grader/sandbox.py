@@ -1,0 +1,200 @@
+"""Isolation of a student's kernel: what can be enforced on this machine, and the command that does it.
+
+The mechanisms, all from Debian's own packages:
+
+* **bubblewrap** (``bwrap``): a private mount namespace holding only what a kernel needs — the
+  system's ``/usr``, the kernel's Python and its packages (read-only), an empty ``/tmp`` and
+  home, the submission's work folder and the kernel's socket folder. The reference, the
+  grader, the exercises, the secret, the gradebook and other submissions are not there to be
+  read. It also gives a private network namespace (no network at all), a private PID namespace
+  (every process the kernel starts dies with it), and ``--die-with-parent``.
+* **an unprivileged user**: when the grader runs as root, the kernel runs under ``setpriv`` as a
+  user id of its own with no capabilities and no supplementary groups.
+* **rlimits** (``prlimit``): address space, processes, file size, open files and CPU time.
+* **a kernel environment without this project**: ``.venv-kernel`` holds numpy, sympy,
+  matplotlib and ipykernel only (``make kernel-env``).
+
+``probe()`` says which are in force; the grader prints it and stores it with each result.
+Where one is missing the grader says so loudly and keeps the rest.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from .options import Options
+
+ROOT = Path(__file__).resolve().parent.parent
+KERNEL_VENV = ROOT / ".venv-kernel"
+UID_BASE = 61000
+
+
+@dataclass(frozen=True)
+class Isolation:
+    """Which guarantees are in force for a kernel, and what is missing."""
+
+    filesystem: bool
+    network: bool
+    processes: bool
+    unprivileged_user: bool
+    rlimits: bool
+    clean_environment: bool
+    missing: tuple[str, ...]
+
+    def summary(self) -> dict:
+        return {"filesystem": self.filesystem, "network": self.network, "processes": self.processes,
+                "unprivileged_user": self.unprivileged_user, "rlimits": self.rlimits,
+                "clean_environment": self.clean_environment}
+
+    def describe(self) -> str:
+        on = [k.replace("_", " ") for k, v in self.summary().items() if v]
+        text = "kernel isolation: " + (", ".join(on) if on else "none")
+        for m in self.missing:
+            text += f"\n  WARNING: {m}"
+        return text
+
+
+def kernel_python(options: Options) -> str:
+    if options.kernel_python:
+        return str(options.kernel_python)
+    candidate = KERNEL_VENV / "bin" / "python"
+    return str(candidate) if candidate.exists() else sys.executable
+
+
+@functools.lru_cache(maxsize=8)
+def _bwrap_works(bwrap: str) -> bool:
+    try:
+        r = subprocess.run([bwrap, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--unshare-net",
+                            "--unshare-pid", "--die-with-parent", "true"], capture_output=True, timeout=20)
+        return r.returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+def probe(options: Options) -> Isolation:
+    missing = []
+    bwrap = shutil.which("bwrap")
+    sandbox = bool(options.sandbox and bwrap and _bwrap_works(bwrap))
+    if options.sandbox and not sandbox:
+        missing.append("bubblewrap is not available (install Debian's 'bubblewrap'): the kernel can read this "
+                       "machine's files, the reference and the secret among them, and use the network")
+    elif not options.sandbox:
+        missing.append("the sandbox is turned off (--no-sandbox): the kernel can read this machine's files and use the network")
+    is_root = os.geteuid() == 0
+    setpriv = shutil.which("setpriv")
+    user = bool(sandbox and is_root and setpriv)
+    if is_root and not user:
+        missing.append("the kernel runs as root (no sandbox to drop privileges in)")
+    prlimit = shutil.which("prlimit")
+    if not prlimit:
+        missing.append("prlimit is not available: no limits on memory, processes, file size or CPU time")
+    clean = kernel_python(options) != sys.executable
+    if not clean:
+        missing.append("the kernel uses the grader's own Python environment (run `make kernel-env`): "
+                       "without the sandbox it can import the reference")
+    return Isolation(filesystem=sandbox, network=sandbox, processes=sandbox, unprivileged_user=user,
+                     rlimits=bool(prlimit), clean_environment=clean, missing=tuple(missing))
+
+
+def command(options: Options, isolation: Isolation, *, workdir: Path, ipcdir: Path, connection_file: Path) -> list[str]:
+    """The full command that starts one kernel, with every mechanism that is in force."""
+    python = kernel_python(options)
+    cmd: list[str] = []
+    if isolation.filesystem:
+        cmd += _bwrap_args(python, workdir=workdir, ipcdir=ipcdir)
+    if isolation.rlimits:
+        mem = int(options.memory_mib) * 1024 * 1024
+        cmd += ["prlimit", f"--as={mem}", f"--nproc={options.max_processes}",
+                f"--fsize={int(options.max_file_mib) * 1024 * 1024}", "--nofile=256",
+                f"--cpu={int(options.cpu_seconds)}", "--core=0", "--"]
+    if isolation.unprivileged_user:
+        uid = kernel_uid()
+        cmd += ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--inh-caps=-all",
+                "--bounding-set=-all", "--no-new-privs", "--"]
+    cmd += [python, "-m", "ipykernel_launcher", "-f", str(connection_file)]
+    return cmd
+
+
+def kernel_uid() -> int:
+    """A user id for this grader process's kernels: one per worker, so limits are per kernel."""
+    return UID_BASE + os.getpid() % 4000
+
+
+def kernel_env(options: Options) -> dict[str, str]:
+    return {
+        "PATH": "/usr/local/bin:/usr/bin:/bin",
+        "HOME": "/tmp/home",
+        "LANG": "C.UTF-8",
+        "MPLBACKEND": "agg",
+        "MPLCONFIGDIR": "/tmp/home/.matplotlib",
+        "IPYTHONDIR": "/tmp/home/.ipython",
+        "JUPYTER_CONFIG_DIR": "/tmp/home/.jupyter",
+        "JUPYTER_RUNTIME_DIR": "/tmp/home/.jupyter/runtime",
+        "PYTHONDONTWRITEBYTECODE": "1",
+        "PYTHONNOUSERSITE": "1",
+        "OPENBLAS_NUM_THREADS": "1",
+        "OMP_NUM_THREADS": "1",
+        "MKL_NUM_THREADS": "1",
+    }
+
+
+def _bwrap_args(python: str, *, workdir: Path, ipcdir: Path) -> list[str]:
+    namespaces = ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts", "--unshare-cgroup-try"]
+    if os.geteuid() == 0:
+        # no user namespace: setpriv inside switches to a real unprivileged user and drops every capability
+        args = ["bwrap", *namespaces, "--die-with-parent"]
+    else:
+        args = ["bwrap", "--unshare-user", *namespaces, "--die-with-parent", "--cap-drop", "ALL"]
+    made: set[str] = set()
+
+    def parents(path: str) -> list[str]:
+        """Create the folders above ``path`` traversable (bwrap would make them root-only)."""
+        out = []
+        parts = Path(path).parts[1:-1]
+        for k in range(1, len(parts) + 1):
+            d = "/" + "/".join(parts[:k])
+            if d not in made:
+                made.add(d)
+                out += ["--perms", "0755", "--dir", d]
+        return out
+
+    system = [p for p in ("/usr", "/bin", "/lib", "/lib64", "/sbin", "/etc/alternatives", "/etc/ld.so.cache",
+                          "/etc/fonts", "/etc/localtime", "/etc/passwd", "/etc/group", "/etc/nsswitch.conf")
+              if os.path.lexists(p)]
+    for path in [*system, *_python_roots(python)]:
+        args += [*parents(path), "--ro-bind", path, path]
+    args += ["--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--perms", "0777", "--dir", "/tmp/home"]
+    made.add("/tmp")
+    for path in (str(workdir), str(ipcdir)):
+        args += [*parents(path), "--bind", path, path]
+    args += ["--chdir", str(workdir), "--clearenv"]
+    for key, value in kernel_env_for_bwrap().items():
+        args += ["--setenv", key, value]
+    return args + ["--"]
+
+
+def kernel_env_for_bwrap() -> dict[str, str]:
+    return kernel_env(Options())
+
+
+@functools.lru_cache(maxsize=8)
+def _python_roots(python: str) -> tuple[str, ...]:
+    """Folders a Python needs to run: its prefix (a venv), its base installation, its site-packages."""
+    code = ("import sys, site, sysconfig; print(sys.prefix); print(sys.base_prefix); "
+            "print('\\n'.join(site.getsitepackages()))")
+    out = subprocess.run([python, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    roots = []
+    for p in out:
+        p = os.path.realpath(p)
+        if os.path.isdir(p) and not any(p == r or p.startswith(r + "/") for r in roots):
+            roots.append(p)
+    real = os.path.dirname(os.path.dirname(os.path.realpath(python)))
+    if real not in roots and not any(real.startswith(r + "/") for r in roots):
+        roots.append(real)
+    return tuple(roots)
