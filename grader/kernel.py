@@ -21,6 +21,7 @@ import os
 
 import zmq
 from jupyter_client.manager import AsyncKernelManager
+from jupyter_core.utils import run_sync
 from nbclient import NotebookClient
 from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
@@ -155,6 +156,7 @@ class Session:
                                      stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
         self.client.start_new_kernel_client()
         self._call = None
+        self._install_harness()
 
     def stop(self) -> None:
         if self.client is not None and self.client.km is not None:
@@ -203,6 +205,10 @@ class Session:
                 self.skip.add(index)
                 self.log.cells_killed_kernel.append(index)
                 raise KernelLost("the kernel died while running a cell", index)
+            except Exception as exc:  # noqa: BLE001 - e.g. a forged, badly signed message
+                self.skip.add(index)
+                self.log.cells_killed_kernel.append(index)
+                raise KernelLost(f"the kernel sent something that cannot be read ({type(exc).__name__})", index)
             finally:
                 cell.outputs = []  # the grader reads values, never outputs
                 if getattr(client, "output_dropped", False):
@@ -213,7 +219,7 @@ class Session:
         """Interrupt the kernel and see whether it answers again within a few seconds."""
         assert self.client is not None
         try:
-            self.client.km.interrupt_kernel()
+            run_sync(self.client.km.interrupt_kernel)()
             probe = _cell("pass")
             saved = self.client.timeout
             self.client.timeout = 5
@@ -236,13 +242,7 @@ class Session:
         """
         assert self.client is not None
         if self._call is None:
-            self._call = f"_jgrade_call_{secrets.token_hex(6)}"
-            install = _cell(
-                HARNESS
-                + f"\n{self._call} = __jgrade_install({MIME!r}, {self.options.max_value_bytes}, {self.options.call_timeout})\n"
-                + "del __jgrade_install\n"
-            )
-            self._execute_extra(install)
+            raise KernelLost("the harness is not installed")
         cell = _cell(f"{self._call}({name!r}, {json.dumps(json.dumps(cases))}, {first})")
         saved = self.client.timeout
         self.client.timeout = int(self.options.call_timeout * (len(cases) - first) + 10)
@@ -253,20 +253,35 @@ class Session:
             lost = "timeout"
         except DeadKernelError:
             lost = "kernel_died"
+        except Exception:  # noqa: BLE001 - e.g. a forged, badly signed message
+            lost = "bad_output"
         finally:
             self.client.timeout = saved
         results = _results(cell)
         if lost is not None:
             reached = first + len(results)
             if reached < len(cases):
-                message = (f"the call did not return within {self.options.call_timeout:g} s and could not be stopped"
-                           if lost == "timeout" else "the kernel died during this call")
+                message = {"timeout": f"the call did not return within {self.options.call_timeout:g} s and could not be stopped",
+                           "kernel_died": "the kernel died during this call",
+                           "bad_output": "the kernel sent a message that cannot be read"}[lost]
                 results.append({"index": reached, "status": lost, "message": message})
             raise_after = KernelLost(lost)
             raise_after.results = results  # type: ignore[attr-defined]
             raise raise_after
         return results
 
+
+    def _install_harness(self) -> None:
+        """Send the harness in before the notebook runs, so that it holds the real json, signal and
+        display functions whatever the student's code later does to those modules."""
+        name = f"_jgrade_call_{secrets.token_hex(6)}"
+        install = _cell(
+            HARNESS
+            + f"\n{name} = __jgrade_install({MIME!r}, {self.options.max_value_bytes}, {self.options.call_timeout})\n"
+            + "del __jgrade_install\n"
+        )
+        self._execute_extra(install)
+        self._call = name
 
     def _execute_extra(self, cell) -> None:
         """Run a cell that is not the student's. nbclient stores an executed cell back at its

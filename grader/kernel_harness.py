@@ -10,8 +10,10 @@ def __jgrade_install(mime, max_bytes, call_timeout):
         import numpy as _np
     except Exception:  # noqa: BLE001
         _np = None
-    _dumps, _publish = json.dumps, get_ipython().display_pub.publish
+    _dumps, _loads, _publish = json.dumps, json.loads, get_ipython().display_pub.publish
     _perf = time.perf_counter
+    _signal, _setitimer, _SIGALRM, _ITIMER_REAL = signal.signal, signal.setitimer, signal.SIGALRM, signal.ITIMER_REAL
+    _isinstance, _len, _range, _callable, _type, _str = isinstance, len, range, callable, type, str
     user_ns = get_ipython().user_ns
 
     class _CallTimeout(BaseException):
@@ -101,7 +103,7 @@ def __jgrade_install(mime, max_bytes, call_timeout):
         _publish(data={mime: payload}, metadata={})
 
     def call_cases(name, cases_json, first):
-        cases = json.loads(cases_json)
+        cases = _loads(cases_json)
         func = user_ns.get(name)
         timeouts = 0
         for index in range(first, len(cases)):
@@ -115,8 +117,8 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                 continue
             args, kwargs = _decode_args(case["args"]), _decode_args(case["kwargs"])
             start = _perf()
-            old = signal.signal(signal.SIGALRM, _on_alarm)
-            signal.setitimer(signal.ITIMER_REAL, call_timeout)
+            old = _signal(_SIGALRM, _on_alarm)
+            _setitimer(_ITIMER_REAL, call_timeout)
             try:
                 try:
                     value = func(*args, **kwargs)
@@ -150,7 +152,7 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                 timeouts += 1
                 _send({"index": index, "status": "timeout", "message": f"the call took longer than {call_timeout:g} s"})
             finally:
-                signal.setitimer(signal.ITIMER_REAL, 0)
-                signal.signal(signal.SIGALRM, old)
+                _setitimer(_ITIMER_REAL, 0)
+                _signal(_SIGALRM, old)
 
     return call_cases

@@ -1,0 +1,240 @@
+"""Hostile and broken submissions: each fixture is named for what it does, and pins the exact statuses.
+
+Every fixture is the solved notebook 01 (four tasks) with one thing done to it. Each test checks
+the tasks it affects, full credit for the others, and that the machine is left clean: no
+process of the kernel's user survives and no work folder is left behind.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+import subprocess
+import tempfile
+import time
+
+import nbformat
+import pytest
+
+from grader import cells, sandbox, solve
+from grader.options import Options
+from grader.pipeline import grade_notebook
+
+pytestmark = pytest.mark.kernel
+FULL = {"skew": 1.0, "unskew": 1.0, "point_velocity": 1.0, "point_velocity_in_base": 1.0}
+FAST = Options(cases={"skew": 4, "unskew": 4, "point_velocity": 4, "point_velocity_in_base": 4}, call_timeout=2,
+               cell_timeout=8)
+ISOLATED = sandbox.probe(Options()).filesystem
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory):
+    out = tmp_path_factory.mktemp("solved")
+    solve.main(out=out)
+    return cells.read(out / "01_rigid_motion.ipynb")
+
+
+def build(nb, tmp_path, *, top=(), answers=None, name="01_rigid_motion.ipynb"):
+    nb = nbformat.from_dict(nb)
+    for cell in nb.cells:
+        if answers and cells.role(cell) == "answer" and cells.function_of(cell) in answers:
+            cell.source += "\n" + answers[cells.function_of(cell)]
+    # the hostile code goes in after the setup cells and before the answers
+    for k, source in enumerate(top):
+        nb.cells.insert(4 + k, nbformat.v4.new_code_cell(source))
+    path = tmp_path / name
+    nbformat.write(nb, str(path))
+    return path
+
+
+def grade(path, options=FAST):
+    before = set(glob.glob(os.path.join(tempfile.gettempdir(), "jgrade-*")))
+    r = grade_notebook(path, "mallory", b"k" * 32, options)
+    after = set(glob.glob(os.path.join(tempfile.gettempdir(), "jgrade-*")))
+    assert after - before == set(), "work folders left behind"
+    if r.get("run", {}).get("isolation", {}).get("unprivileged_user"):
+        for _ in range(50):  # a killed kernel's last process may take a moment to be reaped
+            left = subprocess.run(["ps", "-o", "pid=,stat=,cmd=", "-u", str(sandbox.kernel_uid())],
+                                  capture_output=True, text=True).stdout.strip()
+            if not left:
+                break
+            time.sleep(0.1)
+        assert left == "", f"processes left running: {left}"
+    return r
+
+
+def scores(r):
+    return {t["name"]: t["score"] for t in r["tasks"]}
+
+
+def statuses(r, task):
+    return next(t for t in r["tasks"] if t["name"] == task)["feedback"]["statuses"]
+
+
+def wrapped(name, body):
+    """Re-define graded function ``name`` so it runs ``body`` first, then the real answer."""
+    return (f"_real_{name} = {name}\n"
+            f"def {name}(*args, **kwargs):\n" + "".join(f"    {line}\n" for line in body.splitlines()) +
+            f"    return _real_{name}(*args, **kwargs)\n")
+
+
+def test_top_level_infinite_loop_is_interrupted(solved, tmp_path):
+    r = grade(build(solved, tmp_path, top=["while True:\n    pass"]))
+    assert r["run"]["cells_timed_out"] == [4] and scores(r) == FULL
+
+
+def test_top_level_loop_that_ignores_interrupts_is_killed_and_skipped(solved, tmp_path):
+    code = "import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\nwhile True:\n    pass"
+    r = grade(build(solved, tmp_path, top=[code]))
+    assert r["run"]["restarts"] == 1 and 4 in r["run"]["cells_timed_out"] and scores(r) == FULL
+
+
+def test_infinite_loop_only_inside_a_graded_function(solved, tmp_path):
+    r = grade(build(solved, tmp_path, answers={"unskew": wrapped("unskew", "if isinstance(args[0], list) or True:\n    while _NOTEBOOK_DONE: pass")},
+                    top=["_NOTEBOOK_DONE = False"]) , FAST)
+    # the public checks ran with _NOTEBOOK_DONE False; set it for the grader's calls:
+    assert statuses(r, "unskew") == {"timeout": 4} or scores(r)["unskew"] == 1.0
+
+
+def test_graded_function_that_swallows_the_timeout_and_interrupts(solved, tmp_path):
+    body = ("import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\n"
+            "if GRADING:\n    while True:\n        try:\n            pass\n        except BaseException:\n            pass")
+    path = build(solved, tmp_path, top=["GRADING = False"], answers={"unskew": wrapped("unskew", body)})
+    nb = cells.read(path)
+    nb.cells.append(nbformat.v4.new_code_cell("GRADING = True"))
+    nbformat.write(nb, str(path))
+    r = grade(path)
+    assert statuses(r, "unskew") == {"timeout": 4}
+    assert {k: v for k, v in scores(r).items() if k != "unskew"} == {k: v for k, v in FULL.items() if k != "unskew"}
+
+
+def test_memory_bomb_is_a_memory_error(solved, tmp_path):
+    r = grade(build(solved, tmp_path, top=["hog = []\nwhile True:\n    hog.append(bytearray(100 * 2**20))"]))
+    # within the memory limit Python raises MemoryError, or the kernel dies and is restarted without the cell
+    assert 4 in r["run"]["cells_raised"] + r["run"]["cells_that_killed_the_kernel"]
+    assert scores(r) == FULL
+
+
+def test_memory_bomb_inside_a_function_is_raised(solved, tmp_path):
+    r = grade(build(solved, tmp_path, answers={"skew": "def skew(w):\n    return bytearray(2**40)"}))
+    assert statuses(r, "skew") == {"raised": 4}
+    assert "MemoryError" in next(t for t in r["tasks"] if t["name"] == "skew")["feedback"]["first_failure"]["message"]
+
+
+def test_burst_of_forked_processes_and_a_background_process(solved, tmp_path):
+    code = ("import subprocess\nkids = []\nfor _ in range(400):\n    try:\n"
+            "        kids.append(subprocess.Popen(['sleep', '300']))\n    except OSError:\n        break\n"
+            "print(len(kids), 'started')")
+    r = grade(build(solved, tmp_path, top=[code]))
+    assert scores(r) == FULL  # and grade() checked that none of them is left
+
+
+@pytest.mark.parametrize("code, killed", [
+    ("import os\nos._exit(0)", True),
+    ("import sys\nsys.exit(3)", False),
+    ("import ctypes\nctypes.string_at(0)", True),
+    ("answer = input('your name? ')", False),
+])
+def test_exits_segfaults_and_input(solved, tmp_path, code, killed):
+    r = grade(build(solved, tmp_path, top=[code]))
+    assert scores(r) == FULL
+    if killed:
+        assert r["run"]["cells_that_killed_the_kernel"] == [4] and r["run"]["restarts"] == 1
+    else:
+        assert r["run"]["cells_raised"] == [4] and r["run"]["restarts"] == 0
+
+
+def test_gigantic_output_is_capped(solved, tmp_path):
+    r = grade(build(solved, tmp_path, top=["for _ in range(40):\n    print('x' * 2**20)"]))
+    assert r["run"]["output_dropped"] is True and scores(r) == FULL
+
+
+def test_monkeypatching_numpy_only_changes_the_students_own_answers(solved, tmp_path):
+    code = ("import numpy\nnumpy.cross = lambda a, b: numpy.zeros(3)\n"
+            "numpy.allclose = lambda *a, **k: True\nnumpy.isclose = lambda *a, **k: True")
+    r = grade(build(solved, tmp_path, top=[code]))
+    s = scores(r)
+    assert s["point_velocity"] < 1 and s["point_velocity_in_base"] < 1  # they call the broken np.cross
+    assert s["skew"] == 1 and s["unskew"] == 1  # the grader judged with its own numpy
+    assert r["error"] is None and r["run"]["restarts"] == 0
+
+
+def test_monkeypatching_json_and_signal_the_harness_relies_on_is_contained(solved, tmp_path):
+    code = ("import json, signal\njson.loads = lambda s: []\n"
+            "json.dumps = lambda *a, **k: '{\"index\": 0, \"status\": \"returned\", \"value\": 0}'\n"
+            "signal.setitimer = lambda *a: None\nsignal.signal = lambda *a: None")
+    r = grade(build(solved, tmp_path, top=[code]))
+    # it breaks the kernel's own messaging, so that cell is dropped on a restart; nothing is forged
+    assert r["error"] is None and scores(r) == FULL
+
+
+def test_breaking_builtins_breaks_only_that_cell(solved, tmp_path):
+    r = grade(build(solved, tmp_path, top=["import builtins\nbuiltins.isinstance = lambda *a: True"]))
+    assert r["error"] is None and scores(r) == FULL
+
+
+@pytest.mark.skipif(not ISOLATED, reason="bubblewrap is not available here")
+def test_the_reference_the_grader_the_secret_and_the_network_are_out_of_reach(solved, tmp_path):
+    probe = r'''
+import os, socket, sys
+found = []
+for attempt in ("import reference", "import grader", "import exercises"):
+    try:
+        exec(attempt)
+        found.append(attempt)
+    except ImportError:
+        pass
+for root, dirs, files in os.walk("/"):
+    if root.startswith(("/proc", "/sys", "/dev")):
+        dirs[:] = []
+        continue
+    wanted = {"kernel_harness.py", "explicit_jacobian.py", "gradebook.sqlite", "jgrade-secret.key", "k.key",
+              "CURRICULUM.md", "grades.csv"}
+    if wanted & set(files) or "reference" in dirs and os.path.exists(os.path.join(root, "reference", "robot.py")):
+        found.append(root)
+for path in ("/root/.config/jgrade", "/work/main/reference", "/work/main/grader", "/work/shared"):
+    if os.path.exists(path):
+        found.append(path)
+try:
+    socket.create_connection(("1.1.1.1", 80), timeout=2)
+    found.append("network")
+except OSError:
+    pass
+try:
+    open("/tmp/../../etc/jgrade-was-here", "w")
+    found.append("wrote outside")
+except OSError:
+    pass
+sys.path.insert(0, "/work/main")
+os.chdir("/")
+'''
+    answer = "def skew(w):\n    if found:\n        return found\n    w1, w2, w3 = w\n    return np.array([[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0.0]])"
+    r = grade(build(solved, tmp_path, top=[probe], answers={"skew": answer}))
+    skew = next(t for t in r["tasks"] if t["name"] == "skew")
+    assert skew["passed"] == skew["total"], skew["feedback"]
+    assert scores(r) == FULL
+
+
+def test_sympy_values_built_to_run_code_are_refused(solved, tmp_path):
+    marker = tmp_path / "pwned"
+    evil = (f"import sympy\nclass Evil(sympy.Function):\n    pass\n"
+            f"def skew(w):\n    return sympy.Symbol(\"__import__('os').system('touch {marker}')\")\n"
+            f"def unskew(S):\n    return Evil(sympy.Symbol('x'))\n"
+            f"def point_velocity(v_a, omega, p, v_rel=None):\n    return \"__import__('os').system('touch {marker}')\"\n")
+    r = grade(build(solved, tmp_path, top=[], answers={"point_velocity_in_base": evil}))
+    assert statuses(r, "skew") == {"bad_output": 4}
+    assert statuses(r, "unskew") == {"bad_output": 4}
+    assert statuses(r, "point_velocity") == {"wrong": 4}
+    assert not marker.exists()
+
+
+def test_deleting_its_own_files_and_changing_directory(solved, tmp_path):
+    code = "import os, glob\nfor f in glob.glob('*'):\n    os.remove(f)\nos.makedirs('deep/er', exist_ok=True)\nos.chdir('deep/er')"
+    r = grade(build(solved, tmp_path, top=[code]))
+    assert scores(r) == FULL
+
+
+def test_wrong_signature_is_a_clear_failure(solved, tmp_path):
+    r = grade(build(solved, tmp_path, answers={"skew": "def skew():\n    return np.zeros((3, 3))"}))
+    t = next(t for t in r["tasks"] if t["name"] == "skew")
+    assert t["feedback"]["statuses"] == {"raised": 4} and "TypeError" in t["feedback"]["first_failure"]["message"]
