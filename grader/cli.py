@@ -29,6 +29,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--cell-timeout", type=float, default=DEFAULT.cell_timeout, help="seconds per notebook cell")
     p.add_argument("--call-timeout", type=float, default=DEFAULT.call_timeout, help="seconds per call of a function")
     p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: OUT/gradebook.sqlite)")
+    p.add_argument("--no-sandbox", action="store_true",
+                   help="run kernels without bubblewrap (they can then read this machine's files; see SECURITY.md)")
+    p.add_argument("--memory-mib", type=int, default=DEFAULT.memory_mib, help="address-space limit of a kernel")
+    p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
     args = parser.parse_args(argv)
     if args.command == "demo":
         from grader import demo
@@ -46,7 +50,8 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as exc:
             parser.error(str(exc))
         options = DEFAULT.with_(workers=args.workers, force=args.force, cases=cases, cell_timeout=args.cell_timeout,
-                                call_timeout=args.call_timeout, gradebook=args.gradebook)
+                                call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
+                                memory_mib=args.memory_mib, max_processes=args.max_processes)
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
                           options=options)
     if args.command == "solve":

@@ -179,6 +179,7 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
             items = planned[task.name]
             wire = [p.wire for p in items]
             first = 0
+            unstoppable = False
             while first < len(items) and out_of_restarts is None:
                 try:
                     raws = session.call(task.name, wire, first)
@@ -192,15 +193,28 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
                 first = first + len(raws)
                 if lost is None:
                     break
+                if lost.reason == "timeout":
+                    unstoppable = True  # it defeats the per-call alarm: do not spend a restart on each case
                 if session.log.restarts >= options.max_restarts:
                     out_of_restarts = f"the kernel had to be restarted {session.log.restarts} times; grading stopped"
                     break
                 session.restart()
                 out_of_restarts = _run_with_restarts(session, options)
+                if unstoppable:
+                    break
             done = {r.index for r in results[task.name]}
             for i in range(len(items)):
-                if i not in done:
-                    results[task.name].append(CaseResult(i, "kernel_died", out_of_restarts or "not reached"))
+                if i in done:
+                    continue
+                if out_of_restarts:
+                    results[task.name].append(CaseResult(i, "kernel_died", out_of_restarts))
+                elif unstoppable:
+                    results[task.name].append(CaseResult(
+                        i, "timeout", "not run: an earlier case of this task hung and could not be stopped"))
+                else:
+                    results[task.name].append(CaseResult(
+                        i, "bad_output", "no result came back for this case (the notebook may have removed or "
+                        "replaced what the grader uses to call its functions)"))
             results[task.name].sort(key=lambda r: r.index)
     finally:
         session.close()

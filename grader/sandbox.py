@@ -78,6 +78,53 @@ def _bwrap_works(bwrap: str) -> bool:
 
 
 def probe(options: Options) -> Isolation:
+    """What is in force for kernels started with ``options``, checked by starting a Python that way."""
+    return _probe(options.sandbox, str(options.kernel_python or ""), options.memory_mib, options.max_processes,
+                  options.max_file_mib, options.cpu_seconds)
+
+
+@functools.lru_cache(maxsize=16)
+def _probe(use_sandbox: bool, python: str, memory_mib: int, max_processes: int, max_file_mib: int,
+           cpu_seconds: int) -> Isolation:
+    options = Options(sandbox=use_sandbox, kernel_python=Path(python) if python else None, memory_mib=memory_mib,
+                      max_processes=max_processes, max_file_mib=max_file_mib, cpu_seconds=cpu_seconds)
+    isolation = _mechanisms(options)
+    problem = _self_test(options, isolation)
+    if problem and isolation.filesystem:
+        reduced = Isolation(filesystem=False, network=False, processes=False, unprivileged_user=False,
+                            rlimits=isolation.rlimits, clean_environment=isolation.clean_environment,
+                            missing=(*isolation.missing, f"a sandboxed kernel would not start here ({problem}); "
+                                     "kernels run without the sandbox: they can read this machine's files"))
+        if not _self_test(options, reduced):
+            return reduced
+    return isolation
+
+
+def _self_test(options: Options, isolation: Isolation) -> str | None:
+    """Start the kernel's Python exactly as a kernel would be started; ``None`` when it works."""
+    import tempfile
+
+    work = Path(tempfile.mkdtemp(prefix="jgrade-probe-"))
+    ipc = Path(tempfile.mkdtemp(prefix="jgrade-probe-ipc-"))
+    try:
+        if isolation.unprivileged_user:
+            for d in (work, ipc):
+                os.chown(d, kernel_uid(), kernel_uid())
+        cmd = command(options, isolation, workdir=work, ipcdir=ipc, connection_file=ipc / "c.json")
+        cmd = cmd[:-4] + ["-c", "import numpy, sympy, matplotlib, ipykernel, zmq; open('ok', 'w').write('ok')"]
+        env = kernel_env(options) if isolation.filesystem else {**os.environ, "HOME": str(work)}
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=work, env=env)
+        if r.returncode != 0 or not (work / "ok").exists():
+            return (r.stderr.strip().splitlines() or [f"exit status {r.returncode}"])[-1][:200]
+        return None
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return str(exc)[:200]
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+        shutil.rmtree(ipc, ignore_errors=True)
+
+
+def _mechanisms(options: Options) -> Isolation:
     missing = []
     bwrap = shutil.which("bwrap")
     sandbox = bool(options.sandbox and bwrap and _bwrap_works(bwrap))
@@ -167,10 +214,13 @@ def _bwrap_args(python: str, *, workdir: Path, ipcdir: Path) -> list[str]:
     system = [p for p in ("/usr", "/bin", "/lib", "/lib64", "/sbin", "/etc/alternatives", "/etc/ld.so.cache",
                           "/etc/fonts", "/etc/localtime", "/etc/passwd", "/etc/group", "/etc/nsswitch.conf")
               if os.path.lexists(p)]
-    for path in [*system, *_python_roots(python)]:
+    for path in system:
         args += [*parents(path), "--ro-bind", path, path]
+    # the private /tmp comes before the binds that may live under it (a checkout in /tmp, say)
     args += ["--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--perms", "0777", "--dir", "/tmp/home"]
     made.add("/tmp")
+    for path in _python_roots(python):
+        args += [*parents(path), "--ro-bind", path, path]
     for path in (str(workdir), str(ipcdir)):
         args += [*parents(path), "--bind", path, path]
     args += ["--chdir", str(workdir), "--clearenv"]

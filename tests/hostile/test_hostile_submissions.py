@@ -7,7 +7,6 @@ process of the kernel's user survives and no work folder is left behind.
 
 from __future__ import annotations
 
-import glob
 import os
 import subprocess
 import tempfile
@@ -48,10 +47,14 @@ def build(nb, tmp_path, *, top=(), answers=None, name="01_rigid_motion.ipynb"):
 
 
 def grade(path, options=FAST):
-    before = set(glob.glob(os.path.join(tempfile.gettempdir(), "jgrade-*")))
-    r = grade_notebook(path, "mallory", b"k" * 32, options)
-    after = set(glob.glob(os.path.join(tempfile.gettempdir(), "jgrade-*")))
-    assert after - before == set(), "work folders left behind"
+    scratch = path.parent / "scratch"  # the grader's temporary folders go here, and must be gone after
+    scratch.mkdir()
+    saved, tempfile.tempdir = tempfile.tempdir, str(scratch)
+    try:
+        r = grade_notebook(path, "mallory", b"k" * 32, options)
+    finally:
+        tempfile.tempdir = saved
+    assert os.listdir(scratch) == [], "work folders left behind"
     if r.get("run", {}).get("isolation", {}).get("unprivileged_user"):
         for _ in range(50):  # a killed kernel's last process may take a moment to be reaped
             left = subprocess.run(["ps", "-o", "pid=,stat=,cmd=", "-u", str(sandbox.kernel_uid())],
@@ -89,22 +92,30 @@ def test_top_level_loop_that_ignores_interrupts_is_killed_and_skipped(solved, tm
     assert r["run"]["restarts"] == 1 and 4 in r["run"]["cells_timed_out"] and scores(r) == FULL
 
 
+def grading_flag(path):
+    """Add a last cell that sets GRADING, so code can misbehave only when the grader calls it."""
+    nb = cells.read(path)
+    nb.cells.append(nbformat.v4.new_code_cell("GRADING = True"))
+    nbformat.write(nb, str(path))
+    return path
+
+
 def test_infinite_loop_only_inside_a_graded_function(solved, tmp_path):
-    r = grade(build(solved, tmp_path, answers={"unskew": wrapped("unskew", "if isinstance(args[0], list) or True:\n    while _NOTEBOOK_DONE: pass")},
-                    top=["_NOTEBOOK_DONE = False"]) , FAST)
-    # the public checks ran with _NOTEBOOK_DONE False; set it for the grader's calls:
-    assert statuses(r, "unskew") == {"timeout": 4} or scores(r)["unskew"] == 1.0
+    path = grading_flag(build(solved, tmp_path, top=["GRADING = False"],
+                              answers={"unskew": wrapped("unskew", "while GRADING:\n    pass")}))
+    r = grade(path)
+    assert statuses(r, "unskew") == {"timeout": 4}
+    assert r["run"]["restarts"] == 0  # the per-call alarm stopped it inside the kernel
+    assert {k: v for k, v in scores(r).items() if k != "unskew"} == {k: v for k, v in FULL.items() if k != "unskew"}
 
 
 def test_graded_function_that_swallows_the_timeout_and_interrupts(solved, tmp_path):
     body = ("import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\n"
-            "if GRADING:\n    while True:\n        try:\n            pass\n        except BaseException:\n            pass")
-    path = build(solved, tmp_path, top=["GRADING = False"], answers={"unskew": wrapped("unskew", body)})
-    nb = cells.read(path)
-    nb.cells.append(nbformat.v4.new_code_cell("GRADING = True"))
-    nbformat.write(nb, str(path))
+            "while GRADING:\n    try:\n        while True:\n            pass\n    except BaseException:\n        continue")
+    path = grading_flag(build(solved, tmp_path, top=["GRADING = False"], answers={"unskew": wrapped("unskew", body)}))
     r = grade(path)
     assert statuses(r, "unskew") == {"timeout": 4}
+    assert r["run"]["restarts"] == 1  # one restart for the whole task, not one per case
     assert {k: v for k, v in scores(r).items() if k != "unskew"} == {k: v for k, v in FULL.items() if k != "unskew"}
 
 
