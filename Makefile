@@ -6,11 +6,12 @@ STAMP  := $(VENV)/.installed
 KVENV  := .venv-kernel
 KSTAMP := $(KVENV)/.installed
 
-.PHONY: help setup kernel-env test test-fast demo lab notebooks clean
+.PHONY: help setup kernel-env test test-fast validate demo lab notebooks clean
 
 help:
 	@echo "make demo   grade the bundled sample submissions and show the results"
 	@echo "make test   run every test"
+	@echo "make validate  prove the course: solutions full marks, mistakes caught, data current"
 	@echo "make lab    open the student notebooks in JupyterLab"
 	@echo "make notebooks  refresh the notebooks' given and check cells after changing exercises/"
 
@@ -37,6 +38,9 @@ test: $(STAMP) $(KSTAMP)
 
 test-fast: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m pytest -m "not kernel"
+
+validate: $(STAMP) $(KSTAMP)
+	$(BIN)/jgrade validate
 
 demo: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m grader demo

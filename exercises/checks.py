@@ -196,7 +196,18 @@ def matches_mistake(kind, expected, wrong, got, **knobs):
         return _vanishing_pattern(expected, wrong) == _vanishing_pattern(expected, got) is not None
     if kind == "unit_left_null":
         return allclose_up_to_sign(wrong, got)[0]
+    if kind == "allclose" and _same_with_nans(wrong, got, **knobs):
+        return True  # NaN where the mistake gives NaN (a literal sqrt of a negative number, say)
     return compare(kind, wrong, got, **knobs)[0]
+
+
+def _same_with_nans(a, b, rtol=1e-6, atol=1e-8):
+    try:
+        x, y = _squeeze(np.asarray(a, dtype=float)), _squeeze(np.asarray(b, dtype=float))
+    except (TypeError, ValueError):
+        return False
+    return x.shape == y.shape and bool(np.isnan(x).any()) and bool(
+        np.allclose(y, x, rtol=rtol, atol=atol, equal_nan=True))
 
 
 def _vanishing_pattern(expected, exprs):

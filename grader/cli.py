@@ -33,6 +33,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="run kernels without bubblewrap (they can then read this machine's files; see SECURITY.md)")
     p.add_argument("--memory-mib", type=int, default=DEFAULT.memory_mib, help="address-space limit of a kernel")
     p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
+    p = sub.add_parser("validate", help="prove the course: solutions score full marks, mistakes are caught, data is current")
+    p.add_argument("--students", type=int, default=20, help="students' worth of hidden cases per task")
     args = parser.parse_args(argv)
     if args.command == "demo":
         from grader import demo
@@ -54,6 +56,10 @@ def main(argv: list[str] | None = None) -> int:
                                 memory_mib=args.memory_mib, max_processes=args.max_processes)
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
                           options=options)
+    if args.command == "validate":
+        from grader import validate
+
+        return validate.main(students=args.students)
     if args.command == "solve":
         from grader import solve
 

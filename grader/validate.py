@@ -1,0 +1,179 @@
+"""``jgrade validate``: prove the course before it is released.
+
+* every solved notebook scores full marks on many students' hidden cases, and every released
+  notebook scores zero (both run in real kernels);
+* every known-wrong answer of every task loses on its own task and is named there; a student
+  (seed) whose cases cannot tell a mistake from the right answer is reported;
+* the public check data stored in the notebooks is what the reference gives today;
+* the hidden-case generators cover what the curriculum promises, counted per category.
+
+Exit status 0 only when all of this holds.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+from collections import Counter
+from pathlib import Path
+
+from exercises.catalog import EXERCISES
+from exercises.checks import compare
+
+from . import cells, release, solve
+from .kernel import HARNESS, MIME, KernelLost, Session
+from .options import Options
+from .pipeline import judge, plan
+from .seeds import seed_label
+
+SECRET = b"jgrade-validate-secret-not-for-grading"
+
+
+def main(*, students: int = 20, stream=sys.stdout) -> int:
+    problems: list[str] = []
+    say = lambda text="": print(text, file=stream, flush=True)  # noqa: E731
+    names = [f"student-{k:02d}" for k in range(1, students + 1)]
+    say(f"validating the course on {students} students' hidden cases per task")
+    plans = {ex.name: {s: plan(ex, SECRET, s, Options()) for s in names} for ex in EXERCISES.values()}
+
+    say("\n1. solved notebooks score full marks; released notebooks score zero")
+    with tempfile.TemporaryDirectory() as tmp:
+        solve.main(out=Path(tmp) / "solved")
+        release.main(out=Path(tmp) / "released")
+        for ex in EXERCISES.values():
+            for kind, want_full in (("solved", True), ("released", False)):
+                nb = cells.read(Path(tmp) / kind / f"{ex.name}.ipynb")
+                bad = _run_kernel(nb, ex, plans[ex.name], names if want_full else names[:1], want_full)
+                line = f"   {ex.name} {kind}: " + ("ok" if not bad else f"{len(bad)} problem(s)")
+                say(line)
+                problems += [f"{ex.name} {kind}: {b}" for b in bad[:5]]
+
+    say("\n2. every known-wrong answer loses on its own task and is named")
+    for ex in EXERCISES.values():
+        for task in ex.tasks:
+            for mistake in task.mistakes:
+                caught, named, unseen = 0, 0, []
+                for s in names:
+                    items = plans[ex.name][s][task.name]
+                    sent = _in_process(mistake.wrong, task.name, [p.wire for p in items])
+                    verdicts = [judge(task, items[r["index"]], r) for r in sent]
+                    lost = [v for v in verdicts if v.status != "passed"]
+                    caught += bool(lost)
+                    named += any(v.mistake == mistake.name for v in lost)
+                    if not lost:
+                        unseen.append(f"{s} ({seed_label(SECRET, s, ex.name)})")
+                status = "ok" if caught == students and named == students else "WEAK"
+                say(f"   {task.name}: '{mistake.name}' caught for {caught}/{students}, named for {named}/{students} [{status}]")
+                if unseen:
+                    problems.append(f"{task.name}: '{mistake.name}' passes every case of {', '.join(unseen[:3])}")
+                elif named < students:
+                    problems.append(f"{task.name}: '{mistake.name}' is caught but not always named")
+
+    say("\n3. public check data in the notebooks matches the reference")
+    for path, ex in cells.course_notebooks():
+        committed = cells.read(path)
+        fresh = cells.refresh(cells.read(path), ex)
+        stale = [cells.role(a) for a, b in zip(committed.cells, fresh.cells) if a.source != b.source]
+        say(f"   {path.name}: " + ("ok" if not stale else f"stale {', '.join(sorted(set(stale)))} cell(s)"))
+        if stale:
+            problems.append(f"{path.name}: stale {', '.join(sorted(set(stale)))}; run `make notebooks`")
+
+    say("\n4. the hidden cases cover what the curriculum promises")
+    for line, problem in _coverage(plans, names):
+        say(f"   {line}")
+        if problem:
+            problems.append(problem)
+
+    say("")
+    if problems:
+        say(f"FAILED: {len(problems)} problem(s)")
+        for p in problems:
+            say(f" - {p}")
+        return 1
+    say("the course is valid")
+    return 0
+
+
+def _run_kernel(nb, ex, student_plans, names, want_full) -> list[str]:
+    """Run ``nb`` once; call every task on the cases of ``names``; list what is not as wanted."""
+    bad: list[str] = []
+    session = Session(nb, Options())
+    try:
+        session.start()
+        session.run_notebook()
+        for task in ex.tasks:
+            items = [p for s in names for p in student_plans[s][task.name]]
+            owners = [s for s in names for _ in student_plans[s][task.name]]
+            try:
+                raws = session.call(task.name, [p.wire for p in items])
+            except KernelLost as exc:
+                bad.append(f"{task.name}: the kernel was lost ({exc.reason})")
+                continue
+            for r in raws:
+                v = judge(task, items[r["index"]], r)
+                if want_full and v.status != "passed":
+                    bad.append(f"{task.name} fails for {owners[r['index']]} "
+                               f"({seed_label(SECRET, owners[r['index']], ex.name)}), case "
+                               f"'{items[r['index']].case.label}': {v.status} {v.message[:120]}")
+                if not want_full and v.status == "passed":
+                    bad.append(f"{task.name}: the unanswered notebook passes case '{items[r['index']].case.label}'")
+            if len(raws) < len(items):
+                bad.append(f"{task.name}: only {len(raws)} of {len(items)} cases came back")
+    finally:
+        session.close()
+    return bad
+
+
+def _in_process(func, name: str, wire: list[dict]) -> list[dict]:
+    """The kernel harness, run in this process on a known-wrong function (no student code involved)."""
+
+    class _Pub:
+        def __init__(self):
+            self.sent = []
+            self.display_pub = self
+            self.user_ns = {name: func}
+
+        def publish(self, data, metadata=None):
+            payload = data[MIME]
+            self.sent.append(json.loads(payload) if isinstance(payload, str) else payload)
+
+    ip = _Pub()
+    ns = {"get_ipython": lambda: ip}
+    exec(compile(HARNESS, "kernel_harness", "exec"), ns)
+    ns["__jgrade_install"](MIME, Options().max_value_bytes, Options().call_timeout)(name, json.dumps(wire), 0)
+    return ip.sent
+
+
+def _coverage(plans, names):
+    """Counts per category of the hidden cases, and what is missing."""
+    robot_tags: Counter = Counter()
+    other: dict[str, Counter] = {}
+    for ex_name, by_student in plans.items():
+        for s in names:
+            for task, items in by_student[s].items():
+                for p in items:
+                    c = p.case
+                    if any(t.startswith("n=") for t in c.tags):
+                        robot_tags.update(c.tags)
+                    elif task == "representation_singular":
+                        key = c.label
+                    else:
+                        key = c.label.split(" at ")[0].split(",")[0]
+                        other.setdefault(task, Counter())[key] += 1
+    wanted = [f"n={n}" for n in range(2, 8)] + ["R", "P", "mixed", "random", "zero", "singular", "tool", "no-tool"]
+    line = "robot cases: " + ", ".join(f"{t} {robot_tags[t]}" for t in wanted)
+    missing = [t for t in wanted if robot_tags[t] == 0]
+    yield line, (f"robot cases never draw: {', '.join(missing)}" if missing else None)
+    promised = {
+        "E_position": ("cartesian", "cylindrical", "spherical"),
+        "E_rotation": ("euler_zyz", "euler_zyx", "quaternion", "direction_cosines"),
+        "representation_singular": ("euler_zyz at a representation singularity", "euler_zyx at a representation singularity"),
+    }
+    for task, counts in sorted(other.items()):
+        shown = ", ".join(f"{k} {v}" for k, v in counts.most_common(6))
+        problem = None
+        for want in promised.get(task, ()):
+            if not any(k.startswith(want) for k in counts):
+                problem = f"{task}: no case of kind {want!r}"
+        yield f"{task}: {shown}" + (" ..." if len(counts) > 6 else ""), problem
