@@ -91,6 +91,16 @@ def test_statuses_for_broken_answers():
     assert {v.status for v in status_of(lambda w: "skew")} == {"wrong"}
     huge = status_of(lambda w: np.zeros(10_000_000))
     assert {v.status for v in huge} == {"bad_output"} and "too large" in huge[0].message
+    class Sneaky:  # claims to equal anything, and to be an array
+        def __eq__(self, other):
+            return True
+
+        def __array__(self, dtype=None, copy=None):
+            return np.eye(3)
+
+    assert {v.status for v in status_of(lambda w: Sneaky())} == {"bad_output"}
+    assert {v.status for v in status_of(lambda w: float("inf"))} == {"wrong"}
+    assert {v.status for v in status_of(lambda w: [[1, 2], [3]])} == {"wrong"}  # ragged
     # an ndarray subclass and a list of lists are graded by value
     class Sub(np.ndarray):
         pass

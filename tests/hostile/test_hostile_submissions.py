@@ -160,6 +160,13 @@ def test_gigantic_output_is_capped(solved, tmp_path):
     assert r["run"]["output_dropped"] is True and scores(r) == FULL
 
 
+def test_one_gigantic_message_cannot_flood_the_grader(solved, tmp_path):
+    code = ("from IPython.display import display\n"
+            "display({'text/plain': 'x' * (64 * 2**20)}, raw=True)")
+    r = grade(build(solved, tmp_path, top=[code]))
+    assert r["error"] is None and scores(r) == FULL
+
+
 def test_monkeypatching_numpy_only_changes_the_students_own_answers(solved, tmp_path):
     code = ("import numpy\nnumpy.cross = lambda a, b: numpy.zeros(3)\n"
             "numpy.allclose = lambda *a, **k: True\nnumpy.isclose = lambda *a, **k: True")
