@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 KVENV  := .venv-kernel
 KSTAMP := $(KVENV)/.installed
 
-.PHONY: help setup kernel-env test test-fast validate demo lab notebooks clean
+.PHONY: help setup kernel-env test test-fast validate bench demo lab notebooks clean
 
 help:
 	@echo "make demo   grade the bundled sample submissions and show the results"
@@ -41,6 +41,9 @@ test-fast: $(STAMP) $(KSTAMP)
 
 validate: $(STAMP) $(KSTAMP)
 	$(BIN)/jgrade validate
+
+bench: $(STAMP) $(KSTAMP)
+	$(BIN)/jgrade bench
 
 demo: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m grader demo

@@ -33,6 +33,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="run kernels without bubblewrap (they can then read this machine's files; see SECURITY.md)")
     p.add_argument("--memory-mib", type=int, default=DEFAULT.memory_mib, help="address-space limit of a kernel")
     p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
+    p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
+    p.add_argument("--students", type=int, default=40, help="students in the class batch")
+    p.add_argument("--repeat", type=int, default=3, help="repetitions of each timing (the median is shown)")
     p = sub.add_parser("validate", help="prove the course: solutions score full marks, mistakes are caught, data is current")
     p.add_argument("--students", type=int, default=20, help="students' worth of hidden cases per task")
     args = parser.parse_args(argv)
@@ -56,6 +59,10 @@ def main(argv: list[str] | None = None) -> int:
                                 memory_mib=args.memory_mib, max_processes=args.max_processes)
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
                           options=options)
+    if args.command == "bench":
+        from grader import bench
+
+        return bench.main(students=args.students, repeat=args.repeat)
     if args.command == "validate":
         from grader import validate
 

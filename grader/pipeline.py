@@ -148,10 +148,20 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
     return CaseResult(index, "wrong", why)
 
 
-def grade_notebook(path: Path, student: str, secret: bytes, options: Options) -> dict:
-    """Grade one submitted notebook; always returns a result, with ``error`` set when it could not be graded."""
+def grade_notebook(path: Path, student: str, secret: bytes, options: Options, timings: dict | None = None) -> dict:
+    """Grade one submitted notebook; always returns a result, with ``error`` set when it could not be graded.
+
+    ``timings``, when given, receives the seconds spent per phase (for ``make bench``); they are
+    kept out of the result so that a regrade is byte-identical.
+    """
     path = Path(path)
     started = time.perf_counter()
+    clock = timings if timings is not None else {}
+
+    def lap(phase: str, since: float) -> float:
+        now = time.perf_counter()
+        clock[phase] = clock.get(phase, 0.0) + now - since
+        return now
     base = {"student": student, "notebook": path.stem, "score": 0.0, "max_score": 0.0, "tasks": [],
             "error": None, "seed": None, "grader_version": __version__, "file": path.name}
     try:
@@ -165,7 +175,9 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
             pass
         return base
     base.update(notebook=exercise.name, max_score=exercise.max_score, seed=seed_label(secret, student, exercise.name))
+    t = lap("load", started)
     planned = plan(exercise, secret, student, options)
+    t = lap("plan", t)
     session = Session(nb, options)
     results: dict[str, list[CaseResult]] = {t.name: [] for t in exercise.tasks}
     out_of_restarts = None
@@ -174,7 +186,9 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
             session.start()
         except Exception as exc:  # noqa: BLE001 - no kernel at all is an infrastructure failure
             raise RuntimeError(f"could not start a kernel ({options.kernel_name}): {exc}") from exc
+        t = lap("kernel_start", t)
         out_of_restarts = _run_with_restarts(session, options)
+        t = lap("notebook_run", t)
         for task in exercise.tasks:
             items = planned[task.name]
             wire = [p.wire for p in items]
@@ -187,9 +201,11 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
                 except KernelLost as exc:
                     raws = getattr(exc, "results", [])
                     lost = exc
+                t = lap("calls", t)
                 for raw in raws:
                     if first <= raw["index"] < len(items):
                         results[task.name].append(judge(task, items[raw["index"]], raw))
+                t = lap("judging", t)
                 first = first + len(raws)
                 if lost is None:
                     break
@@ -218,6 +234,7 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options) ->
             results[task.name].sort(key=lambda r: r.index)
     finally:
         session.close()
+        t = lap("kernel_stop", t)
     tasks = [_task_result(t, planned[t.name], results[t.name]) for t in exercise.tasks]
     base.update(tasks=tasks, score=round(sum(t["score"] for t in tasks), 6))
     base["run"] = {"cells_run": session.log.cells_run, "cells_raised": session.log.cells_raised,

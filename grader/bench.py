@@ -1,0 +1,130 @@
+"""``make bench``: how fast grading is, as ratios against plain execution measured in the same run.
+
+Measured, on this machine, one after the other:
+
+1. the floor: a kernel started, given the notebooks' imports, and stopped;
+2. bare execution of each solved notebook with nbclient (what nbgrader and otter pay to run it);
+3. grading each solved notebook alone, every hidden case included, with the time per phase;
+4. a class of ``students`` x 6 notebooks, with 1 worker and with every core.
+
+Ratios: grading / bare execution per notebook, the class's time per notebook / bare execution
+per notebook, and the speed-up from 1 worker to all cores.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import resource
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+from exercises.catalog import EXERCISES
+
+from . import batch, cells, sandbox, solve
+from .kernel import Session
+from .options import Options
+from .pipeline import grade_notebook
+
+SECRET = b"jgrade-bench-secret-0123456789abcdef"
+SETUP = "import numpy as np\nimport sympy as sp\nimport matplotlib.pyplot as plt\n%matplotlib inline"
+
+
+def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
+    say = lambda text="": print(text, file=stream, flush=True)  # noqa: E731
+    cores = os.cpu_count() or 1
+    iso = sandbox.probe(Options())
+    say(f"machine: {platform.machine()}, {cores} cores, Python {platform.python_version()}, {platform.platform()}")
+    say(iso.describe())
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        solve.main(out=tmp / "solved")
+        solved = {p.stem: p for p in sorted((tmp / "solved").glob("*.ipynb"))}
+
+        say("\n1. floor: start a kernel, import numpy/sympy/matplotlib, stop")
+        floor_bare = _median(repeat, lambda: _bare(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(SETUP)])))
+        floor_grader = _median(repeat, lambda: _session_floor())
+        say(f"   nbclient, default kernel: {floor_bare:.2f} s; the grader's kernel (sandboxed): {floor_grader:.2f} s")
+
+        say("\n2. bare nbclient execution of each solved notebook (default kernel)")
+        bare = {}
+        for name, path in solved.items():
+            bare[name] = _median(repeat, lambda p=path: _bare(cells.read(p)))
+            say(f"   {name}: {bare[name]:.2f} s")
+        bare_mean = statistics.mean(bare.values())
+
+        say("\n3. grading each solved notebook alone, every hidden case included")
+        say("   notebook                  grade s  / bare   plan  start  run   calls  judge  stop")
+        phases_total: dict[str, float] = {}
+        for name, path in solved.items():
+            tm: dict[str, float] = {}
+            start = time.perf_counter()
+            r = grade_notebook(path, "bench", SECRET, Options(), tm)
+            took = time.perf_counter() - start
+            assert r["score"] == r["max_score"], f"{name} did not score full marks: {r['error']}"
+            for k, v in tm.items():
+                phases_total[k] = phases_total.get(k, 0.0) + v
+            cases = sum(t["total"] for t in r["tasks"])
+            say(f"   {name:<25} {took:6.2f}  {took / bare[name]:5.2f}x  " + "  ".join(
+                f"{tm.get(k, 0):4.2f}" for k in ("plan", "kernel_start", "notebook_run", "calls", "judging", "kernel_stop"))
+                + f"   ({cases} cases, {took / cases * 1000:.0f} ms per case)")
+
+        say(f"\n4. a class: {students} students x {len(solved)} notebooks")
+        subs = tmp / "class"
+        for k in range(students):
+            folder = subs / f"s{k:03d}"
+            folder.mkdir(parents=True)
+            for path in solved.values():
+                shutil.copy(path, folder / path.name)
+        per_nb = {}
+        for workers in sorted({1, cores}):
+            out = tmp / f"out-{workers}"
+            start = time.perf_counter()
+            summary = batch.run(paths=[subs], out=out, secret=SECRET, options=Options(workers=workers), progress=None)
+            took = time.perf_counter() - start
+            n = summary["submissions"]
+            per_nb[workers] = took / n
+            say(f"   {workers} worker(s): {took:.1f} s, {took / n:.2f} s per notebook = "
+                f"{took / n / bare_mean:.2f}x bare execution per notebook")
+        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+        if cores > 1:
+            say(f"   speed-up from 1 worker to {cores}: {per_nb[1] / per_nb[cores]:.2f}x")
+        say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
+            f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+
+        say("\n5. where the time goes, over all notebooks graded alone")
+        total = sum(phases_total.values())
+        for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
+            say(f"   {k:<14} {v:6.2f} s  {v / total:5.1%}")
+    return 0
+
+
+def _bare(nb) -> float:
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True,
+                       resources={"metadata": {"path": tmp}}).execute()
+    return time.perf_counter() - start
+
+
+def _session_floor() -> float:
+    start = time.perf_counter()
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(SETUP)])
+    s = Session(nb, Options())
+    try:
+        s.start()
+        s.run_notebook()
+    finally:
+        s.close()
+    return time.perf_counter() - start
+
+
+def _median(n: int, f) -> float:
+    return statistics.median(f() for _ in range(n))
