@@ -50,7 +50,7 @@ demo: $(STAMP) $(KSTAMP)
 
 lab: $(STAMP)
 	$(BIN)/jgrade release --out build/student
-	cd build/student && ../../$(BIN)/jupyter lab
+	cd build/student && ../../$(BIN)/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 notebooks: $(STAMP)
 	$(BIN)/python -c "from grader.release import refresh_in_place; refresh_in_place()"
