@@ -33,6 +33,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="run kernels without bubblewrap (they can then read this machine's files; see SECURITY.md)")
     p.add_argument("--memory-mib", type=int, default=DEFAULT.memory_mib, help="address-space limit of a kernel")
     p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
+    p = sub.add_parser("export", help="the gradebook's latest results for an LMS (Canvas CSV, CSV, JSON lines)")
+    p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
+    p.add_argument("--format", choices=("canvas", "csv", "jsonl"), default="canvas")
+    p.add_argument("--out", type=Path, help="file to write (default: DIR/export-FORMAT.csv or .jsonl)")
+    p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
     p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
     p.add_argument("--students", type=int, default=40, help="students in the class batch")
     p.add_argument("--repeat", type=int, default=3, help="repetitions of each timing (the median is shown)")
@@ -59,6 +64,14 @@ def main(argv: list[str] | None = None) -> int:
                                 memory_mib=args.memory_mib, max_processes=args.max_processes)
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
                           options=options)
+    if args.command == "export":
+        from grader import export
+
+        try:
+            return export.main(results_dir=args.results_dir, format=args.format, out=args.out, gradebook=args.gradebook)
+        except (FileNotFoundError, ValueError) as exc:
+            print(f"jgrade export: {exc}", file=sys.stderr)
+            return 2
     if args.command == "bench":
         from grader import bench
 

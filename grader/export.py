@@ -1,0 +1,77 @@
+"""``jgrade export DIR``: the gradebook's latest results for a learning management system.
+
+Formats:
+
+* ``canvas``: Canvas's gradebook CSV — ``Student, ID, SIS User ID, SIS Login ID, Section``, a
+  column per notebook, and a ``Points Possible`` row under the header. Students are matched on
+  ``SIS Login ID``, which holds the submission folder's name; an assignment column without a
+  Canvas id in parentheses is created as a new assignment on import.
+* ``csv``: one row per student and notebook: student, notebook, score, max_score, error.
+* ``jsonl``: one result per line, exactly as stored.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+from exercises.catalog import EXERCISES
+
+from .results import Gradebook, write_atomic
+
+FORMATS = ("canvas", "csv", "jsonl")
+
+
+def main(*, results_dir: Path, format: str = "canvas", out: Path | None = None, gradebook: Path | None = None) -> int:
+    if format not in FORMATS:
+        raise ValueError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
+    book_path = Path(gradebook or Path(results_dir) / "gradebook.sqlite")
+    if not book_path.exists():
+        raise FileNotFoundError(f"{book_path}: no gradebook here (grade first: jgrade grade ... --out {results_dir})")
+    book = Gradebook(book_path)
+    try:
+        results = book.latest()
+    finally:
+        book.close()
+    text = {"canvas": canvas, "csv": flat_csv, "jsonl": jsonl}[format](results)
+    suffix = ".jsonl" if format == "jsonl" else ".csv"
+    target = Path(out) if out else Path(results_dir) / f"export-{format}{suffix}"
+    write_atomic(target, text)
+    print(f"wrote {len(results)} result(s) of {len({r['student'] for r in results})} student(s) to {target}")
+    return 0
+
+
+def canvas(results: list[dict]) -> str:
+    notebooks = [n for n in EXERCISES if any(r["notebook"] == n for r in results)]
+    by = {(r["student"], r["notebook"]): r for r in results}
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["Student", "ID", "SIS User ID", "SIS Login ID", "Section",
+                *[EXERCISES[n].title for n in notebooks]])
+    w.writerow(["    Points Possible", "", "", "", "", *[_num(EXERCISES[n].max_score) for n in notebooks]])
+    for student in sorted({r["student"] for r in results}):
+        row = [student, "", "", student, ""]
+        for n in notebooks:
+            r = by.get((student, n))
+            row.append("" if r is None else _num(0.0 if r.get("error") else r["score"]))
+        w.writerow(row)
+    return buf.getvalue()
+
+
+def flat_csv(results: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["student", "notebook", "score", "max_score", "error"])
+    for r in sorted(results, key=lambda r: (r["student"], r["notebook"])):
+        w.writerow([r["student"], r["notebook"], _num(r["score"]), _num(r["max_score"]), r.get("error") or ""])
+    return buf.getvalue()
+
+
+def jsonl(results: list[dict]) -> str:
+    return "".join(json.dumps(r, sort_keys=True) + "\n" for r in sorted(results, key=lambda r: (r["student"], r["notebook"])))
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if float(x) == int(x) else f"{x:.4f}".rstrip("0")
