@@ -103,9 +103,7 @@ class Gradebook:
 def write_grades_csv(out: Path, students: list[str], results: list[dict]) -> Path:
     """A row per student (every student of the input, even one with nothing graded), a column per notebook."""
     by = {(r["student"], r["notebook"]): r for r in results}
-    columns = list(EXERCISES)
-    extra = sorted({r["notebook"] for r in results} - set(columns))
-    columns += extra
+    columns = list(EXERCISES)  # an unrecognised file has its result and feedback, not a column
     path = Path(out) / "grades.csv"
     lines = []
     header = ["student", *columns, "total", "max_total"]
