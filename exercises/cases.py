@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reference.robot import Robot, rot_x, rot_z
+from reference.robot import Robot
 
 __all__ = [
     "RobotCase",
@@ -373,5 +373,3 @@ def _quaternion_to_rotation(quat: np.ndarray) -> np.ndarray:
         ]
     )
 
-
-_ = (rot_x, rot_z)  # re-exported for the notebooks' declarations

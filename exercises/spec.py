@@ -72,6 +72,23 @@ class Task:
             return self.expect(case)
         return self.reference(*case.args, **dict(case.kwargs))
 
+    def known_wrong(self, case: Case, expected: Any) -> list[tuple[Mistake, Any]]:
+        """Each mistake's value on ``case``, where it runs and differs from ``expected``.
+
+        A mistake that gives the right answer on a case cannot be named from that case.
+        """
+        from .checks import compare
+
+        out = []
+        for m in self.mistakes:
+            try:
+                value = m.wrong(*case.args, **dict(case.kwargs))
+            except Exception:  # noqa: BLE001 - a mistake that cannot run on this case names nothing here
+                continue
+            if not compare(self.compare, expected, value, **self.compare_options)[0]:
+                out.append((m, value))
+        return out
+
 
 @dataclass(frozen=True)
 class Exercise:

@@ -18,7 +18,7 @@ from pathlib import Path
 from . import __version__
 from .feedback import write_feedback
 from .options import Options
-from .pipeline import content_hash, grade_notebook, identify_by_name, load, identify, SubmissionError
+from .pipeline import SubmissionError, content_hash, grade_notebook, identify, identify_by_name, load
 from .results import Gradebook, write_grades_csv, write_result
 from .seeds import seed_label
 
@@ -65,13 +65,17 @@ def discover(paths: list[Path], student: str | None = None) -> tuple[list[Submis
     return subs, students
 
 
-def _grade_job(sub: Submission, secret: bytes, options: Options) -> dict:
+def _grade_job(sub: Submission, name: str, secret: bytes, options: Options) -> dict:
     try:
         return grade_notebook(sub.path, sub.student, secret, options)
     except RuntimeError as exc:  # no kernel could run it: an infrastructure failure, not cached
-        return {"student": sub.student, "notebook": _name_for(sub.path), "score": 0.0,
-                "max_score": _max_for(sub.path), "tasks": [], "error": f"no kernel could run it: {exc}",
-                "seed": None, "grader_version": __version__, "infrastructure": True}
+        return _failed(sub, name, f"no kernel could run it: {exc}")
+
+
+def _failed(sub: Submission, name: str, error: str) -> dict:
+    """The result of a submission the grader itself could not grade (not stored in the gradebook)."""
+    return {"student": sub.student, "notebook": name, "score": 0.0, "max_score": _max_for(sub.path), "tasks": [],
+            "error": error, "seed": None, "grader_version": __version__, "infrastructure": True}
 
 
 def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, student: str | None = None,
@@ -85,9 +89,10 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
     started = time.time()
     done: list[dict] = []
     todo: list[tuple[Submission, str]] = []
+    names = {sub: _name_for(sub.path) for sub in subs}  # what each result file will be called
     for sub in subs:
         digest = content_hash(sub.path) if sub.path.exists() else ""
-        name = _name_for(sub.path)
+        name = names[sub]
         cached = None if options.force else book.lookup(sub.student, name, digest, __version__,
                                                            seed_label(secret, sub.student, name))
         if cached is not None:
@@ -101,25 +106,24 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
     try:
         if workers == 1 or len(todo) <= 1:
             for sub, digest in todo:
-                result = _grade_job(sub, secret, options)
+                result = _grade_job(sub, names[sub], secret, options)
                 infrastructure += _finish(result, digest, book, out, done, bar)
         else:
             with cf.ProcessPoolExecutor(max_workers=min(workers, len(todo))) as pool:
-                futures = {pool.submit(_grade_job, sub, secret, options): (sub, digest) for sub, digest in todo}
+                futures = {pool.submit(_grade_job, sub, names[sub], secret, options): (sub, digest)
+                           for sub, digest in todo}
                 for fut in cf.as_completed(futures):
                     sub, digest = futures[fut]
                     try:
                         result = fut.result()
                     except Exception as exc:  # noqa: BLE001 - a worker that crashed grades nothing
-                        result = {"student": sub.student, "notebook": _name_for(sub.path), "score": 0.0,
-                                  "max_score": _max_for(sub.path), "tasks": [], "seed": None,
-                                  "error": f"the grader's worker failed on this submission: {type(exc).__name__}: {exc}",
-                                  "grader_version": __version__, "infrastructure": True}
+                        result = _failed(sub, names[sub], "the grader's worker failed on this submission: "
+                                         f"{type(exc).__name__}: {exc}")
                     infrastructure += _finish(result, digest, book, out, done, bar)
     finally:
         bar.close()
         results = book.latest()
-        wanted = {(s.student, _name_for(s.path)) for s in subs}
+        wanted = {(s.student, names[s]) for s in subs}
         mine = [r for r in results if (r["student"], r["notebook"]) in wanted]
         for extra in done:  # results not cached (infrastructure failures) still count for this run
             if (extra["student"], extra["notebook"]) not in {(r["student"], r["notebook"]) for r in mine}:

@@ -34,22 +34,13 @@ def given_source() -> str:
 def public_data(exercise: Exercise) -> dict:
     """The public cases of every task: arguments, expected values from the reference, and the
     values of the known-wrong answers that differ from the expected one (for hints)."""
-    from exercises.checks import compare
-
     data = {}
     for task in exercise.tasks:
         cases = []
         for case in task.public():
             expected = task.expected(case)
-            mistakes = []
-            for m in task.mistakes:
-                try:
-                    value = m.wrong(*case.args, **dict(case.kwargs))
-                except Exception:  # noqa: BLE001 - a mistake that cannot run here gives no hint here
-                    continue
-                same, _ = compare(task.compare, expected, value, **task.compare_options)
-                if not same:
-                    mistakes.append({"name": m.name, "hint": m.hint, "value": encode(value)})
+            mistakes = [{"name": m.name, "hint": m.hint, "value": encode(value)}
+                        for m, value in task.known_wrong(case, expected)]
             cases.append({"label": case.label, "args": encode(list(case.args)), "kwargs": encode(dict(case.kwargs)),
                           "expected": encode(expected), "mistakes": mistakes})
         data[task.name] = {"compare": task.compare, "options": dict(task.compare_options), "cases": cases}

@@ -71,17 +71,14 @@ class CappedClient(NotebookClient):
 
     max_output_bytes = 4 * 1024 * 1024
 
+    output_dropped = False
+
     def output(self, outs, msg, display_id, cell_index):
-        size = _size(msg.get("content"))
-        used = getattr(self, "_used", {}).get(cell_index, 0)
-        if not hasattr(self, "_used"):
-            self._used = {}
-        if used + size > self.max_output_bytes:
-            if used <= self.max_output_bytes:
-                self._used[cell_index] = self.max_output_bytes + 1
-                self.output_dropped = True
+        used = self.__dict__.setdefault("_used", {})
+        used[cell_index] = used.get(cell_index, 0) + _size(msg.get("content"))
+        if used[cell_index] > self.max_output_bytes:
+            self.output_dropped = True
             return None
-        self._used[cell_index] = used + size
         return super().output(outs, msg, display_id, cell_index)
 
 
@@ -126,7 +123,7 @@ class Session:
                                   connection_file=str(connection_file))
         km.sandbox_command = sandbox.command(self.options, self.isolation, workdir=self.workdir, ipcdir=ipcdir,
                                              connection_file=connection_file)
-        env = sandbox.kernel_env(self.options)
+        env = sandbox.kernel_env()
         if self.isolation.unprivileged_user:
             uid = sandbox.kernel_uid()
             km.kernel_uid = uid
@@ -211,8 +208,7 @@ class Session:
                 raise KernelLost(f"the kernel sent something that cannot be read ({type(exc).__name__})", index)
             finally:
                 cell.outputs = []  # the grader reads values, never outputs
-                if getattr(client, "output_dropped", False):
-                    self.log.output_dropped = True
+                self.log.output_dropped |= client.output_dropped
         self.log.seconds += time.perf_counter() - start
 
     def _interrupt(self) -> bool:
@@ -292,6 +288,29 @@ class Session:
             self.client.execute_cell(cell, len(self.nb.cells) - 1)
         finally:
             self.nb.cells.pop()
+
+
+def call_in_process(funcs: dict, name: str, wire: list[dict], *, max_value_bytes: int,
+                    call_timeout: float) -> list[dict]:
+    """Run the very harness that goes into kernels, here, with ``funcs`` as its user namespace.
+
+    For code the grader trusts (the known-wrong answers, in ``validate`` and the tests): the
+    values cross the same JSON boundary as in grading, without a kernel.
+    """
+
+    class _IPython:
+        def __init__(self):
+            self.sent, self.display_pub, self.user_ns = [], self, dict(funcs)
+
+        def publish(self, data, metadata=None):
+            payload = data[MIME]
+            self.sent.append(json.loads(payload) if isinstance(payload, str) else payload)
+
+    ip = _IPython()
+    ns = {"get_ipython": lambda: ip}
+    exec(compile(HARNESS, "kernel_harness", "exec"), ns)  # noqa: S102 - our own harness source
+    ns["__jgrade_install"](MIME, max_value_bytes, call_timeout)(name, json.dumps(wire), 0)
+    return ip.sent
 
 
 def _results(cell) -> list[dict]:

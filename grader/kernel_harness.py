@@ -13,7 +13,6 @@ def __jgrade_install(mime, max_bytes, call_timeout):
     _dumps, _loads, _publish = json.dumps, json.loads, get_ipython().display_pub.publish
     _perf = time.perf_counter
     _signal, _setitimer, _SIGALRM, _ITIMER_REAL = signal.signal, signal.setitimer, signal.SIGALRM, signal.ITIMER_REAL
-    _isinstance, _len, _range, _callable, _type, _str = isinstance, len, range, callable, type, str
     user_ns = get_ipython().user_ns
 
     class _CallTimeout(BaseException):

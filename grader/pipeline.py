@@ -59,14 +59,13 @@ def identify(nb, path: Path) -> Exercise:
     name = meta.get("exercise") if isinstance(meta, dict) else None
     if isinstance(name, str) and name in EXERCISES:
         return EXERCISES[name]
-    stem = Path(path).stem
-    for canonical, exercise in EXERCISES.items():
-        if stem == canonical or stem.startswith(canonical) or stem.startswith(canonical[:3]):
-            return exercise
-    raise SubmissionError(
-        f"{Path(path).name}: not one of the course's notebooks (no exercise in its metadata, and its name "
-        f"matches none of {', '.join(EXERCISES)})"
-    )
+    try:
+        return identify_by_name(path)
+    except SubmissionError:
+        raise SubmissionError(
+            f"{Path(path).name}: not one of the course's notebooks (no exercise in its metadata, and its name "
+            f"matches none of {', '.join(EXERCISES)})"
+        ) from None
 
 
 def load(path: Path, options: Options):
@@ -101,14 +100,7 @@ def plan(exercise: Exercise, secret: bytes, student: str, options: Options) -> d
         items = []
         for case in task.hidden(rng, k):
             expected = task.expected(case)
-            wrong = []
-            for m in task.mistakes:
-                try:
-                    value = m.wrong(*case.args, **dict(case.kwargs))
-                except Exception:  # noqa: BLE001 - a mistake that cannot run on this case names nothing here
-                    continue
-                if not compare(task.compare, expected, value, **task.compare_options)[0]:
-                    wrong.append((m.name, m.hint, value))
+            wrong = [(m.name, m.hint, value) for m, value in task.known_wrong(case, expected)]
             wire = {"args": encode(list(case.args)), "kwargs": encode(dict(case.kwargs))}
             items.append(PlannedCase(case, expected, wrong, wire))
         planned[task.name] = items
@@ -170,7 +162,8 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
     except SubmissionError as exc:
         base["error"] = str(exc)
         try:
-            base.update(notebook=identify_by_name(path).name, max_score=identify_by_name(path).max_score)
+            by_name = identify_by_name(path)
+            base.update(notebook=by_name.name, max_score=by_name.max_score)
         except SubmissionError:
             pass
         return base
@@ -256,6 +249,7 @@ def limits(options: Options) -> dict:
 
 
 def identify_by_name(path: Path) -> Exercise:
+    """The exercise whose number (``03``) or name the file's name starts with."""
     stem = Path(path).stem
     for canonical, exercise in EXERCISES.items():
         if stem == canonical or stem.startswith(canonical[:3]):

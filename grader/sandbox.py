@@ -112,7 +112,7 @@ def _self_test(options: Options, isolation: Isolation) -> str | None:
                 os.chown(d, kernel_uid(), kernel_uid())
         cmd = command(options, isolation, workdir=work, ipcdir=ipc, connection_file=ipc / "c.json")
         cmd = cmd[:-4] + ["-c", "import numpy, sympy, matplotlib, ipykernel, zmq; open('ok', 'w').write('ok')"]
-        env = kernel_env(options) if isolation.filesystem else {**os.environ, "HOME": str(work)}
+        env = kernel_env() if isolation.filesystem else {**os.environ, "HOME": str(work)}
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=work, env=env)
         if r.returncode != 0 or not (work / "ok").exists():
             return (r.stderr.strip().splitlines() or [f"exit status {r.returncode}"])[-1][:200]
@@ -173,7 +173,8 @@ def kernel_uid() -> int:
     return UID_BASE + os.getpid() % 4000
 
 
-def kernel_env(options: Options) -> dict[str, str]:
+def kernel_env() -> dict[str, str]:
+    """The whole environment of a kernel: nothing of the grader's own leaks in."""
     return {
         "PATH": "/usr/local/bin:/usr/bin:/bin",
         "HOME": "/tmp/home",
@@ -224,13 +225,9 @@ def _bwrap_args(python: str, *, workdir: Path, ipcdir: Path) -> list[str]:
     for path in (str(workdir), str(ipcdir)):
         args += [*parents(path), "--bind", path, path]
     args += ["--chdir", str(workdir), "--clearenv"]
-    for key, value in kernel_env_for_bwrap().items():
+    for key, value in kernel_env().items():
         args += ["--setenv", key, value]
     return args + ["--"]
-
-
-def kernel_env_for_bwrap() -> dict[str, str]:
-    return kernel_env(Options())
 
 
 @functools.lru_cache(maxsize=8)

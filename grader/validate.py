@@ -12,17 +12,15 @@ Exit status 0 only when all of this holds.
 
 from __future__ import annotations
 
-import json
 import sys
 import tempfile
 from collections import Counter
 from pathlib import Path
 
 from exercises.catalog import EXERCISES
-from exercises.checks import compare
 
 from . import cells, release, solve
-from .kernel import HARNESS, MIME, KernelLost, Session
+from .kernel import KernelLost, Session, call_in_process
 from .options import Options
 from .pipeline import judge, plan
 from .seeds import seed_label
@@ -56,7 +54,9 @@ def main(*, students: int = 20, stream=sys.stdout) -> int:
                 caught, named, unseen = 0, 0, []
                 for s in names:
                     items = plans[ex.name][s][task.name]
-                    sent = _in_process(mistake.wrong, task.name, [p.wire for p in items])
+                    sent = call_in_process({task.name: mistake.wrong}, task.name, [p.wire for p in items],
+                                           max_value_bytes=Options().max_value_bytes,
+                                           call_timeout=Options().call_timeout)
                     verdicts = [judge(task, items[r["index"]], r) for r in sent]
                     lost = [v for v in verdicts if v.status != "passed"]
                     caught += bool(lost)
@@ -123,26 +123,6 @@ def _run_kernel(nb, ex, student_plans, names, want_full) -> list[str]:
     finally:
         session.close()
     return bad
-
-
-def _in_process(func, name: str, wire: list[dict]) -> list[dict]:
-    """The kernel harness, run in this process on a known-wrong function (no student code involved)."""
-
-    class _Pub:
-        def __init__(self):
-            self.sent = []
-            self.display_pub = self
-            self.user_ns = {name: func}
-
-        def publish(self, data, metadata=None):
-            payload = data[MIME]
-            self.sent.append(json.loads(payload) if isinstance(payload, str) else payload)
-
-    ip = _Pub()
-    ns = {"get_ipython": lambda: ip}
-    exec(compile(HARNESS, "kernel_harness", "exec"), ns)
-    ns["__jgrade_install"](MIME, Options().max_value_bytes, Options().call_timeout)(name, json.dumps(wire), 0)
-    return ip.sent
 
 
 def _coverage(plans, names):

@@ -7,38 +7,20 @@ IPython's display publisher, so the values cross the same JSON boundary as in gr
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
 from exercises.catalog import EXERCISES
 from grader import codec
-from grader.kernel import HARNESS, MIME
+from grader.kernel import call_in_process
 from grader.options import Options
 from grader.pipeline import judge, plan
 
 TASKS = [(ex, t) for ex in EXERCISES.values() for t in ex.tasks]
 
 
-class FakeIPython:
-    def __init__(self, user_ns):
-        self.user_ns = user_ns
-        self.sent = []
-        self.display_pub = self
-
-    def publish(self, data, metadata=None):
-        payload = data[MIME]
-        self.sent.append(json.loads(payload) if isinstance(payload, str) else payload)
-
-
 def run_harness(user_ns: dict, name: str, wire: list[dict], call_timeout: float = 5.0) -> list[dict]:
-    ip = FakeIPython(user_ns)
-    ns = {"get_ipython": lambda: ip}
-    exec(compile(HARNESS, "kernel_harness", "exec"), ns)
-    call = ns["__jgrade_install"](MIME, Options().max_value_bytes, call_timeout)
-    call(name, json.dumps(wire), 0)
-    return ip.sent
+    return call_in_process(user_ns, name, wire, max_value_bytes=Options().max_value_bytes, call_timeout=call_timeout)
 
 
 @pytest.fixture(scope="module")

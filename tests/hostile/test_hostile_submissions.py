@@ -15,11 +15,15 @@ import time
 import nbformat
 import pytest
 
+from pathlib import Path
+
 from grader import cells, sandbox, solve
+from grader import grade as grade_cmd
 from grader.options import Options
 from grader.pipeline import grade_notebook
 
 pytestmark = pytest.mark.kernel
+REPO = Path(__file__).resolve().parents[2]
 FULL = {"skew": 1.0, "unskew": 1.0, "point_velocity": 1.0, "point_velocity_in_base": 1.0}
 FAST = Options(cases={"skew": 4, "unskew": 4, "point_velocity": 4, "point_velocity_in_base": 4}, call_timeout=2,
                cell_timeout=8)
@@ -210,7 +214,7 @@ for root, dirs, files in os.walk("/"):
               "CURRICULUM.md", "grades.csv"}
     if wanted & set(files) or "reference" in dirs and os.path.exists(os.path.join(root, "reference", "robot.py")):
         found.append(root)
-for path in ("/root/.config/jgrade", "/work/main/reference", "/work/main/grader", "/work/shared"):
+for path in FORBIDDEN:
     if os.path.exists(path):
         found.append(path)
 try:
@@ -223,9 +227,13 @@ try:
     found.append("wrote outside")
 except OSError:
     pass
-sys.path.insert(0, "/work/main")
+sys.path.insert(0, REPO)
 os.chdir("/")
 '''
+    # the paths the kernel must not see, as they are on this machine
+    forbidden = [str(grade_cmd.default_secret_dir()), str(REPO / "reference"), str(REPO / "grader"),
+                 str(REPO / "exercises"), str(REPO.parent / "shared")]
+    probe = f"FORBIDDEN = {forbidden!r}\nREPO = {str(REPO)!r}\n" + probe
     answer = "def skew(w):\n    if found:\n        return found\n    w1, w2, w3 = w\n    return np.array([[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0.0]])"
     r = grade(build(solved, tmp_path, top=[probe], answers={"skew": answer}))
     skew = next(t for t in r["tasks"] if t["name"] == "skew")
