@@ -5,6 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 KVENV  := .venv-kernel
 KSTAMP := $(KVENV)/.installed
+RSTAMP := $(VENV)/.report-browser
 
 .PHONY: help setup kernel-env test test-fast validate bench demo lab notebooks clean
 
@@ -29,14 +30,19 @@ $(KSTAMP): kernel-requirements.txt
 	bash tools/install-sandbox.sh
 	touch $(KSTAMP)
 
+# Headless chromium, which the class report's test looks at the page with (skipped without it).
+$(RSTAMP): tools/install-report-browser.sh $(STAMP)
+	bash tools/install-report-browser.sh
+	touch $(RSTAMP)
+
 kernel-env: $(KSTAMP)
 
 setup: $(STAMP) $(KSTAMP)
 
-test: $(STAMP) $(KSTAMP)
+test: $(STAMP) $(KSTAMP) $(RSTAMP)
 	$(BIN)/python -m pytest
 
-test-fast: $(STAMP) $(KSTAMP)
+test-fast: $(STAMP) $(KSTAMP) $(RSTAMP)
 	$(BIN)/python -m pytest -m "not kernel"
 
 validate: $(STAMP) $(KSTAMP)

@@ -104,7 +104,12 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
     bar = _Progress(len(subs), reused, progress)
     infrastructure = 0
     try:
-        if workers == 1 or len(todo) <= 1:
+        if options.scheduler and todo:  # a Dask cluster's workers grade; results come back here
+            from . import cluster
+
+            for sub, digest, result in cluster.grade(todo, names, secret, options):
+                infrastructure += _finish(result, digest, book, out, done, bar)
+        elif workers == 1 or len(todo) <= 1:
             for sub, digest in todo:
                 result = _grade_job(sub, names[sub], secret, options)
                 infrastructure += _finish(result, digest, book, out, done, bar)

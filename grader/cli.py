@@ -33,11 +33,27 @@ def main(argv: list[str] | None = None) -> int:
                    help="run kernels without bubblewrap (they can then read this machine's files; see SECURITY.md)")
     p.add_argument("--memory-mib", type=int, default=DEFAULT.memory_mib, help="address-space limit of a kernel")
     p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=DEFAULT.scheduler,
+                   help="grade on the workers of this Dask scheduler, e.g. tcp://host:8786 (needs the 'cluster' extra)")
     p = sub.add_parser("export", help="the gradebook's latest results for an LMS (Canvas CSV, CSV, JSON lines)")
     p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
     p.add_argument("--format", choices=("canvas", "csv", "jsonl"), default="canvas")
     p.add_argument("--out", type=Path, help="file to write (default: DIR/export-FORMAT.csv or .jsonl)")
     p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
+    p = sub.add_parser("report", help="the class report: one HTML page with figures, from the gradebook's latest results")
+    p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
+    p.add_argument("--out", type=Path, help="folder to write report.html and figures/ to (default: DIR/report)")
+    p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
+    p = sub.add_parser("gradescope", help="build a Gradescope autograder zip (it carries the secret: keep it private)")
+    p.add_argument("--out", type=Path, required=True, help="the zip to write, e.g. autograder.zip")
+    p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
+    p.add_argument("--notebook", action="append", default=[], metavar="NAME",
+                   help="a notebook the assignment grades, e.g. 03_explicit_jacobian (repeatable; default: all six)")
+    p.add_argument("--cases", action="append", default=[], metavar="TASK=K", help="hidden cases for a task")
+    p.add_argument("--visibility", choices=("visible", "after_due_date", "after_published", "hidden"),
+                   default="visible", help="when students see the tests' results (Gradescope's setting)")
+    p.add_argument("--student-key", choices=("email", "id"), default="email",
+                   help="what identifies a student, whose hidden cases are drawn for them (default: email)")
     p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
     p.add_argument("--students", type=int, default=40, help="students in the class batch")
     p.add_argument("--repeat", type=int, default=3, help="repetitions of each timing (the median is shown)")
@@ -61,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(str(exc))
         options = DEFAULT.with_(workers=args.workers, force=args.force, cases=cases, cell_timeout=args.cell_timeout,
                                 call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
-                                memory_mib=args.memory_mib, max_processes=args.max_processes)
+                                memory_mib=args.memory_mib, max_processes=args.max_processes,
+                                scheduler=args.scheduler)
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
                           options=options)
     if args.command == "export":
@@ -72,6 +89,23 @@ def main(argv: list[str] | None = None) -> int:
         except (FileNotFoundError, ValueError) as exc:
             print(f"jgrade export: {exc}", file=sys.stderr)
             return 2
+    if args.command == "report":
+        from grader import report
+
+        try:
+            return report.main(results_dir=args.results_dir, out=args.out, gradebook=args.gradebook)
+        except (FileNotFoundError, ValueError) as exc:
+            print(f"jgrade report: {exc}", file=sys.stderr)
+            return 2
+    if args.command == "gradescope":
+        from grader import gradescope
+
+        try:
+            cases = dict(_task_count(c) for c in args.cases)
+        except ValueError as exc:
+            parser.error(str(exc))
+        return gradescope.main(out=args.out, secret_file=args.secret_file, notebooks=args.notebook or None,
+                               cases=cases, visibility=args.visibility, student_key=args.student_key)
     if args.command == "bench":
         from grader import bench
 

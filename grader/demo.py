@@ -12,7 +12,7 @@ import importlib.util
 import shutil
 from pathlib import Path
 
-from . import cells, grade, release, solve
+from . import cells, grade, release, report, solve
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "samples"
@@ -64,6 +64,7 @@ def main(*, out: Path = ROOT / "demo-output") -> int:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
     print(f"\nFeedback for each student: {results}/<student>/feedback.md (and .html)")
     print(f"Per-notebook results: {results}/<student>/<notebook>.json; gradebook: {results}/gradebook.sqlite")
+    report.main(results_dir=results)  # prints where the class report is
     return code
 
 

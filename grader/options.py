@@ -38,6 +38,12 @@ class Options:
         rlimits of a kernel: address space, processes of its user, size of a written file, CPU time.
     max_output_bytes : int
         Output a cell may produce before the rest is dropped (the grader reads values, not output).
+    warm_kernels : bool
+        Fork each kernel from a warm parent that has imported the libraries once per grader
+        process (see ``warm.py``), where the sandbox allows; otherwise every kernel starts cold.
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``) whose workers grade the submissions, one
+        task each, instead of local processes (see ``cluster.py``); ``workers`` is then unused.
     """
 
     cell_timeout: float = 60.0
@@ -58,6 +64,8 @@ class Options:
     max_file_mib: int = 64
     cpu_seconds: int = 900
     max_output_bytes: int = 4 * 1024 * 1024
+    warm_kernels: bool = True
+    scheduler: str | None = None
 
     def with_(self, **changes) -> "Options":
         return replace(self, **changes)

@@ -1,0 +1,524 @@
+"""Gradescope: ``jgrade gradescope`` builds an autograder zip; inside it, ``run`` grades one submission.
+
+The zip holds, at its root, what Gradescope asks for — ``setup.sh`` (run once, as root, when the
+image is built) and ``run_autograder`` (run once per submission) — next to the project's
+grading code (``grader/``, ``exercises/``, ``reference/``, ``pyproject.toml``,
+``kernel-requirements.txt``, ``tools/install-sandbox.sh``), the instructor's secret
+(``jgrade-secret.key``) and the configuration (``jgrade-gradescope.json``: which notebooks,
+hidden cases per task, timeouts, visibility, how a student is identified). Gradescope unpacks it
+into ``/autograder/source``; the scripts themselves are in ``grader/gradescope_files/``.
+
+Per submission, ``run`` reads ``/autograder/submission`` (the student's files) and
+``/autograder/submission_metadata.json`` (who submitted), grades each configured notebook
+exactly as ``jgrade grade`` does — same pipeline, same seeds, same feedback — and writes
+``/autograder/results/results.json`` in Gradescope's format: a test per task, named by the
+notebook's title and the task, whose ``output`` is that task's part of ``feedback.md``. It
+always writes one: a missing notebook, a stray file or a broken one is a message in it, and a
+failure of the grader itself is a results file with score 0 that says so.
+
+The student is the submitter's email, lowercased (``student_key="email"``), else their
+Gradescope user id (``gradescope-user-<id>``); the seeds come from it, so each student gets
+their own hidden robots and a resubmission the same ones, and ``jgrade grade --student EMAIL``
+on the same notebook with the same secret gives the same grade. A group shares the draw of the
+member who sorts first. Without metadata, the submission id is used (then a resubmission draws
+anew; the results say so in ``extra_data``).
+
+What a student sees is the tests' and the top-level ``output``: the feedback of
+``feedback.md`` and messages about their files. The secret, the seeds and the reference never
+appear; the seed's public label, the grader's version and the kernel's isolation are in
+``extra_data`` (stored for the instructor) and in the run's stdout (shown to instructors only).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import sys
+import time
+import traceback
+import zipfile
+from pathlib import Path
+
+from exercises.catalog import EXERCISES
+from exercises.spec import Exercise
+
+from . import __version__, feedback, sandbox
+from .options import DEFAULT, Options
+from .pipeline import SubmissionError, grade_notebook, identify, identify_by_name, limits, load
+from .results import write_atomic
+from .seeds import load_secret, seed_label
+
+CHECKOUT = Path(__file__).resolve().parent.parent
+FILES = Path(__file__).resolve().parent / "gradescope_files"
+CONFIG_NAME = "jgrade-gradescope.json"
+SECRET_NAME = "jgrade-secret.key"
+#: What of the checkout the autograder carries: what grades, and what installs it.
+BUNDLED = ("grader", "exercises", "reference", "pyproject.toml", "README.md", "kernel-requirements.txt",
+           "tools/install-sandbox.sh")
+#: Gradescope's visibility settings of a test, and how a student is told apart.
+VISIBILITIES = ("visible", "after_due_date", "after_published", "hidden")
+STUDENT_KEYS = ("email", "id")
+#: Gradescope's name for Markdown output ("Output String Formatting": text, simple_format, html, md, ansi).
+MARKDOWN = "md"
+_SKIP_SUFFIXES = (".pyc", ".pyo", ".so", ".key")
+_FIXED_TIME = (1980, 1, 1, 0, 0, 0)
+
+
+class ConfigError(ValueError):
+    """The autograder's configuration or secret is missing or malformed."""
+
+
+# --- building the zip ---------------------------------------------------------------------------
+
+
+def config_for(notebooks: list[str] | None = None, cases: dict[str, int] | None = None, *,
+               visibility: str = "visible", student_key: str = "email", options: Options = DEFAULT) -> dict:
+    """The autograder's configuration, checked: every name must be the course's.
+
+    Examples
+    --------
+    >>> c = config_for(["01_rigid_motion"], {"skew": 5})
+    >>> c["notebooks"], c["cases"], c["visibility"], c["student_key"]
+    (['01_rigid_motion'], {'skew': 5}, 'visible', 'email')
+    >>> config_for(["07_dynamics"])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    grader.gradescope.ConfigError: notebooks: no notebook '07_dynamics'; the course has 01_rigid_motion, ...
+    """
+    chosen = list(notebooks) if notebooks else list(EXERCISES)
+    for name in chosen:
+        if name not in EXERCISES:
+            raise ConfigError(f"notebooks: no notebook {name!r}; the course has {', '.join(EXERCISES)}")
+    chosen = [n for n in EXERCISES if n in chosen]  # course order, each once
+    tasks = {t.name for n in chosen for t in EXERCISES[n].tasks}
+    cases = dict(cases or {})
+    for task, k in cases.items():
+        if task not in tasks:
+            raise ConfigError(f"cases: no task {task!r} in {', '.join(chosen)}")
+        if not isinstance(k, int) or isinstance(k, bool) or k < 1:
+            raise ConfigError(f"cases.{task}: expected a positive integer, got {k!r}")
+    if visibility not in VISIBILITIES:
+        raise ConfigError(f"visibility: expected one of {', '.join(VISIBILITIES)}, got {visibility!r}")
+    if student_key not in STUDENT_KEYS:
+        raise ConfigError(f"student_key: expected one of {', '.join(STUDENT_KEYS)}, got {student_key!r}")
+    return {"grader_version": __version__, "notebooks": chosen, "cases": cases, "visibility": visibility,
+            "student_key": student_key, "cell_timeout": options.cell_timeout, "call_timeout": options.call_timeout}
+
+
+def bundle_files(checkout: Path = CHECKOUT) -> list[tuple[str, Path]]:
+    """``(name in the zip, file)`` for the project's part of the autograder, in a fixed order.
+
+    Source only: no tests, virtual environments, caches, build outputs, hidden files or keys.
+    """
+    found: list[tuple[str, Path]] = []
+    for entry in BUNDLED:
+        path = checkout / entry
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: not found; `jgrade gradescope` must run from a checkout of the course")
+        paths = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
+        for p in paths:
+            rel = p.relative_to(checkout)
+            if any(part.startswith(".") or part == "__pycache__" or part.endswith(".egg-info") for part in rel.parts):
+                continue
+            if p.suffix in _SKIP_SUFFIXES:
+                continue
+            found.append((rel.as_posix(), p))
+    return found
+
+
+def build(*, out: Path, secret: bytes, config: dict, checkout: Path = CHECKOUT) -> Path:
+    """Write the autograder zip to ``out``: byte-identical for the same checkout, secret and config."""
+    entries: list[tuple[str, bytes, int]] = [
+        ("setup.sh", (FILES / "setup.sh").read_bytes(), 0o755),
+        ("run_autograder", (FILES / "run_autograder").read_bytes(), 0o755),
+        (CONFIG_NAME, (json.dumps(config, indent=2) + "\n").encode(), 0o644),
+        (SECRET_NAME, secret + b"\n", 0o600),
+    ]
+    entries += [(name, path.read_bytes(), 0o755 if os.access(path, os.X_OK) else 0o644)
+                for name, path in bundle_files(checkout)]
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, data, mode in entries:
+            info = zipfile.ZipInfo(name, date_time=_FIXED_TIME)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o100000 | mode) << 16
+            info.create_system = 3  # unix, so the modes are honoured
+            zf.writestr(info, data)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)  # it holds the secret: its owner's only
+    with os.fdopen(fd, "wb") as f:
+        f.write(buf.getvalue())
+    os.replace(tmp, out)
+    return out
+
+
+def main(*, out: Path, secret_file: Path | None = None, notebooks: list[str] | None = None,
+         cases: dict[str, int] | None = None, visibility: str = "visible", student_key: str = "email",
+         stream=sys.stdout) -> int:
+    """``jgrade gradescope``: build the autograder zip. The secret is found as ``jgrade grade`` finds it."""
+    from .grade import default_secret_dir
+
+    try:
+        config = config_for(notebooks, cases, visibility=visibility, student_key=student_key)
+    except ConfigError as exc:
+        print(f"jgrade gradescope: {exc}", file=sys.stderr)
+        return 2
+    try:
+        secret, secret_path, created = load_secret(secret_file, default_secret_dir())
+    except (OSError, ValueError) as exc:
+        print(f"jgrade gradescope: cannot use the secret: {exc}", file=sys.stderr)
+        return 2
+    if created:
+        print(f"created a new instructor secret in {secret_path} — keep it; the same secret gives the same grades",
+              file=stream)
+    else:
+        print(f"using the instructor secret in {secret_path}", file=stream)
+    try:
+        path = build(out=out, secret=secret, config=config)
+    except (OSError, FileNotFoundError) as exc:
+        print(f"jgrade gradescope: {exc}", file=sys.stderr)
+        return 2
+    points = sum(EXERCISES[n].max_score for n in config["notebooks"])
+    print(f"wrote {path} ({path.stat().st_size // 1024} KiB): {', '.join(config['notebooks'])}; "
+          f"{_num(points)} points in all", file=stream)
+    print("upload it as the assignment's autograder (Configure Autograder → Zip file upload); it holds the secret "
+          "and the reference: share it with no one", file=stream)
+    return 0
+
+
+# --- grading one submission -----------------------------------------------------------------------
+
+
+def student_id(metadata: dict, key: str = "email") -> tuple[str, str]:
+    """Who a submission is graded for, from Gradescope's ``submission_metadata.json``, and why.
+
+    ``key="email"``: the submitter's email, lowercased, else their user id; ``key="id"``: the
+    user id. A group is graded as its member who sorts first. Without users, the submission id.
+
+    Examples
+    --------
+    >>> student_id({"id": 91, "users": [{"email": "Ada@Uni.EDU", "id": 7, "name": "Ada"}]})
+    ('ada@uni.edu', 'email')
+    >>> student_id({"id": 91, "users": [{"email": "", "id": 7}]})
+    ('gradescope-user-7', 'user id')
+    >>> student_id({"id": 91, "users": [{"email": "b@uni.edu", "id": 8}, {"email": "a@uni.edu", "id": 9}]})
+    ('a@uni.edu', 'email')
+    >>> student_id({"id": 91})
+    ('gradescope-submission-91', 'submission id')
+    """
+    users = metadata.get("users") if isinstance(metadata, dict) else None
+    found: list[tuple[str, str]] = []
+    for user in users if isinstance(users, list) else []:
+        if not isinstance(user, dict):
+            continue
+        email = user.get("email")
+        uid = user.get("id")
+        if key == "email" and isinstance(email, str) and email.strip():
+            found.append((email.strip().lower(), "email"))
+        elif isinstance(uid, (int, str)) and not isinstance(uid, bool) and str(uid).strip():
+            found.append((f"gradescope-user-{str(uid).strip()}", "user id"))
+    if found:
+        return min(found)
+    sid = metadata.get("id") if isinstance(metadata, dict) else None
+    if isinstance(sid, (int, str)) and not isinstance(sid, bool) and str(sid).strip():
+        return f"gradescope-submission-{str(sid).strip()}", "submission id"
+    return "gradescope-unknown", "none"
+
+
+def title_of(exercise: Exercise, task: str) -> str:
+    """The name a student sees for a task's test: the notebook's title and the function.
+
+    >>> title_of(EXERCISES["01_rigid_motion"], "skew")
+    'Skew matrices and rigid motion: skew'
+    """
+    return f"{exercise.title}: {task}"
+
+
+def task_feedback(result: dict, task: dict) -> str:
+    """One task's feedback, exactly as ``feedback.md`` words it: its row of the table and, when a
+    case failed, its section (``### `task```)."""
+    one = {**result, "score": task["score"], "max_score": task["max_score"], "tasks": [task]}
+    lines = feedback.markdown("", [one]).splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    return "\n".join(lines[start:]).strip() + "\n"
+
+
+def notebook_error(result: dict) -> str:
+    """Why a notebook could not be graded, as ``feedback.md`` says it."""
+    lines = feedback.markdown("", [result]).splitlines()
+    return next(line for line in lines if line.startswith("**")) + "\n"
+
+
+def read_config(source: Path) -> tuple[dict, bytes]:
+    """The configuration and the secret the autograder was built with, checked."""
+    path = Path(source) / CONFIG_NAME
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{path}: cannot read the configuration ({exc})") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: expected a JSON object, got {type(raw).__name__}")
+    if not isinstance(raw.get("notebooks", []), list) or not isinstance(raw.get("cases", {}), dict):
+        raise ConfigError(f"{path}: notebooks must be a list and cases an object, got {raw.get('notebooks')!r} "
+                          f"and {raw.get('cases')!r}")
+    config = config_for(raw.get("notebooks"), raw.get("cases"), visibility=raw.get("visibility", "visible"),
+                        student_key=raw.get("student_key", "email"),
+                        options=DEFAULT.with_(cell_timeout=float(raw.get("cell_timeout", DEFAULT.cell_timeout)),
+                                              call_timeout=float(raw.get("call_timeout", DEFAULT.call_timeout))))
+    secret_path = Path(source) / SECRET_NAME
+    try:
+        secret = secret_path.read_bytes().strip()
+    except OSError as exc:
+        raise ConfigError(f"{secret_path}: cannot read the secret ({exc.strerror})") from None
+    if len(secret) < 16:
+        raise ConfigError(f"{secret_path}: a secret must hold at least 16 bytes, found {len(secret)}")
+    return config, secret
+
+
+def run(*, root: Path = Path("/autograder"), kernel_python: Path | None = None, stream=sys.stdout) -> dict:
+    """Grade ``root/submission`` into ``root/results/results.json`` and return what was written.
+
+    Never raises for a submission or a grader failure: each ends as a results file that says
+    what happened (score 0 when nothing could be graded). ``stream`` gets the instructor's log.
+    """
+    root = Path(root)
+    started = time.monotonic()
+    try:
+        results = _grade(root, kernel_python, stream)
+    except Exception as exc:  # noqa: BLE001 - the grader failed: still a results file, with score 0
+        traceback.print_exc(file=stream)
+        results = _grader_failed(exc)
+    results["execution_time"] = int(round(time.monotonic() - started))
+    try:
+        text = json.dumps(results, indent=2, allow_nan=False) + "\n"
+    except (TypeError, ValueError) as exc:
+        traceback.print_exc(file=stream)
+        results = {**_grader_failed(exc), "execution_time": results["execution_time"]}
+        text = json.dumps(results, indent=2) + "\n"
+    write_atomic(root / "results" / "results.json", text)
+    print(f"score {_num(results.get('score', 0))}; results in {root / 'results' / 'results.json'}", file=stream)
+    return results
+
+
+def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
+    config, secret = read_config(root / "source")
+    metadata, metadata_note = _read_metadata(root / "submission_metadata.json")
+    student, student_from = student_id(metadata, config["student_key"])
+    notes: list[str] = [n for n in (metadata_note,) if n]
+    if student_from in ("submission id", "none"):
+        notes.append(f"no submitter in the metadata: graded as {student!r}, so a resubmission draws new cases")
+    if kernel_python is not None and not Path(kernel_python).exists():
+        notes.append(f"the kernel's Python {kernel_python} does not exist; kernels use the default")
+        kernel_python = None
+    options = DEFAULT.with_(cases=dict(config["cases"]), cell_timeout=config["cell_timeout"],
+                            call_timeout=config["call_timeout"], kernel_python=kernel_python, workers=1)
+    isolation = sandbox.probe(options)
+    print(f"jgrade {__version__} (from {CHECKOUT}): grading for {student} ({student_from}); "
+          f"{', '.join(config['notebooks'])}", file=stream)
+    print(isolation.describe(), file=stream)
+    for note in notes:
+        print(f"NOTE: {note}", file=stream)
+
+    chosen, messages = _assign(root / "submission", config["notebooks"])
+    graded: dict[str, dict] = {}
+    errors: list[str] = []
+    for name in config["notebooks"]:
+        path = chosen.get(name)
+        if path is None:
+            continue
+        try:
+            result = grade_notebook(path, student, secret, options)
+        except Exception as exc:  # noqa: BLE001 - no kernel, or a grader bug: this notebook is not the student's fault
+            traceback.print_exc(file=stream)
+            errors.append(f"{name}: {type(exc).__name__}: {exc}")
+            result = {"notebook": name, "error": None, "grader_error": f"{type(exc).__name__}"}
+        result["file"] = path.relative_to(root / "submission").as_posix()
+        graded[name] = result
+        print(f"{name}: {result['file']}: " + (f"{_num(result['score'])} / {_num(result['max_score'])}"
+                                               if "score" in result else "the grader failed"), file=stream)
+
+    tests = []
+    for name in config["notebooks"]:
+        tests += _tests_for(EXERCISES[name], graded.get(name), config["visibility"], secret, student)
+    score = round(sum(t["score"] for t in tests), 6)
+    return {
+        "score": score,
+        "output": _summary(config["notebooks"], graded, messages, tests),
+        "output_format": MARKDOWN,
+        "test_output_format": MARKDOWN,
+        "test_name_format": "text",
+        "stdout_visibility": "hidden",
+        "tests": tests,
+        "extra_data": {
+            "grader_version": __version__,
+            "student": student,
+            "student_from": student_from,
+            "seed_labels": {n: seed_label(secret, student, n) for n in config["notebooks"]},
+            "files": {n: r["file"] for n, r in graded.items()},
+            "isolation": {**isolation.summary(), "warnings": list(isolation.missing)},
+            "limits": limits(options),
+            "notes": notes,
+            "grader_errors": errors,
+        },
+    }
+
+
+def _tests_for(exercise: Exercise, result: dict | None, visibility: str, secret: bytes, student: str) -> list[dict]:
+    number = int(exercise.name[:2])
+    label = seed_label(secret, student, exercise.name)
+    by_name = {t["name"]: t for t in (result or {}).get("tasks", [])}
+    if result is None:
+        why = (f"Your submission has no notebook for **{exercise.name}** ({exercise.title}), so this task scores 0. "
+               f"Hand in `{exercise.name}.ipynb`.\n")
+    elif "grader_error" in result:
+        why = ("**The autograder failed on this notebook** — a problem on the grader's side, not in your work. "
+               "Please tell your instructor.\n")
+    elif result.get("error"):
+        why = notebook_error(result)
+    else:
+        why = None
+    tests = []
+    for i, task in enumerate(exercise.tasks, start=1):
+        t = by_name.get(task.name)
+        graded = why is None and t is not None
+        score = float(t["score"]) if graded else 0.0
+        extra = {"notebook": exercise.name, "task": task.name, "seed_label": label}
+        if graded:
+            extra.update(passed=t["passed"], total=t["total"], statuses=t["feedback"]["statuses"])
+        tests.append({
+            "name": title_of(exercise, task.name),
+            "name_format": "text",
+            "number": f"{number}.{i}",
+            "score": score,
+            "max_score": float(task.points),
+            "status": "passed" if graded and t["total"] > 0 and t["passed"] == t["total"] else "failed",
+            "output": task_feedback(result, t) if graded else (why or "This task was not graded.\n"),
+            "output_format": MARKDOWN,
+            "visibility": visibility,
+            "extra_data": extra,
+        })
+    return tests
+
+
+def _assign(submission: Path, notebooks: list[str]) -> tuple[dict[str, Path], list[str]]:
+    """Which submitted file is graded as which notebook, and a message for every other file."""
+    files = sorted(p for p in submission.rglob("*") if p.is_file()
+                   and not any(part.startswith(".") or part == "__MACOSX" for part in p.relative_to(submission).parts)
+                   ) if submission.is_dir() else []
+    candidates: dict[str, list[Path]] = {}
+    messages: list[str] = []
+    for path in files:
+        shown = _code(path.relative_to(submission).as_posix())
+        if path.suffix != ".ipynb":
+            messages.append(f"{shown} is not a notebook (`.ipynb`): not graded.")
+            continue
+        try:
+            name = identify(load(path, DEFAULT), path).name
+        except SubmissionError as exc:
+            try:
+                name = identify_by_name(path).name  # unreadable, but named as one of the notebooks: graded as it
+            except SubmissionError:
+                why = str(exc).removeprefix(f"{path.name}: ")
+                messages.append(f"{shown} was not graded: {why}")
+                continue
+        if name not in notebooks:
+            messages.append(f"{shown} is {name}, which this assignment does not grade.")
+            continue
+        candidates.setdefault(name, []).append(path)
+    chosen: dict[str, Path] = {}
+    for name, paths in candidates.items():
+        paths.sort(key=lambda p: (p.name != f"{name}.ipynb", len(p.relative_to(submission).parts), p.as_posix()))
+        chosen[name] = paths[0]
+        for other in paths[1:]:
+            messages.append(f"{_code(other.relative_to(submission).as_posix())} is another {name}: only "
+                            f"{_code(paths[0].relative_to(submission).as_posix())} was graded.")
+    return chosen, messages
+
+
+def _summary(notebooks: list[str], graded: dict[str, dict], messages: list[str], tests: list[dict]) -> str:
+    lines = ["Each task was tried on hidden cases drawn for you; its test below says how many passed and, "
+             "when one did not, which case failed first and why.", "",
+             "| notebook | your file | score |", "| --- | --- | --- |"]
+    for name in notebooks:
+        mine = [t for t in tests if t["extra_data"]["notebook"] == name]
+        got, out_of = sum(t["score"] for t in mine), sum(t["max_score"] for t in mine)
+        r = graded.get(name)
+        shown = _code(r["file"]) if r else "not submitted"
+        lines.append(f"| {name} — {EXERCISES[name].title} | {shown} | {_num(got)} / {_num(out_of)} |")
+    total = sum(t["score"] for t in tests)
+    lines += ["", f"Total: **{_num(total)} / {_num(sum(t['max_score'] for t in tests))}**"]
+    if messages:
+        lines += ["", "About your files:", ""] + [f"- {m}" for m in messages]
+    if any("grader_error" in r for r in graded.values()):
+        lines += ["", "**The autograder failed on part of your submission** (a problem on the grader's side, not in "
+                  "your work): please tell your instructor."]
+    return "\n".join(lines) + "\n"
+
+
+def _grader_failed(exc: BaseException) -> dict:
+    return {
+        "score": 0.0,
+        "output": ("**The autograder could not grade this submission** because of a problem on the grader's side, "
+                   "not in your work. Please tell your instructor.\n"),
+        "output_format": MARKDOWN,
+        "stdout_visibility": "hidden",
+        "tests": [],
+        "extra_data": {"grader_version": __version__, "error": f"{type(exc).__name__}: {exc}"[:2000]},
+    }
+
+
+def _read_metadata(path: Path) -> tuple[dict, str | None]:
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return {}, f"{path} is missing"
+    except (OSError, ValueError) as exc:
+        return {}, f"{path} cannot be read ({type(exc).__name__})"
+    return (data, None) if isinstance(data, dict) else ({}, f"{path} is not a JSON object")
+
+
+def check(*, root: Path = Path("/autograder"), kernel_python: Path | None = None, stream=sys.stdout) -> int:
+    """The image's self-check (run by ``setup.sh``): configuration, secret, kernel and its isolation."""
+    try:
+        config, _ = read_config(Path(root) / "source")
+    except ConfigError as exc:
+        print(f"jgrade gradescope check: {exc}", file=sys.stderr)
+        return 1
+    options = DEFAULT.with_(kernel_python=kernel_python)
+    isolation = sandbox.probe(options)
+    print(f"jgrade {__version__} autograder: {', '.join(config['notebooks'])}; kernel Python "
+          f"{sandbox.kernel_python(options)}", file=stream)
+    print(isolation.describe(), file=stream)
+    return 0
+
+
+def _code(text: str) -> str:
+    return "`" + text.replace("`", "'") + "`"
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if float(x) == int(x) else f"{x:.2f}"
+
+
+def _main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m grader.gradescope",
+                                     description="The grader inside a Gradescope autograder.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, text in (("run", "grade ROOT/submission into ROOT/results/results.json"),
+                       ("check", "check the configuration, the secret and the kernel")):
+        p = sub.add_parser(name, help=text)
+        p.add_argument("--root", type=Path, default=Path("/autograder"), help="Gradescope's folder (default /autograder)")
+        p.add_argument("--kernel-python", type=Path, help="the Python of students' kernels")
+    args = parser.parse_args(argv)
+    if args.command == "check":
+        return check(root=args.root, kernel_python=args.kernel_python)
+    run(root=args.root, kernel_python=args.kernel_python)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_main())

@@ -1,0 +1,378 @@
+"""``jgrade report DIR``: the class report, one HTML page for the instructor.
+
+The page is computed from the gradebook's latest results (as ``jgrade export`` reads them) and
+shows, in order: a header (students, submissions, grader versions, when it was made), the score
+distribution of every notebook, the pass rate of every task, the most frequent recognised
+mistakes, the submissions that could not be graded and why, and the runs whose kernel had
+trouble (cells that raised, timed out or killed the kernel, restarts, dropped output, missing
+isolation).
+
+Layout, by default ``DIR/report/`` (``--out`` chooses another folder)::
+
+    report.html              the page: no script, no outside resource
+    figures/scores.png       a histogram panel per notebook
+    figures/pass-rates.png   every task's pass rate and mean fraction of cases passed
+
+The page refers to its figures by relative path, so the folder can be moved or zipped whole.
+Every string that comes from a submission (student ids are folder names, error messages,
+mistake and notebook names) is escaped with :func:`html.escape`.
+
+:func:`class_report` computes what the page shows (pure, no files); :func:`write_figures` and
+:func:`render_html` draw it.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import html
+import os
+import tempfile
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from exercises.catalog import EXERCISES
+
+from .results import Gradebook, write_atomic
+
+#: Case statuses that mean the kernel, not the answer, was in trouble.
+KERNEL_STATUSES = ("timeout", "kernel_died")
+#: Figures, by key, and where they go under the report folder.
+FIGURES = {"scores": "figures/scores.png", "pass_rates": "figures/pass-rates.png"}
+#: How many mistakes the page lists (the rest are counted).
+TOP_MISTAKES = 20
+HIST_BINS = 10
+_TOL = 1e-9
+
+
+def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None = None) -> int:
+    """Write the class report of ``results_dir`` into ``out`` (default ``results_dir/report``).
+
+    Raises
+    ------
+    FileNotFoundError
+        When there is no gradebook (nothing was graded into ``results_dir``).
+    """
+    book_path = Path(gradebook or Path(results_dir) / "gradebook.sqlite")
+    if not book_path.exists():
+        raise FileNotFoundError(f"{book_path}: no gradebook here (grade first: jgrade grade ... --out {results_dir})")
+    book = Gradebook(book_path)
+    try:
+        results = book.latest()
+    finally:
+        book.close()
+    made_at = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z").strip()
+    data = class_report(results, made_at=made_at, source=str(results_dir))
+    folder = Path(out) if out else Path(results_dir) / "report"
+    figures = write_figures(data, folder)  # before the page, so the page never points at a missing figure
+    page = folder / "report.html"
+    write_atomic(page, render_html(data, figures))
+    print(f"wrote the class report of {data['students']} student(s), {data['submissions']} submission(s) to {page}")
+    return 0
+
+
+def class_report(results: list[dict], *, made_at: str = "", source: str = "") -> dict:
+    """What the class report shows, computed from results as the gradebook stores them.
+
+    Parameters
+    ----------
+    results : list of dict
+        One result per (student, notebook), as ``Gradebook.latest()`` returns them.
+    made_at, source : str
+        When the report is made and from which results folder; only shown.
+
+    Returns
+    -------
+    dict
+        ``students``, ``submissions``, ``graded``, ``made_at``, ``source``;
+        ``grader_versions`` ({version: submissions});
+        ``notebooks``: per course notebook with any result, in catalog order: ``name``, ``title``,
+        ``max_score``, ``scores`` (graded submissions only), ``ungraded``, ``mean``, ``median``,
+        ``bins`` and ``counts`` (the histogram: ``HIST_BINS`` equal bins over ``[0, max_score]``);
+        ``tasks``: per task, in catalog order: ``notebook``, ``task``, ``submissions`` (graded
+        ones of its notebook), ``full_marks`` (how many scored the task's full points),
+        ``pass_rate`` (``full_marks / submissions``), ``mean_cases_passed`` (mean of
+        ``passed / total``);
+        ``mistakes``: per recognised mistake, most students first: ``notebook``, ``task``,
+        ``mistake``, ``students`` (how many made it), ``cases`` (on how many cases in all);
+        ``ungraded``: ``student``, ``notebook``, ``error`` of each submission that could not be graded;
+        ``kernel_problems``: per submission whose run had trouble: ``student``, ``notebook`` and
+        ``problems`` (a list of phrases);
+        ``isolation_missing``: {isolation feature: submissions that ran without it}.
+
+    Examples
+    --------
+    >>> task = {"name": "skew", "score": 1.0, "max_score": 1.0, "passed": 20, "total": 20,
+    ...         "feedback": {"statuses": {"passed": 20}}}
+    >>> ada = {"student": "ada", "notebook": "01_rigid_motion", "score": 1.0, "max_score": 4.0,
+    ...        "error": None, "grader_version": "0.1.0", "tasks": [task]}
+    >>> data = class_report([ada])
+    >>> data["students"], data["notebooks"][0]["mean"], data["tasks"][0]["pass_rate"]
+    (1, 1.0, 1.0)
+    """
+    students = {r["student"] for r in results}
+    graded = [r for r in results if not r.get("error")]
+    order = {name: i for i, name in enumerate(EXERCISES)}
+
+    notebooks = []
+    for name, exercise in EXERCISES.items():
+        mine = [r for r in results if r["notebook"] == name]
+        if not mine:
+            continue
+        scores = sorted(float(r["score"]) for r in mine if not r.get("error"))
+        max_score = float(exercise.max_score)
+        counts, bins = np.histogram(scores, bins=HIST_BINS, range=(0.0, max_score or 1.0))
+        notebooks.append({
+            "name": name, "title": exercise.title, "max_score": max_score, "scores": scores,
+            "ungraded": sum(1 for r in mine if r.get("error")),
+            "mean": float(np.mean(scores)) if scores else None,
+            "median": float(np.median(scores)) if scores else None,
+            "bins": [float(b) for b in bins], "counts": [int(c) for c in counts],
+        })
+
+    per_task: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for r in graded:
+        for t in r.get("tasks", []):
+            per_task[(r["notebook"], t["name"])].append(t)
+
+    def task_order(key: tuple[str, str]) -> tuple:
+        notebook, task = key
+        names = [t.name for t in EXERCISES[notebook].tasks] if notebook in EXERCISES else []
+        return (order.get(notebook, len(order)), notebook, names.index(task) if task in names else len(names), task)
+
+    tasks = []
+    for key in sorted(per_task, key=task_order):
+        ts = per_task[key]
+        full = sum(1 for t in ts if t["score"] >= t["max_score"] - _TOL)
+        tasks.append({
+            "notebook": key[0], "task": key[1], "submissions": len(ts), "full_marks": full,
+            "pass_rate": full / len(ts),
+            "mean_cases_passed": sum(t["passed"] / t["total"] if t["total"] else 0.0 for t in ts) / len(ts),
+        })
+
+    made: dict[tuple[str, str, str], set] = defaultdict(set)
+    cases: Counter = Counter()
+    for r in graded:
+        for t in r.get("tasks", []):
+            for mistake, count in (t.get("feedback", {}).get("mistakes") or {}).items():
+                made[(r["notebook"], t["name"], mistake)].add(r["student"])
+                cases[(r["notebook"], t["name"], mistake)] += int(count)
+    mistakes = [{"notebook": k[0], "task": k[1], "mistake": k[2], "students": len(made[k]), "cases": cases[k]}
+                for k in sorted(made, key=lambda k: (-len(made[k]), -cases[k], *task_order(k[:2]), k[2]))]
+
+    ungraded = [{"student": r["student"], "notebook": r["notebook"], "error": str(r["error"])}
+                for r in sorted(results, key=lambda r: (r["student"], order.get(r["notebook"], len(order)), r["notebook"]))
+                if r.get("error")]
+
+    kernel_problems = []
+    isolation_missing: Counter = Counter()
+    for r in sorted(results, key=lambda r: (r["student"], order.get(r["notebook"], len(order)), r["notebook"])):
+        problems = _run_problems(r)
+        if problems:
+            kernel_problems.append({"student": r["student"], "notebook": r["notebook"], "problems": problems})
+        for feature, present in ((r.get("run") or {}).get("isolation") or {}).items():
+            if not present:
+                isolation_missing[feature] += 1
+
+    return {
+        "made_at": made_at, "source": source,
+        "students": len(students), "submissions": len(results), "graded": len(graded),
+        "grader_versions": dict(sorted(Counter(str(r.get("grader_version", "?")) for r in results).items())),
+        "notebooks": notebooks, "tasks": tasks, "mistakes": mistakes, "ungraded": ungraded,
+        "kernel_problems": kernel_problems, "isolation_missing": dict(sorted(isolation_missing.items())),
+    }
+
+
+def _run_problems(result: dict) -> list[str]:
+    """What went wrong with a submission's kernel, in words; empty when nothing did."""
+    run = result.get("run") or {}
+    problems = []
+    for key, words in (("cells_raised", "cells that raised"), ("cells_timed_out", "cells that timed out"),
+                       ("cells_that_killed_the_kernel", "cells that killed the kernel")):
+        if run.get(key):
+            problems.append(f"{words}: {', '.join(str(i) for i in run[key])}")
+    if run.get("restarts"):
+        problems.append(f"kernel restarted {run['restarts']} time(s)")
+    if run.get("output_dropped"):
+        problems.append("output over the limit was dropped")
+    statuses: Counter = Counter()
+    for t in result.get("tasks", []):
+        for status, n in (t.get("feedback", {}).get("statuses") or {}).items():
+            if status in KERNEL_STATUSES:
+                statuses[status] += int(n)
+    for status in KERNEL_STATUSES:
+        if statuses[status]:
+            problems.append(f"{statuses[status]} case(s) {'took too long' if status == 'timeout' else 'killed the kernel'}")
+    return problems
+
+
+def write_figures(data: dict, folder: Path) -> dict[str, str]:
+    """Draw the report's figures as PNG files under ``folder``.
+
+    Returns
+    -------
+    dict
+        ``{figure key: path relative to folder}`` for each figure drawn (none without data).
+    """
+    written = {}
+    drawn = [nb for nb in data["notebooks"] if nb["scores"]]
+    if drawn:
+        cols = min(3, len(drawn))
+        rows = -(-len(drawn) // cols)
+        fig = Figure(figsize=(4.2 * cols, 3.0 * rows), layout="constrained")
+        for i, nb in enumerate(drawn):
+            ax = fig.add_subplot(rows, cols, i + 1)
+            edges = np.asarray(nb["bins"])
+            ax.bar(edges[:-1], nb["counts"], width=np.diff(edges), align="edge", color="#1f77b4", edgecolor="white")
+            ax.set_xlim(0, nb["max_score"] or 1.0)
+            ax.set_title(f"{nb['name'][:2]} {nb['title']}", fontsize=9)
+            ax.set_xlabel(f"score (of {_num(nb['max_score'])})", fontsize=8)
+            ax.set_ylabel("submissions", fontsize=8)
+            ax.yaxis.get_major_locator().set_params(integer=True)
+            ax.tick_params(labelsize=8)
+        _save_png(fig, Path(folder) / FIGURES["scores"])
+        written["scores"] = FIGURES["scores"]
+    if data["tasks"]:
+        tasks = data["tasks"]
+        fig = Figure(figsize=(8.0, 1.0 + 0.32 * len(tasks)), layout="constrained")
+        ax = fig.add_subplot()
+        y = np.arange(len(tasks))
+        ax.barh(y - 0.2, [t["pass_rate"] for t in tasks], height=0.4, color="#1f77b4", label="full marks")
+        ax.barh(y + 0.2, [t["mean_cases_passed"] for t in tasks], height=0.4, color="#ff7f0e",
+                label="mean fraction of cases passed")
+        ax.set_yticks(y, [f"{t['notebook'][:2]} {t['task']}" for t in tasks], fontsize=8)
+        ax.invert_yaxis()
+        ax.set_xlim(0, 1)
+        ax.set_xlabel("fraction of graded submissions", fontsize=8)
+        ax.legend(fontsize=8, loc="lower right")
+        _save_png(fig, Path(folder) / FIGURES["pass_rates"])
+        written["pass_rates"] = FIGURES["pass_rates"]
+    return written
+
+
+def _save_png(fig: Figure, path: Path) -> None:
+    """Write ``fig`` to ``path`` atomically: a temporary file in the same folder, renamed into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    FigureCanvasAgg(fig)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            fig.savefig(f, format="png", dpi=100, metadata={"Software": None})
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+STYLE = ("body{font-family:sans-serif;max-width:62em;margin:2em auto;padding:0 1em;line-height:1.45}"
+         "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:left}"
+         "td.n{text-align:right}img{max-width:100%;height:auto}.warn{color:#a40}code{font-size:.95em}")
+
+
+def render_html(data: dict, figures: dict[str, str]) -> str:
+    """The report page for ``data`` (from :func:`class_report`), showing ``figures`` (key: relative path)."""
+    e = _esc
+    versions = ", ".join(f"{e(v)} ({n})" for v, n in data["grader_versions"].items()) or "none"
+    out = [f"<header id=\"summary\"><h1>Class report</h1>",
+           f"<p>{data['students']} student(s), {data['submissions']} submission(s): {data['graded']} graded, "
+           f"{len(data['ungraded'])} could not be graded.</p>",
+           f"<p>Grader version(s): {versions}. Made {e(data['made_at'])}"
+           + (f" from <code>{e(data['source'])}</code>" if data["source"] else "") + ".</p>"]
+    if len(data["grader_versions"]) > 1:
+        out.append("<p class=\"warn\">These results come from more than one grader version.</p>")
+    if data["isolation_missing"]:
+        missing = ", ".join(f"{e(k)} ({n})" for k, n in data["isolation_missing"].items())
+        out.append(f"<p class=\"warn\">Some kernels ran without part of their isolation — feature (submissions): "
+                   f"{missing}. See SECURITY.md.</p>")
+    out.append("</header>")
+
+    out.append("<section id=\"scores\"><h2>Scores per notebook</h2>")
+    if data["notebooks"]:
+        out.append("<table><tr><th>notebook</th><th>graded</th><th>could not be graded</th><th>mean</th>"
+                   "<th>median</th><th>out of</th></tr>")
+        for nb in data["notebooks"]:
+            out.append(f"<tr><td>{e(nb['name'])} — {e(nb['title'])}</td><td class=\"n\">{len(nb['scores'])}</td>"
+                       f"<td class=\"n\">{nb['ungraded']}</td><td class=\"n\">{_num(nb['mean'])}</td>"
+                       f"<td class=\"n\">{_num(nb['median'])}</td><td class=\"n\">{_num(nb['max_score'])}</td></tr>")
+        out.append("</table>")
+    if "scores" in figures:
+        out.append(f"<figure><img src=\"{e(figures['scores'])}\" alt=\"score distribution per notebook\">"
+                   "<figcaption>Scores of graded submissions; those that could not be graded are not counted."
+                   "</figcaption></figure>")
+    else:
+        out.append("<p>No graded submissions.</p>")
+    out.append("</section>")
+
+    out.append("<section id=\"tasks\"><h2>Pass rate of every task</h2>")
+    if data["tasks"]:
+        out.append("<p><em>Full marks</em>: the fraction of graded submissions of the notebook scoring the task's "
+                   "full points; <em>cases passed</em>: the mean fraction of its hidden cases passed.</p>")
+        if "pass_rates" in figures:
+            out.append(f"<figure><img src=\"{e(figures['pass_rates'])}\" alt=\"pass rate of every task\"></figure>")
+        out.append("<table><tr><th>notebook</th><th>task</th><th>graded</th><th>full marks</th>"
+                   "<th>cases passed</th></tr>")
+        for t in data["tasks"]:
+            out.append(f"<tr><td>{e(t['notebook'])}</td><td><code>{e(t['task'])}</code></td>"
+                       f"<td class=\"n\">{t['submissions']}</td>"
+                       f"<td class=\"n\">{t['full_marks']} ({_pct(t['pass_rate'])})</td>"
+                       f"<td class=\"n\">{_pct(t['mean_cases_passed'])}</td></tr>")
+        out.append("</table>")
+    else:
+        out.append("<p>No graded tasks.</p>")
+    out.append("</section>")
+
+    out.append("<section id=\"mistakes\"><h2>Most frequent recognised mistakes</h2>")
+    if data["mistakes"]:
+        out.append("<table><tr><th>mistake</th><th>task</th><th>notebook</th><th>students</th><th>cases</th></tr>")
+        for m in data["mistakes"][:TOP_MISTAKES]:
+            out.append(f"<tr><td>{e(m['mistake'])}</td><td><code>{e(m['task'])}</code></td><td>{e(m['notebook'])}</td>"
+                       f"<td class=\"n\">{m['students']}</td><td class=\"n\">{m['cases']}</td></tr>")
+        out.append("</table>")
+        if len(data["mistakes"]) > TOP_MISTAKES:
+            out.append(f"<p>… and {len(data['mistakes']) - TOP_MISTAKES} more.</p>")
+    else:
+        out.append("<p>No recognised mistakes.</p>")
+    out.append("</section>")
+
+    out.append("<section id=\"ungraded\"><h2>Submissions that could not be graded</h2>")
+    if data["ungraded"]:
+        out.append("<table><tr><th>student</th><th>notebook</th><th>why</th></tr>")
+        for u in data["ungraded"]:
+            out.append(f"<tr><td>{e(u['student'])}</td><td>{e(u['notebook'])}</td><td>{e(u['error'])}</td></tr>")
+        out.append("</table>")
+    else:
+        out.append("<p>Every submission was graded.</p>")
+    out.append("</section>")
+
+    out.append("<section id=\"kernels\"><h2>Kernel trouble</h2>")
+    if data["kernel_problems"]:
+        out.append("<table><tr><th>student</th><th>notebook</th><th>what happened</th></tr>")
+        for k in data["kernel_problems"]:
+            out.append(f"<tr><td>{e(k['student'])}</td><td>{e(k['notebook'])}</td>"
+                       f"<td>{'; '.join(e(p) for p in k['problems'])}</td></tr>")
+        out.append("</table>")
+    else:
+        out.append("<p>No cell raised, timed out or killed its kernel; no kernel was restarted.</p>")
+    out.append("</section>")
+
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Class report</title>"
+            f"<style>{STYLE}</style></head><body>\n" + "\n".join(out) + "\n</body></html>\n")
+
+
+def _esc(text: object) -> str:
+    return html.escape(str(text), quote=True)
+
+
+def _num(x: float | None) -> str:
+    if x is None:
+        return "–"
+    return str(int(x)) if float(x) == int(x) else f"{x:.2f}"
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.0f}%"
