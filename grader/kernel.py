@@ -8,24 +8,29 @@ restarted with the notebook re-run without the cell that killed it.
 
 from __future__ import annotations
 
+import asyncio
 import json
+import os
 import secrets
-import subprocess
 import shutil
+import subprocess
 import tempfile
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import os
+from queue import Empty
 
 import zmq
+from jupyter_client.asynchronous import AsyncKernelClient
 from jupyter_client.manager import AsyncKernelManager
 from jupyter_core.utils import run_sync
 from nbclient import NotebookClient
 from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
 from . import sandbox
+from . import warm as warm_kernels
 from .options import Options
 
 HARNESS = (Path(__file__).resolve().parent / "kernel_harness.py").read_text(encoding="utf-8")
@@ -55,15 +60,57 @@ class RunLog:
 
 
 class SandboxKernelManager(AsyncKernelManager):
-    """A kernel manager whose kernel command comes from ``sandbox.command``."""
+    """A kernel manager whose kernel command comes from ``sandbox.command``, or whose kernel is
+    forked by a warm parent when ``warm`` is set (see ``warm.py``)."""
 
     sandbox_command: list[str] = []
     kernel_uid: int | None = None
+    warm: "warm_kernels.WarmProvisioner | None" = None
+
+    async def _async_pre_start_kernel(self, **kw):
+        if self.warm is not None and self.provisioner is None:
+            self.kernel_id = self.kernel_id or kw.pop("kernel_id", None) or str(uuid.uuid4())
+            self.warm.kernel_id, self.warm.kernel_spec, self.warm.parent = self.kernel_id, self.kernel_spec, self
+            self.provisioner = self.warm
+        return await super()._async_pre_start_kernel(**kw)
 
     def format_kernel_cmd(self, extra_arguments=None) -> list[str]:
         if self.kernel_uid is not None:  # the connection file was just written, readable by root only
             os.chown(self.connection_file, self.kernel_uid, self.kernel_uid)
         return list(self.sandbox_command)
+
+
+class ReadyClient(AsyncKernelClient):
+    """jupyter_client's client, without the fixed 0.2 s wait for more startup messages once the
+    kernel has answered (everything the grader runs is matched to its own request anyway)."""
+
+    async def _async_wait_for_ready(self, timeout: float | None = None) -> None:
+        deadline = time.monotonic() + (timeout if timeout is not None else float("inf"))
+        while True:
+            self.kernel_info()
+            try:
+                msg = await self.shell_channel.get_msg(timeout=1)
+            except Empty:
+                msg = None
+            if msg is not None and msg["msg_type"] == "kernel_info_reply":
+                try:  # IOPub is connected once the kernel's status for that request arrives
+                    await self.iopub_channel.get_msg(timeout=0.2)
+                except Empty:
+                    pass
+                else:
+                    self._handle_kernel_info_reply(msg)
+                    break
+            if not await self._async_is_alive():
+                raise RuntimeError("Kernel died before replying to kernel_info")
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"Kernel didn't respond in {timeout:g} seconds")
+        while True:  # drop what is already there, without waiting for more
+            try:
+                await self.iopub_channel.get_msg(timeout=0)
+            except Empty:
+                break
+
+    wait_for_ready = _async_wait_for_ready
 
 
 class CappedClient(NotebookClient):
@@ -72,6 +119,30 @@ class CappedClient(NotebookClient):
     max_output_bytes = 4 * 1024 * 1024
 
     output_dropped = False
+
+    async def async_execute_cell(self, *args, **kwargs):
+        try:
+            return await super().async_execute_cell(*args, **kwargs)
+        except CellTimeoutError:
+            # nbclient leaves a timed-out cell's IOPub reader running (CellTimeoutError is a
+            # CellControlSignal): it would go on taking, and dropping, the next cells' messages
+            readers = list(self.__dict__.get("_readers", ()))
+            for task in readers:
+                task.cancel()
+            if readers:
+                await asyncio.wait(readers, timeout=5)
+            raise
+
+    execute_cell = run_sync(async_execute_cell)
+
+    async def _async_poll_output_msg(self, parent_msg_id, cell, cell_index):
+        readers = self.__dict__.setdefault("_readers", set())
+        task = asyncio.current_task()
+        readers.add(task)
+        try:
+            return await super()._async_poll_output_msg(parent_msg_id, cell, cell_index)
+        finally:
+            readers.discard(task)
 
     def output(self, outs, msg, display_id, cell_index):
         used = self.__dict__.setdefault("_used", {})
@@ -100,35 +171,64 @@ class Session:
     def __init__(self, nb, options: Options, source_name: str = "submission.ipynb"):
         self.nb = nb
         self.options = options
-        self.workdir = Path(tempfile.mkdtemp(prefix="jgrade-"))
         self.source_name = source_name
-        import nbformat
-
-        nbformat.write(nb, str(self.workdir / source_name))  # the folder holds this submission only
+        self.workdir: Path | None = None
         self.client: NotebookClient | None = None
         self.log = RunLog()
         self.skip: set[int] = set()
         self._call = None
-        self._ipcdirs: list[Path] = []
+        self._folders: list[Path] = []  # everything this session made, removed by close()
         self.isolation = None
+        self.warm: warm_kernels.WarmParent | None = None
+        self._starts = 0
 
     # --- lifecycle -------------------------------------------------------------------------
 
+    def _prepare_folders(self, uid: int | None) -> Path:
+        """The work folder (made once, holding this submission only) and a fresh socket folder."""
+        if self.warm is not None and not self.warm.alive():  # its parent is gone: go on cold
+            self.warm, self.workdir = None, None
+        if self.workdir is None:
+            if self.warm is not None:
+                root = self.warm.new_session(uid)
+                self.workdir = root / "work"
+            else:
+                root = self.workdir = Path(tempfile.mkdtemp(prefix="jgrade-"))
+            self._folders.append(root)
+            import nbformat
+
+            nbformat.write(self.nb, str(self.workdir / self.source_name))
+            if uid is not None:
+                os.chown(self.workdir / self.source_name, uid, uid)
+        if self.warm is not None:
+            ipcdir = self.workdir.parent / f"ipc-{self._starts}"
+            ipcdir.mkdir()
+        else:
+            ipcdir = Path(tempfile.mkdtemp(prefix="jgrade-ipc-"))
+            self._folders.append(ipcdir)
+        for path in (self.workdir, ipcdir):
+            if uid is not None:
+                os.chown(path, uid, uid)
+        return ipcdir
+
     def start(self) -> None:
         self.isolation = sandbox.probe(self.options)
-        ipcdir = Path(tempfile.mkdtemp(prefix="jgrade-ipc-"))
-        self._ipcdirs.append(ipcdir)
+        if self._starts == 0:
+            self.warm = warm_kernels.parent_for(self.options)
+        uid = sandbox.kernel_uid() if self.isolation.unprivileged_user else None
+        ipcdir = self._prepare_folders(uid)
+        self._starts += 1
         connection_file = ipcdir / "connection.json"
         km = SandboxKernelManager(kernel_name=self.options.kernel_name, transport="ipc", ip=str(ipcdir / "kernel"),
-                                  connection_file=str(connection_file))
-        km.sandbox_command = sandbox.command(self.options, self.isolation, workdir=self.workdir, ipcdir=ipcdir,
-                                             connection_file=connection_file)
-        env = sandbox.kernel_env()
-        if self.isolation.unprivileged_user:
-            uid = sandbox.kernel_uid()
+                                  connection_file=str(connection_file), client_factory=ReadyClient)
+        if self.warm is not None:
+            km.warm = warm_kernels.WarmProvisioner()
+            km.warm.warm, km.warm.session, km.warm.ipc, km.warm.uid = self.warm, self.workdir.parent, ipcdir.name, uid
+        else:
+            km.sandbox_command = sandbox.command(self.options, self.isolation, workdir=self.workdir, ipcdir=ipcdir,
+                                                 connection_file=connection_file)
             km.kernel_uid = uid
-            for path in (self.workdir, ipcdir):
-                os.chown(path, uid, uid)
+        env = sandbox.kernel_env()
         if not self.isolation.filesystem:  # no private /tmp: keep the kernel's files in its work folder
             home = self.workdir / ".home"
             env.update(HOME=str(home), MPLCONFIGDIR=str(home / ".matplotlib"), IPYTHONDIR=str(home / ".ipython"),
@@ -165,8 +265,7 @@ class Session:
 
     def close(self) -> None:
         self.stop()
-        shutil.rmtree(self.workdir, ignore_errors=True)
-        for d in self._ipcdirs:
+        for d in self._folders:
             shutil.rmtree(d, ignore_errors=True)
 
     def restart(self) -> None:

@@ -2,13 +2,15 @@
 
 Once per submission::
 
-    load -> plan cases and expected values (here, before any student code runs)
+    load -> plan cases and expected values (here, in a thread, while the kernel starts and runs
+            the notebook; no case enters the kernel before the calls)
          -> run the notebook in its own kernel -> call each graded function on its cases
          -> decode (whitelist) -> judge (in this process) -> score -> result
 """
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import hashlib
 import time
 from dataclasses import dataclass
@@ -22,7 +24,7 @@ from exercises.checks import compare, matches_mistake
 from exercises.encode import encode
 from exercises.spec import Case, Exercise, Task
 
-from . import __version__, codec
+from . import __version__, codec, warm
 from .kernel import KernelLost, Session
 from .options import Options
 from .seeds import rng_for, seed_label
@@ -169,8 +171,12 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
         return base
     base.update(notebook=exercise.name, max_score=exercise.max_score, seed=seed_label(secret, student, exercise.name))
     t = lap("load", started)
-    planned = plan(exercise, secret, student, options)
-    t = lap("plan", t)
+    warm.prepare(options)  # this process's warm parent imports the libraries while we plan
+    # the cases and their expected values are computed here while the kernel starts and runs the
+    # notebook (SymPy's work overlaps the kernel's); nothing of them enters the kernel before its calls
+    planner = cf.ThreadPoolExecutor(1, thread_name_prefix="jgrade-plan")
+    planning = planner.submit(_timed, plan, exercise, secret, student, options)
+    planner.shutdown(wait=False)
     session = Session(nb, options)
     results: dict[str, list[CaseResult]] = {t.name: [] for t in exercise.tasks}
     out_of_restarts = None
@@ -182,6 +188,8 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
         t = lap("kernel_start", t)
         out_of_restarts = _run_with_restarts(session, options)
         t = lap("notebook_run", t)
+        planned, clock["plan"] = planning.result()
+        t = lap("plan_wait", t)
         for task in exercise.tasks:
             items = planned[task.name]
             wire = [p.wire for p in items]
@@ -226,6 +234,7 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
                         "replaced what the grader uses to call its functions)"))
             results[task.name].sort(key=lambda r: r.index)
     finally:
+        planning.cancel()
         session.close()
         t = lap("kernel_stop", t)
     tasks = [_task_result(t, planned[t.name], results[t.name]) for t in exercise.tasks]
@@ -238,6 +247,11 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
                    "isolation": session.isolation.summary() if session.isolation else None,
                    "limits": limits(options)}
     return base  # no timings in the result: a regrade must be byte-identical
+
+
+def _timed(f, *args):
+    start = time.perf_counter()
+    return f(*args), time.perf_counter() - start
 
 
 def limits(options: Options) -> dict:

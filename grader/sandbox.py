@@ -192,7 +192,17 @@ def kernel_env() -> dict[str, str]:
     }
 
 
-def _bwrap_args(python: str, *, workdir: Path, ipcdir: Path) -> list[str]:
+def warm_command(options: Options, *, sessions: Path, source: str) -> list[str]:
+    """The command that starts a warm parent (``warm_parent.py``): bubblewrap as for a kernel, with
+    the folder of session folders at ``/jgrade`` instead of one work folder, and root's capabilities
+    kept, for the parent's children to set up their namespaces with before they drop them."""
+    python = kernel_python(options)
+    args = _bwrap_args(python, workdir=None, ipcdir=None, extra_binds=[(str(sessions), "/jgrade")])
+    return [*args, python, "-c", source]
+
+
+def _bwrap_args(python: str, *, workdir: Path | None, ipcdir: Path | None,
+                extra_binds: list[tuple[str, str]] = ()) -> list[str]:
     namespaces = ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts", "--unshare-cgroup-try"]
     if os.geteuid() == 0:
         # no user namespace: setpriv inside switches to a real unprivileged user and drops every capability
@@ -222,9 +232,11 @@ def _bwrap_args(python: str, *, workdir: Path, ipcdir: Path) -> list[str]:
     made.add("/tmp")
     for path in _python_roots(python):
         args += [*parents(path), "--ro-bind", path, path]
-    for path in (str(workdir), str(ipcdir)):
+    for path in (str(p) for p in (workdir, ipcdir) if p is not None):
         args += [*parents(path), "--bind", path, path]
-    args += ["--chdir", str(workdir), "--clearenv"]
+    for source, target in extra_binds:
+        args += [*parents(target), "--bind", source, target]
+    args += ["--chdir", str(workdir or "/"), "--clearenv"]
     for key, value in kernel_env().items():
         args += ["--setenv", key, value]
     return args + ["--"]

@@ -26,7 +26,9 @@ def jacobian_determinant(J: sp.Matrix) -> sp.Expr:
     J = sp.Matrix(J)
     if not J.is_square:
         raise ValueError(f"J: expected a square Matrix, got shape {J.shape}")
-    return sp.simplify(J.det())
+    # with the sines and cosines of sums expanded, factor() finds the common factors that
+    # simplify() would, in a fraction of its time; trigsimp() then folds the sums back
+    return sp.trigsimp(sp.factor(sp.expand_trig(J.det())))
 
 
 def singular_conditions(J: sp.Matrix, q: Sequence[sp.Symbol]) -> list[sp.Expr]:

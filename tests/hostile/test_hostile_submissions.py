@@ -17,7 +17,7 @@ import pytest
 
 from pathlib import Path
 
-from grader import cells, sandbox, solve
+from grader import cells, sandbox, solve, warm
 from grader import grade as grade_cmd
 from grader.options import Options
 from grader.pipeline import grade_notebook
@@ -51,6 +51,7 @@ def build(nb, tmp_path, *, top=(), answers=None, name="01_rigid_motion.ipynb"):
 
 
 def grade(path, options=FAST):
+    parent = warm.parent_for(options)  # a warm parent outlives submissions; its session folders must not
     scratch = path.parent / "scratch"  # the grader's temporary folders go here, and must be gone after
     scratch.mkdir()
     saved, tempfile.tempdir = tempfile.tempdir, str(scratch)
@@ -59,6 +60,8 @@ def grade(path, options=FAST):
     finally:
         tempfile.tempdir = saved
     assert os.listdir(scratch) == [], "work folders left behind"
+    if parent is not None:
+        assert os.listdir(parent.sessions) == [], "session folders left behind"
     if r.get("run", {}).get("isolation", {}).get("unprivileged_user"):
         for _ in range(50):  # a killed kernel's last process may take a moment to be reaped
             left = subprocess.run(["ps", "-o", "pid=,stat=,cmd=", "-u", str(sandbox.kernel_uid())],
