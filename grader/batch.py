@@ -15,7 +15,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import __version__
+from . import __version__, warm
 from .feedback import write_feedback
 from .options import Options
 from .pipeline import SubmissionError, content_hash, grade_notebook, identify, identify_by_name, load
@@ -114,7 +114,9 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
                 result = _grade_job(sub, names[sub], secret, options)
                 infrastructure += _finish(result, digest, book, out, done, bar)
         else:
-            with cf.ProcessPoolExecutor(max_workers=min(workers, len(todo))) as pool:
+            # each worker starts its warm parent at once, so its imports overlap the first planning
+            with cf.ProcessPoolExecutor(max_workers=min(workers, len(todo)), initializer=warm.prepare,
+                                        initargs=(options,)) as pool:
                 futures = {pool.submit(_grade_job, sub, names[sub], secret, options): (sub, digest)
                            for sub, digest in todo}
                 for fut in cf.as_completed(futures):

@@ -28,7 +28,7 @@ from nbclient import NotebookClient
 
 from exercises.catalog import EXERCISES
 
-from . import batch, cells, sandbox, solve
+from . import batch, cells, sandbox, solve, warm
 from .kernel import Session
 from .options import Options
 from .pipeline import grade_notebook
@@ -50,8 +50,12 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
 
         say("\n1. floor: start a kernel, import numpy/sympy/matplotlib, stop")
         floor_bare = _median(repeat, lambda: _bare(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(SETUP)])))
-        floor_grader = _median(repeat, lambda: _session_floor())
-        say(f"   nbclient, default kernel: {floor_bare:.2f} s; the grader's kernel (sandboxed): {floor_grader:.2f} s")
+        floor_cold = _median(repeat, lambda: _session_floor(Options(warm_kernels=False)))
+        warm.parent_for(Options())  # started once per grader process, before any notebook
+        floor_warm = _median(repeat, lambda: _session_floor(Options()))
+        say(f"   nbclient, default kernel: {floor_bare:.2f} s; the grader's sandboxed kernel, cold: {floor_cold:.2f} s,"
+            f" forked warm: {floor_warm:.2f} s" + ("" if warm.available(Options()) is None else
+                                                  f" (no warm kernels here: {warm.available(Options())})"))
 
         say("\n2. bare nbclient execution of each solved notebook (default kernel)")
         bare = {}
@@ -61,7 +65,7 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         bare_mean = statistics.mean(bare.values())
 
         say("\n3. grading each solved notebook alone, every hidden case included")
-        say("   notebook                  grade s  / bare   plan  start  run   calls  judge  stop")
+        say("   notebook                  grade s  / bare   start  run   plan* wait  calls  judge  stop")
         phases_total: dict[str, float] = {}
         for name, path in solved.items():
             tm: dict[str, float] = {}
@@ -73,8 +77,10 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
                 phases_total[k] = phases_total.get(k, 0.0) + v
             cases = sum(t["total"] for t in r["tasks"])
             say(f"   {name:<25} {took:6.2f}  {took / bare[name]:5.2f}x  " + "  ".join(
-                f"{tm.get(k, 0):4.2f}" for k in ("plan", "kernel_start", "notebook_run", "calls", "judging", "kernel_stop"))
+                f"{tm.get(k, 0):4.2f}" for k in ("kernel_start", "notebook_run", "plan", "plan_wait", "calls", "judging",
+                                                 "kernel_stop"))
                 + f"   ({cases} cases, {took / cases * 1000:.0f} ms per case)")
+        say("   * planning runs in a thread while the kernel starts and runs the notebook; 'wait' is what is left of it")
 
         say(f"\n4. a class: {students} students x {len(solved)} notebooks")
         subs = tmp / "class"
@@ -99,7 +105,8 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
             f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
-        say("\n5. where the time goes, over all notebooks graded alone")
+        say("\n5. where the time goes, over all notebooks graded alone (wall-clock, planning's overlap excluded)")
+        phases_total.pop("plan", None)  # overlapped with the kernel: its leftover is plan_wait
         total = sum(phases_total.values())
         for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
             say(f"   {k:<14} {v:6.2f} s  {v / total:5.1%}")
@@ -114,10 +121,10 @@ def _bare(nb) -> float:
     return time.perf_counter() - start
 
 
-def _session_floor() -> float:
+def _session_floor(options: Options) -> float:
     start = time.perf_counter()
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(SETUP)])
-    s = Session(nb, Options())
+    s = Session(nb, options)
     try:
         s.start()
         s.run_notebook()

@@ -67,6 +67,10 @@ class SandboxKernelManager(AsyncKernelManager):
     kernel_uid: int | None = None
     warm: "warm_kernels.WarmProvisioner | None" = None
 
+    async def _async_wait(self, pollinterval: float = 0.1) -> None:
+        # a killed kernel is gone within milliseconds: look every 10 ms, not every 100
+        await super()._async_wait(pollinterval=min(pollinterval, 0.01))
+
     async def _async_pre_start_kernel(self, **kw):
         if self.warm is not None and self.provisioner is None:
             self.kernel_id = self.kernel_id or kw.pop("kernel_id", None) or str(uuid.uuid4())
@@ -374,6 +378,8 @@ class Session:
             HARNESS
             + f"\n{name} = __jgrade_install({MIME!r}, {self.options.max_value_bytes}, {self.options.call_timeout})\n"
             + "del __jgrade_install\n"
+            # the grader drops every output, so a figure is never turned into an image
+            + "get_ipython().config.InlineBackend.figure_formats = set()\n"
         )
         self._execute_extra(install)
         self._call = name

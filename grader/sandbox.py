@@ -25,7 +25,7 @@ import os
 import shutil
 import subprocess
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .options import Options
@@ -90,13 +90,20 @@ def _probe(use_sandbox: bool, python: str, memory_mib: int, max_processes: int, 
                       max_processes=max_processes, max_file_mib=max_file_mib, cpu_seconds=cpu_seconds)
     isolation = _mechanisms(options)
     problem = _self_test(options, isolation)
-    if problem and isolation.filesystem:
-        reduced = Isolation(filesystem=False, network=False, processes=False, unprivileged_user=False,
-                            rlimits=isolation.rlimits, clean_environment=isolation.clean_environment,
-                            missing=(*isolation.missing, f"a sandboxed kernel would not start here ({problem}); "
-                                     "kernels run without the sandbox: they can read this machine's files"))
-        if not _self_test(options, reduced):
-            return reduced
+    if problem is None:
+        return isolation
+    # fall back one mechanism at a time, saying why: first without bubblewrap, then as root too
+    missing = list(isolation.missing)
+    if isolation.filesystem:
+        missing.append(f"a sandboxed kernel would not start here ({problem}); kernels run without the sandbox: "
+                       "they can read this machine's world-readable files and use the network")
+        isolation = replace(isolation, filesystem=False, network=False, processes=False, missing=tuple(missing))
+        problem = _self_test(options, isolation)
+        if problem is None:
+            return isolation
+    if isolation.unprivileged_user:
+        missing.append(f"a kernel could not start as an unprivileged user here ({problem}); kernels run as root")
+        isolation = replace(isolation, unprivileged_user=False, missing=tuple(missing))
     return isolation
 
 
@@ -128,16 +135,18 @@ def _mechanisms(options: Options) -> Isolation:
     missing = []
     bwrap = shutil.which("bwrap")
     sandbox = bool(options.sandbox and bwrap and _bwrap_works(bwrap))
-    if options.sandbox and not sandbox:
-        missing.append("bubblewrap is not available (install Debian's 'bubblewrap'): the kernel can read this "
-                       "machine's files, the reference and the secret among them, and use the network")
-    elif not options.sandbox:
-        missing.append("the sandbox is turned off (--no-sandbox): the kernel can read this machine's files and use the network")
     is_root = os.geteuid() == 0
     setpriv = shutil.which("setpriv")
-    user = bool(sandbox and is_root and setpriv)
+    user = bool(is_root and setpriv)  # with or without bubblewrap: root's own files stay root's
+    exposed = ("the kernel can read this machine's world-readable files (the reference among them) and use the "
+               "network" if user else "the kernel can read this machine's files, the reference and the secret "
+               "among them, and use the network")
+    if options.sandbox and not sandbox:
+        missing.append(f"bubblewrap is not available (install Debian's 'bubblewrap'): {exposed}")
+    elif not options.sandbox:
+        missing.append(f"the sandbox is turned off (--no-sandbox): {exposed}")
     if is_root and not user:
-        missing.append("the kernel runs as root (no sandbox to drop privileges in)")
+        missing.append("the kernel runs as root (util-linux's setpriv is not available to drop privileges with)")
     prlimit = shutil.which("prlimit")
     if not prlimit:
         missing.append("prlimit is not available: no limits on memory, processes, file size or CPU time")

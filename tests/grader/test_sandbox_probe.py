@@ -1,0 +1,60 @@
+"""How the grader falls back when a mechanism of the sandbox cannot work here: one at a time, saying why."""
+
+from __future__ import annotations
+
+import pytest
+
+from grader import sandbox
+from grader.options import Options
+
+FULL = sandbox.Isolation(filesystem=True, network=True, processes=True, unprivileged_user=True, rlimits=True,
+                         clean_environment=True, missing=())
+
+
+@pytest.fixture
+def machine(monkeypatch):
+    """A machine whose mechanisms all seem present, and whose self-test fails where told to."""
+    failing: list = []
+
+    def self_test(options, isolation):
+        for predicate, why in failing:
+            if predicate(isolation):
+                return why
+        return None
+
+    monkeypatch.setattr(sandbox, "_mechanisms", lambda options: FULL)
+    monkeypatch.setattr(sandbox, "_self_test", self_test)
+    sandbox._probe.cache_clear()
+    yield failing
+    sandbox._probe.cache_clear()
+
+
+def test_everything_in_force_when_the_self_test_passes(machine):
+    assert sandbox.probe(Options(memory_mib=1001)) == FULL
+
+
+def test_without_bubblewrap_the_kernel_still_drops_root(machine):
+    machine.append((lambda iso: iso.filesystem, "bwrap: No permissions to create new namespace"))
+    iso = sandbox.probe(Options(memory_mib=1002))
+    assert (iso.filesystem, iso.network, iso.processes) == (False, False, False)
+    assert iso.unprivileged_user and iso.rlimits
+    assert len(iso.missing) == 1 and "No permissions to create new namespace" in iso.missing[0]
+    assert "world-readable" in iso.missing[0]
+
+
+def test_when_no_user_can_run_the_kernel_it_runs_as_root_and_says_so(machine):
+    machine.append((lambda iso: iso.filesystem, "bwrap: No permissions to create new namespace"))
+    machine.append((lambda iso: iso.unprivileged_user, "Permission denied: python3"))
+    iso = sandbox.probe(Options(memory_mib=1003))
+    assert not (iso.filesystem or iso.unprivileged_user)
+    assert iso.rlimits
+    assert len(iso.missing) == 2 and "Permission denied: python3" in iso.missing[1] and "as root" in iso.missing[1]
+
+
+def test_a_kernel_without_bubblewrap_is_started_through_setpriv():
+    iso = sandbox.Isolation(filesystem=False, network=False, processes=False, unprivileged_user=True, rlimits=True,
+                            clean_environment=True, missing=())
+    cmd = sandbox.command(Options(), iso, workdir=sandbox.ROOT, ipcdir=sandbox.ROOT, connection_file=sandbox.ROOT / "c")
+    assert "bwrap" not in cmd and cmd[0] == "prlimit"
+    i = cmd.index("setpriv")
+    assert f"--reuid={sandbox.kernel_uid()}" in cmd[i:] and "--no-new-privs" in cmd[i:]
