@@ -42,8 +42,10 @@ def _conditions_hidden(rng, k):
 
 
 def _conditions_expected(case: Case) -> dict:
-    J = case.args[0]
-    return {**case.extra, "det": ref.jacobian_determinant(J)}
+    # the check evaluates det J at points, so it needs its value, not the simplified form
+    # ref.jacobian_determinant would spend most of the planning time on
+    J = sp.Matrix(case.args[0])
+    return {**case.extra, "det": J.det()}
 
 
 def _numeric_hidden(rng, k, *, singular_only=False):

@@ -1,3 +1,6 @@
+"""``python -m grader``: the same as ``jgrade``."""
+
 from grader.cli import main
 
-raise SystemExit(main())
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -18,6 +18,7 @@ import platform
 import resource
 import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -117,7 +118,7 @@ def _bare(nb) -> float:
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True,
-                       resources={"metadata": {"path": tmp}}).execute()
+                       resources={"metadata": {"path": tmp}}).execute(stderr=subprocess.DEVNULL)
     return time.perf_counter() - start
 
 

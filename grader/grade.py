@@ -6,7 +6,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import batch, sandbox
+from . import batch, sandbox, warm
 from .options import Options
 from .seeds import load_secret
 
@@ -31,6 +31,9 @@ def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, stude
         print(f"using the instructor secret in {secret_path}", file=stream)
     isolation = sandbox.probe(options)
     print(isolation.describe(), file=stream)
+    cold = warm.available(options)
+    print("kernels: forked from a warm parent per worker" if cold is None else f"kernels: started cold ({cold})",
+          file=stream)
     for warning in isolation.missing:
         print(f"jgrade grade: WARNING: {warning}", file=sys.stderr)
     try:

@@ -44,7 +44,9 @@ def jacobian_by_differentiation(x: sp.Matrix, q: Sequence[sp.Symbol]) -> sp.Matr
     q = list(q)
     if not all(isinstance(s, sp.Symbol) for s in q):
         raise ValueError(f"q: expected a list of SymPy symbols, got {q!r}")
-    return sp.Matrix(x.shape[0], len(q), lambda r, c: sp.simplify(sp.diff(x[r], q[c])))
+    # trigsimp: the derivatives of sines and cosines of joint sums need no more (simplify would
+    # try everything else as well, for twice the time)
+    return sp.Matrix(x.shape[0], len(q), lambda r, c: sp.trigsimp(sp.diff(x[r], q[c])))
 
 
 def p_in_vectors(dh: DHTable, joint_types: str, q: FloatArray) -> FloatArray:

@@ -60,13 +60,14 @@ def singular_conditions(J: sp.Matrix, q: Sequence[sp.Symbol]) -> list[sp.Expr]:
     det = jacobian_determinant(J)
     if det == 0:
         return [sp.Integer(0)]
-    _, factors = sp.factor_list(sp.factor(det))
+    _, factors = sp.factor_list(det)
     conditions: list[sp.Expr] = []
     for factor, _power in factors:
         if not factor.free_symbols & set(q):
             continue
-        factor = sp.simplify(factor)
-        if not any(sp.simplify(factor - c) == 0 or sp.simplify(factor + c) == 0 for c in conditions):
+        factor = sp.trigsimp(factor)
+        # the same set written twice (sin(q1 + q2) and sin(q1)cos(q2) + cos(q1)sin(q2), say) is one set
+        if not any(sp.expand_trig(factor - c) == 0 or sp.expand_trig(factor + c) == 0 for c in conditions):
             conditions.append(factor)
     return conditions
 
