@@ -93,13 +93,14 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         per_nb = {}
         for workers in sorted({1, cores}):
             out = tmp / f"out-{workers}"
-            start = time.perf_counter()
+            start, busy = time.perf_counter(), _machine_cpu()
             summary = batch.run(paths=[subs], out=out, secret=SECRET, options=Options(workers=workers), progress=None)
             took = time.perf_counter() - start
+            cores_busy = (_machine_cpu() - busy) / took
             n = summary["submissions"]
             per_nb[workers] = took / n
             say(f"   {workers} worker(s): {took:.1f} s, {took / n:.2f} s per notebook = "
-                f"{took / n / bare_mean:.2f}x bare execution per notebook")
+                f"{took / n / bare_mean:.2f}x bare execution per notebook; cores busy on average: {cores_busy:.2f}")
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         if cores > 1:
             say(f"   speed-up from 1 worker to {cores}: {per_nb[1] / per_nb[cores]:.2f}x")
@@ -132,6 +133,16 @@ def _session_floor(options: Options) -> float:
     finally:
         s.close()
     return time.perf_counter() - start
+
+
+def _machine_cpu() -> float:
+    """CPU seconds the whole machine has spent busy so far (every process: grader, kernels, parents)."""
+    try:
+        with open("/proc/stat") as f:
+            ticks = [int(x) for x in f.readline().split()[1:]]
+    except OSError:
+        return float("nan")
+    return (sum(ticks) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")  # all but idle and iowait
 
 
 def _median(n: int, f) -> float:

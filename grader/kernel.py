@@ -239,6 +239,8 @@ class Session:
                        JUPYTER_CONFIG_DIR=str(home / ".jupyter"), JUPYTER_RUNTIME_DIR=str(home / ".jupyter" / "runtime"))
         # a kernel cannot make the grader hold a message larger than this
         km.context.setsockopt(zmq.MAXMSGSIZE, max(4 * self.options.max_value_bytes, self.options.max_output_bytes) + 65536)
+        # the grader connects before the kernel has bound its sockets: retry every 10 ms, not 100
+        km.context.setsockopt(zmq.RECONNECT_IVL, 10)
         self.client = CappedClient(
             self.nb,
             km=km,
@@ -375,8 +377,9 @@ class Session:
         display functions whatever the student's code later does to those modules."""
         name = f"_jgrade_call_{secrets.token_hex(6)}"
         install = _cell(
-            HARNESS
-            + f"\n{name} = __jgrade_install({MIME!r}, {self.options.max_value_bytes}, {self.options.call_timeout})\n"
+            # exec'd from one string: IPython's input transformers would take 0.1 s over the source itself
+            f"exec(compile({HARNESS!r}, 'jgrade_harness', 'exec'))\n"
+            + f"{name} = __jgrade_install({MIME!r}, {self.options.max_value_bytes}, {self.options.call_timeout})\n"
             + "del __jgrade_install\n"
             # the grader drops every output, so a figure is never turned into an image
             + "get_ipython().config.InlineBackend.figure_formats = set()\n"

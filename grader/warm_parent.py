@@ -236,9 +236,11 @@ def _warm_up():
     import importlib
 
     loaded = []
-    for name in ("numpy", "sympy", "matplotlib", "matplotlib.pyplot", "matplotlib_inline.backend_inline",
-                 "IPython", "ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.zmqshell", "ipykernel.debugger", "zmq",
-                 "tornado.ioloop", "jupyter_client.session"):
+    for name in ("numpy", "numpy.random", "sympy", "matplotlib", "matplotlib.pyplot", "matplotlib_inline.backend_inline",
+                 "IPython", "IPython.core.debugger", "IPython.core.completerlib", "IPython.core.oinspect",
+                 "IPython.extensions.storemagic", "ipykernel.kernelapp", "ipykernel.ipkernel", "ipykernel.zmqshell",
+                 "ipykernel.debugger", "zmq", "tornado.ioloop", "tornado.platform.asyncio", "jupyter_client.session",
+                 "sqlite3", "pdb", "faulthandler", "secrets"):
         try:
             importlib.import_module(name)
             loaded.append(name)
