@@ -201,13 +201,19 @@ def kernel_env() -> dict[str, str]:
     }
 
 
+def bound_under_tmp(options: Options) -> list[str]:
+    """What the sandbox binds under ``/tmp`` (the kernel's Python, when a checkout lives there)."""
+    return [p for p in _python_roots(kernel_python(options)) if p.startswith("/tmp/")]
+
+
 def warm_command(options: Options, *, sessions: Path, source: str) -> list[str]:
     """The command that starts a warm parent (``warm_parent.py``): bubblewrap as for a kernel, with
     the folder of session folders at ``/jgrade`` instead of one work folder, and root's capabilities
     kept, for the parent's children to set up their namespaces with before they drop them."""
     python = kernel_python(options)
     args = _bwrap_args(python, workdir=None, ipcdir=None, extra_binds=[(str(sessions), "/jgrade")])
-    return [*args, python, "-c", source]
+    # a mount point for each kernel to see the parent's /tmp through while it makes its own
+    return [*args[:-1], "--dir", "/jgrade-tmp", "--", python, "-c", source]
 
 
 def _bwrap_args(python: str, *, workdir: Path | None, ipcdir: Path | None,

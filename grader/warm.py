@@ -117,7 +117,8 @@ class WarmParent:
         limits = {"as": o.memory_mib * 2**20, "nproc": o.max_processes, "fsize": o.max_file_mib * 2**20,
                   "nofile": 256, "cpu": o.cpu_seconds, "core": 0} if sandbox.probe(o).rlimits else {}
         return int(self.request(op="spawn", session=session.name, ipc=ipc, connection=connection, uid=uid,
-                                limits=limits, tmp_mib=o.memory_mib, mode=mode)["pid"])
+                                limits=limits, tmp_mib=o.memory_mib, keep_in_tmp=sandbox.bound_under_tmp(o),
+                                mode=mode)["pid"])
 
     def poll(self, pid: int) -> int | None:
         code = self.request(op="poll", pid=pid)["code"]
@@ -167,7 +168,8 @@ class WarmParent:
                 why = error.read_text()[:200] if error.exists() else f"exit status {code}"
                 return f"a forked kernel could not be set up ({why})"
             seen = json.loads((root / "work" / "selftest").read_text())
-            if seen["uid"] != uid or seen["pid"] != 2 or any(c.strip("0") for c in seen["caps"]) or seen["sessions"]:
+            if (seen["uid"] != uid or seen["pid"] != 2 or any(c.strip("0") for c in seen["caps"]) or seen["sessions"]
+                    or seen["old_tmp"] or not seen["python"]):
                 return f"a forked kernel is not isolated as it must be ({seen})"
             return None
         except WarmParentError as exc:

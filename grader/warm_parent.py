@@ -43,10 +43,12 @@ WORK = "/tmp/submission"
 IPC = "/tmp/.jgrade-ipc"
 HOME = "/tmp/home"
 SESSIONS = "/jgrade"
+OLD_TMP = "/jgrade-tmp"  # where the parent's /tmp is seen for a moment, while a kernel's is made
 
 CLONE_NEWNS, CLONE_NEWUTS, CLONE_NEWIPC = 0x00020000, 0x04000000, 0x08000000
 CLONE_NEWPID, CLONE_NEWNET = 0x20000000, 0x40000000
-MS_NOSUID, MS_NODEV, MS_NOEXEC, MS_BIND, MS_REC, MS_PRIVATE = 2, 4, 8, 4096, 16384, 1 << 18
+MS_RDONLY, MS_NOSUID, MS_NODEV, MS_NOEXEC, MS_REMOUNT = 1, 2, 4, 8, 32
+MS_BIND, MS_REC, MS_PRIVATE = 4096, 16384, 1 << 18
 MNT_DETACH = 2
 PR_SET_PDEATHSIG, PR_CAPBSET_DROP, PR_SET_NO_NEW_PRIVS = 1, 24, 38
 FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGUSR1, signal.SIGUSR2)
@@ -104,7 +106,10 @@ def _kernel(req):
         status = open("/proc/self/status").read()
         caps = [line.split()[1] for line in status.splitlines() if line.startswith("CapEff")]
         with open("selftest", "w") as f:
-            json.dump({"uid": os.getuid(), "pid": os.getpid(), "caps": caps, "sessions": os.listdir(SESSIONS) if os.path.isdir(SESSIONS) else [],
+            json.dump({"uid": os.getuid(), "pid": os.getpid(), "caps": caps,
+                       "sessions": os.listdir(SESSIONS) if os.path.isdir(SESSIONS) else [],
+                       "old_tmp": os.listdir(OLD_TMP) if os.path.isdir(OLD_TMP) else [],
+                       "python": os.access(sys.executable, os.X_OK) and os.path.isdir(sys.prefix),
                        "tmp": sorted(os.listdir("/tmp"))}, f)
         os._exit(0)
     connection = os.path.join(HOME, ".jgrade-kernel.json")
@@ -141,7 +146,18 @@ def _init(req):
     session = os.path.join(SESSIONS, req["session"])
     _mount("none", "/", None, MS_REC | MS_PRIVATE)
     _mount("proc", "/proc", "proc", MS_NOSUID | MS_NODEV | MS_NOEXEC)
+    # a fresh /tmp, keeping what the parent's sandbox bound under it (a kernel environment that
+    # lives in /tmp, say), read-only as it was
+    keep = [p for p in req.get("keep_in_tmp", ()) if os.path.isdir(p)]
+    if keep:
+        _mount("/tmp", OLD_TMP, None, MS_BIND | MS_REC)
     _mount("tmpfs", "/tmp", "tmpfs", MS_NOSUID | MS_NODEV, f"mode=1777,size={int(req['tmp_mib'])}m")
+    for path in keep:
+        os.makedirs(path, mode=0o755, exist_ok=True)
+        _mount(OLD_TMP + path[len("/tmp"):], path, None, MS_BIND | MS_REC)
+        _mount("none", path, None, MS_REMOUNT | MS_BIND | MS_RDONLY)
+    if keep:
+        _check(libc.umount2(OLD_TMP.encode(), MNT_DETACH), "detach the parent's /tmp")
     for path in (WORK, IPC, HOME):
         os.mkdir(path)
     os.chmod(HOME, 0o777)
