@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import atexit
 import json
+import multiprocessing.util
 import os
 import secrets
 import select
@@ -55,8 +56,11 @@ class WarmParent:
 
     def __init__(self, options: Options):
         self.options = options
-        self.sessions = Path(tempfile.mkdtemp(prefix="jgrade-warm-"))
+        _sweep(Path(tempfile.gettempdir()))
+        self.sessions = Path(tempfile.mkdtemp(prefix=f"jgrade-warm-{os.getpid()}-"))
         os.chmod(self.sessions, 0o755)
+        # closed at exit, also in a process pool's worker (which skips atexit)
+        multiprocessing.util.Finalize(None, self.close, exitpriority=10)
         self._lock = threading.Lock()
         self._hello = None
         self.proc = subprocess.Popen(sandbox.warm_command(options, sessions=self.sessions, source=SOURCE),
@@ -134,6 +138,8 @@ class WarmParent:
         return self.proc.poll() is None
 
     def close(self) -> None:
+        if self.proc.returncode is not None and not self.sessions.exists():
+            return  # closed already
         try:
             self.proc.stdin.close()
         except OSError:
@@ -176,6 +182,20 @@ class WarmParent:
             return str(exc)
         finally:
             shutil.rmtree(root, ignore_errors=True)
+
+
+def _sweep(tmp: Path) -> None:
+    """Remove the session folders of warm parents whose grader process is gone (killed, say)."""
+    for folder in tmp.glob("jgrade-warm-*-*"):
+        try:
+            pid = int(folder.name.split("-")[2])
+            os.kill(pid, 0)
+        except ValueError:
+            continue
+        except ProcessLookupError:
+            shutil.rmtree(folder, ignore_errors=True)
+        except PermissionError:  # alive, someone else's
+            continue
 
 
 _parents: dict[tuple, WarmParent | None] = {}

@@ -133,3 +133,17 @@ def test_without_the_sandbox_kernels_start_cold():
     options = Options(sandbox=False)
     assert warm.available(options) is not None
     assert warm.parent_for(options) is None
+
+
+def test_session_folders_of_a_killed_grader_are_swept(tmp_path):
+    import subprocess
+
+    gone = subprocess.Popen(["true"])
+    gone.wait()
+    dead = tmp_path / f"jgrade-warm-{gone.pid}-abc"
+    alive = tmp_path / f"jgrade-warm-{os.getpid()}-def"
+    other = tmp_path / "jgrade-warm-notapid-ghi"
+    for folder in (dead, alive, other):
+        (folder / "s-1" / "work").mkdir(parents=True)
+    warm._sweep(tmp_path)
+    assert not dead.exists() and alive.exists() and other.exists()
