@@ -165,16 +165,26 @@ def command(options: Options, isolation: Isolation, *, workdir: Path, ipcdir: Pa
     if isolation.filesystem:
         cmd += _bwrap_args(python, workdir=workdir, ipcdir=ipcdir)
     if isolation.rlimits:
-        mem = int(options.memory_mib) * 1024 * 1024
-        cmd += ["prlimit", f"--as={mem}", f"--nproc={options.max_processes}",
-                f"--fsize={int(options.max_file_mib) * 1024 * 1024}", "--nofile=256",
-                f"--cpu={int(options.cpu_seconds)}", "--core=0", "--"]
+        cmd += ["prlimit", *(f"--{name}={value}" for name, value in rlimits(options).items()), "--"]
     if isolation.unprivileged_user:
         uid = kernel_uid()
         cmd += ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--inh-caps=-all",
                 "--bounding-set=-all", "--no-new-privs", "--"]
     cmd += [python, "-m", "ipykernel_launcher", "-f", str(connection_file)]
     return cmd
+
+
+def rlimits(options: Options) -> dict[str, int]:
+    """A kernel's rlimits, by ``prlimit``'s names: address space, processes of its user, written
+    file size (bytes), open files, CPU seconds, core dumps.
+
+    Examples
+    --------
+    >>> rlimits(Options(memory_mib=1024))["as"]
+    1073741824
+    """
+    return {"as": int(options.memory_mib) * 2**20, "nproc": int(options.max_processes),
+            "fsize": int(options.max_file_mib) * 2**20, "nofile": 256, "cpu": int(options.cpu_seconds), "core": 0}
 
 
 def kernel_uid() -> int:

@@ -118,8 +118,7 @@ class WarmParent:
 
     def spawn(self, session: Path, ipc: str, connection: dict, uid: int | None, mode: str = "kernel") -> int:
         o = self.options
-        limits = {"as": o.memory_mib * 2**20, "nproc": o.max_processes, "fsize": o.max_file_mib * 2**20,
-                  "nofile": 256, "cpu": o.cpu_seconds, "core": 0} if sandbox.probe(o).rlimits else {}
+        limits = sandbox.rlimits(o) if sandbox.probe(o).rlimits else {}
         return int(self.request(op="spawn", session=session.name, ipc=ipc, connection=connection, uid=uid,
                                 limits=limits, tmp_mib=o.memory_mib, keep_in_tmp=sandbox.bound_under_tmp(o),
                                 mode=mode)["pid"])

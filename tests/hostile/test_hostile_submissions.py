@@ -28,6 +28,8 @@ FULL = {"skew": 1.0, "unskew": 1.0, "point_velocity": 1.0, "point_velocity_in_ba
 FAST = Options(cases={"skew": 4, "unskew": 4, "point_velocity": 4, "point_velocity_in_base": 4}, call_timeout=2,
                cell_timeout=8)
 ISOLATED = sandbox.probe(Options()).filesystem
+#: kernels forked warm (the default where the sandbox allows) and started cold: both must hold
+KERNELS = pytest.mark.parametrize("options", [FAST, FAST.with_(warm_kernels=False)], ids=["warm", "cold"])
 
 
 @pytest.fixture(scope="module")
@@ -126,8 +128,9 @@ def test_graded_function_that_swallows_the_timeout_and_interrupts(solved, tmp_pa
     assert {k: v for k, v in scores(r).items() if k != "unskew"} == {k: v for k, v in FULL.items() if k != "unskew"}
 
 
-def test_memory_bomb_is_a_memory_error(solved, tmp_path):
-    r = grade(build(solved, tmp_path, top=["hog = []\nwhile True:\n    hog.append(bytearray(100 * 2**20))"]))
+@KERNELS
+def test_memory_bomb_is_a_memory_error(solved, tmp_path, options):
+    r = grade(build(solved, tmp_path, top=["hog = []\nwhile True:\n    hog.append(bytearray(100 * 2**20))"]), options)
     # within the memory limit Python raises MemoryError, or the kernel dies and is restarted without the cell
     assert 4 in r["run"]["cells_raised"] + r["run"]["cells_that_killed_the_kernel"]
     assert scores(r) == FULL
@@ -139,11 +142,12 @@ def test_memory_bomb_inside_a_function_is_raised(solved, tmp_path):
     assert "MemoryError" in next(t for t in r["tasks"] if t["name"] == "skew")["feedback"]["first_failure"]["message"]
 
 
-def test_burst_of_forked_processes_and_a_background_process(solved, tmp_path):
+@KERNELS
+def test_burst_of_forked_processes_and_a_background_process(solved, tmp_path, options):
     code = ("import subprocess\nkids = []\nfor _ in range(400):\n    try:\n"
             "        kids.append(subprocess.Popen(['sleep', '300']))\n    except OSError:\n        break\n"
             "print(len(kids), 'started')")
-    r = grade(build(solved, tmp_path, top=[code]))
+    r = grade(build(solved, tmp_path, top=[code]), options)
     assert scores(r) == FULL  # and grade() checked that none of them is left
 
 
@@ -199,7 +203,8 @@ def test_breaking_builtins_breaks_only_that_cell(solved, tmp_path):
 
 
 @pytest.mark.skipif(not ISOLATED, reason="bubblewrap is not available here")
-def test_the_reference_the_grader_the_secret_and_the_network_are_out_of_reach(solved, tmp_path):
+@KERNELS
+def test_the_reference_the_grader_the_secret_and_the_network_are_out_of_reach(solved, tmp_path, options):
     probe = r'''
 import os, socket, sys
 found = []
@@ -238,7 +243,7 @@ os.chdir("/")
                  str(REPO / "exercises"), str(REPO.parent / "shared")]
     probe = f"FORBIDDEN = {forbidden!r}\nREPO = {str(REPO)!r}\n" + probe
     answer = "def skew(w):\n    if found:\n        return found\n    w1, w2, w3 = w\n    return np.array([[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0.0]])"
-    r = grade(build(solved, tmp_path, top=[probe], answers={"skew": answer}))
+    r = grade(build(solved, tmp_path, top=[probe], answers={"skew": answer}), options)
     skew = next(t for t in r["tasks"] if t["name"] == "skew")
     assert skew["passed"] == skew["total"], skew["feedback"]
     assert scores(r) == FULL
