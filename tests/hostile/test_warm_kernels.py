@@ -89,7 +89,10 @@ def test_a_warm_kernel_is_shut_in_like_a_cold_one():
              "        fds.append(os.readlink(f'/proc/self/fd/{f}'))\n"
              "    except OSError:\n"
              "        pass  # the descriptor listdir itself used\n"
-             "print(json.dumps({'uid': os.getuid(), 'gid': os.getgid(), 'groups': os.getgroups(), 'caps': caps,\n"
+             "import sys\n"
+             "writable = [d for d in ('/', '/dev', '/dev/shm', '/run', '/var/tmp', '/usr', sys.prefix)\n"
+             "            if os.path.isdir(d) and os.access(d, os.W_OK)]\n"
+             "print(json.dumps({'writable': writable, 'uid': os.getuid(), 'gid': os.getgid(), 'groups': os.getgroups(), 'caps': caps,\n"
              "                  'pid': os.getpid(), 'net': net, 'sessions': os.path.isdir('/jgrade') and os.listdir('/jgrade'),\n"
              "                  'fds': fds, 'cwd': os.getcwd(), 'nnp': [l for l in status.splitlines() if 'NoNewPrivs' in l]}))")
     printed, session = run(probe)
@@ -100,6 +103,7 @@ def test_a_warm_kernel_is_shut_in_like_a_cold_one():
     assert seen["nnp"] == ["NoNewPrivs:\t1"]
     assert seen["pid"] == 2 and seen["net"] is False and not seen["sessions"]
     assert seen["cwd"] == warm.WORK
+    assert seen["writable"] == [], "a kernel can write where the next one would read"
     # what it holds open is its own: its sockets, its output pipes, /dev/null; never the parent's requests
     parent = warm.parent_for(OPTIONS)
     assert not any(str(parent.sessions) in f for f in seen["fds"]), seen["fds"]
