@@ -32,7 +32,10 @@ from .options import Options
 
 ROOT = Path(__file__).resolve().parent.parent
 KERNEL_VENV = ROOT / ".venv-kernel"
-UID_BASE = 61000
+#: Kernels' user ids: UID_BASE + (pid % 4000), above the 16-bit range where Debian keeps its
+#: system, regular and systemd dynamic users (61184–65519), so a kernel never shares a user id
+#: with anything else on the machine.
+UID_BASE = 2_000_000
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ For each kernel it forks three processes::
 
 Requests and replies are JSON lines on stdin and stdout::
 
-    {"op": "spawn", "session": "s-1a2b", "ipc": "ipc-0", "connection": {...}, "uid": 61000,
+    {"op": "spawn", "session": "s-1a2b", "ipc": "ipc-0", "connection": {...}, "uid": 2001234,
      "limits": {"as": 2147483648, ...}, "mode": "kernel"}   ->  {"ok": true, "pid": 12}
     {"op": "poll", "pid": 12}                                 ->  {"ok": true, "code": null}
     {"op": "signal", "pid": 12, "signal": 2}                  ->  {"ok": true}
