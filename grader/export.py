@@ -19,7 +19,7 @@ from pathlib import Path
 
 from exercises.catalog import EXERCISES
 
-from .results import Gradebook, write_atomic
+from .results import latest_results, write_atomic
 
 FORMATS = ("canvas", "csv", "jsonl")
 
@@ -27,14 +27,7 @@ FORMATS = ("canvas", "csv", "jsonl")
 def main(*, results_dir: Path, format: str = "canvas", out: Path | None = None, gradebook: Path | None = None) -> int:
     if format not in FORMATS:
         raise ValueError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
-    book_path = Path(gradebook or Path(results_dir) / "gradebook.sqlite")
-    if not book_path.exists():
-        raise FileNotFoundError(f"{book_path}: no gradebook here (grade first: jgrade grade ... --out {results_dir})")
-    book = Gradebook(book_path)
-    try:
-        results = book.latest()
-    finally:
-        book.close()
+    results = latest_results(results_dir, gradebook)
     text = {"canvas": canvas, "csv": flat_csv, "jsonl": jsonl}[format](results)
     suffix = ".jsonl" if format == "jsonl" else ".csv"
     target = Path(out) if out else Path(results_dir) / f"export-{format}{suffix}"

@@ -16,19 +16,28 @@ def default_secret_dir() -> Path:
     return Path(base) / "jgrade"
 
 
-def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, student: str | None = None,
-         options: Options = Options(), stream=sys.stdout) -> int:
-    """Grade ``paths`` into ``out``. Exit status 0 when every submission has its result file."""
+def open_secret(secret_file: Path | None, *, command: str, stream=sys.stdout) -> bytes | None:
+    """The instructor's secret (created on first use), saying which file it is; ``None`` after
+    saying on stderr why it cannot be used."""
     try:
         secret, secret_path, created = load_secret(secret_file, default_secret_dir())
     except (OSError, ValueError) as exc:
-        print(f"jgrade grade: cannot use the secret: {exc}", file=sys.stderr)
-        return 2
+        print(f"jgrade {command}: cannot use the secret: {exc}", file=sys.stderr)
+        return None
     if created:
         print(f"created a new instructor secret in {secret_path} — keep it; the same secret gives the same grades",
               file=stream)
     else:
         print(f"using the instructor secret in {secret_path}", file=stream)
+    return secret
+
+
+def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, student: str | None = None,
+         options: Options = Options(), stream=sys.stdout) -> int:
+    """Grade ``paths`` into ``out``. Exit status 0 when every submission has its result file."""
+    secret = open_secret(secret_file, command="grade", stream=stream)
+    if secret is None:
+        return 2
     isolation = sandbox.probe(options)
     print(isolation.describe(), file=stream)
     cold = warm.available(options)

@@ -48,7 +48,7 @@ from . import __version__, feedback, sandbox
 from .options import DEFAULT, Options
 from .pipeline import SubmissionError, grade_notebook, identify, identify_by_name, limits, load
 from .results import write_atomic
-from .seeds import load_secret, seed_label
+from .seeds import seed_label
 
 CHECKOUT = Path(__file__).resolve().parent.parent
 FILES = Path(__file__).resolve().parent / "gradescope_files"
@@ -160,23 +160,16 @@ def main(*, out: Path, secret_file: Path | None = None, notebooks: list[str] | N
          cases: dict[str, int] | None = None, visibility: str = "visible", student_key: str = "email",
          stream=sys.stdout) -> int:
     """``jgrade gradescope``: build the autograder zip. The secret is found as ``jgrade grade`` finds it."""
-    from .grade import default_secret_dir
+    from .grade import open_secret
 
     try:
         config = config_for(notebooks, cases, visibility=visibility, student_key=student_key)
     except ConfigError as exc:
         print(f"jgrade gradescope: {exc}", file=sys.stderr)
         return 2
-    try:
-        secret, secret_path, created = load_secret(secret_file, default_secret_dir())
-    except (OSError, ValueError) as exc:
-        print(f"jgrade gradescope: cannot use the secret: {exc}", file=sys.stderr)
+    secret = open_secret(secret_file, command="gradescope", stream=stream)
+    if secret is None:
         return 2
-    if created:
-        print(f"created a new instructor secret in {secret_path} — keep it; the same secret gives the same grades",
-              file=stream)
-    else:
-        print(f"using the instructor secret in {secret_path}", file=stream)
     try:
         path = build(out=out, secret=secret, config=config)
     except (OSError, FileNotFoundError) as exc:

@@ -60,21 +60,21 @@ class RunLog:
 
 class SandboxKernelManager(AsyncKernelManager):
     """A kernel manager whose kernel command comes from ``sandbox.command``, or whose kernel is
-    forked by a warm parent when ``warm`` is set (see ``warm.py``)."""
+    forked by a warm parent when ``warm_provisioner`` is set (see ``warm.py``)."""
 
     sandbox_command: list[str] = []
     kernel_uid: int | None = None
-    warm: "warm_kernels.WarmProvisioner | None" = None
+    warm_provisioner: "warm_kernels.WarmProvisioner | None" = None
 
     async def _async_wait(self, pollinterval: float = 0.1) -> None:
         # a killed kernel is gone within milliseconds: look every 10 ms, not every 100
         await super()._async_wait(pollinterval=min(pollinterval, 0.01))
 
     async def _async_pre_start_kernel(self, **kw):
-        if self.warm is not None and self.provisioner is None:
+        if self.warm_provisioner is not None and self.provisioner is None:
             self.kernel_id = self.kernel_id or kw.pop("kernel_id", None) or str(uuid.uuid4())
-            self.warm.kernel_id, self.warm.kernel_spec, self.warm.parent = self.kernel_id, self.kernel_spec, self
-            self.provisioner = self.warm
+            p = self.provisioner = self.warm_provisioner
+            p.kernel_id, p.kernel_spec, p.parent = self.kernel_id, self.kernel_spec, self
         return await super()._async_pre_start_kernel(**kw)
 
     def format_kernel_cmd(self, extra_arguments=None) -> list[str]:
@@ -225,8 +225,8 @@ class Session:
         km = SandboxKernelManager(kernel_name=self.options.kernel_name, transport="ipc", ip=str(ipcdir / "kernel"),
                                   connection_file=str(connection_file), client_factory=ReadyClient)
         if self.warm is not None:
-            km.warm = warm_kernels.WarmProvisioner()
-            km.warm.warm, km.warm.session, km.warm.ipc, km.warm.uid = self.warm, self.workdir.parent, ipcdir.name, uid
+            km.warm_provisioner = warm_kernels.WarmProvisioner.for_session(self.warm, self.workdir.parent, ipcdir.name,
+                                                                           uid)
         else:
             km.sandbox_command = sandbox.command(self.options, self.isolation, workdir=self.workdir, ipcdir=ipcdir,
                                                  connection_file=connection_file)

@@ -25,8 +25,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import html
-import os
-import tempfile
+import io
 from collections import Counter, defaultdict
 from pathlib import Path
 
@@ -36,7 +35,7 @@ from matplotlib.figure import Figure
 
 from exercises.catalog import EXERCISES
 
-from .results import Gradebook, write_atomic
+from .results import latest_results, write_atomic
 
 #: Case statuses that mean the kernel, not the answer, was in trouble.
 KERNEL_STATUSES = ("timeout", "kernel_died")
@@ -56,14 +55,7 @@ def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None =
     FileNotFoundError
         When there is no gradebook (nothing was graded into ``results_dir``).
     """
-    book_path = Path(gradebook or Path(results_dir) / "gradebook.sqlite")
-    if not book_path.exists():
-        raise FileNotFoundError(f"{book_path}: no gradebook here (grade first: jgrade grade ... --out {results_dir})")
-    book = Gradebook(book_path)
-    try:
-        results = book.latest()
-    finally:
-        book.close()
+    results = latest_results(results_dir, gradebook)
     made_at = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z").strip()
     data = class_report(results, made_at=made_at, source=str(results_dir))
     folder = Path(out) if out else Path(results_dir) / "report"
@@ -254,24 +246,26 @@ def write_figures(data: dict, folder: Path) -> dict[str, str]:
 
 
 def _save_png(fig: Figure, path: Path) -> None:
-    """Write ``fig`` to ``path`` atomically: a temporary file in the same folder, renamed into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write ``fig`` to ``path`` atomically."""
     FigureCanvasAgg(fig)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=100, metadata={"Software": None})
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=100, metadata={"Software": None})
+    write_atomic(path, png.getvalue())
 
 
 STYLE = ("body{font-family:sans-serif;max-width:62em;margin:2em auto;padding:0 1em;line-height:1.45}"
          "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:left}"
          "td.n{text-align:right}img{max-width:100%;height:auto}.warn{color:#a40}code{font-size:.95em}")
+
+
+def _table(head: list[str], rows: list[list], numeric=()) -> str:
+    """An HTML table; ``rows`` hold cells already escaped, those in ``numeric`` columns right-aligned."""
+    numeric = set(numeric)
+    lines = ["<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
+    for row in rows:
+        lines.append("<tr>" + "".join(f"<td class=\"n\">{c}</td>" if i in numeric else f"<td>{c}</td>"
+                                      for i, c in enumerate(row)) + "</tr>")
+    return "\n".join(lines) + "</table>"
 
 
 def render_html(data: dict, figures: dict[str, str]) -> str:
@@ -293,13 +287,9 @@ def render_html(data: dict, figures: dict[str, str]) -> str:
 
     out.append("<section id=\"scores\"><h2>Scores per notebook</h2>")
     if data["notebooks"]:
-        out.append("<table><tr><th>notebook</th><th>graded</th><th>could not be graded</th><th>mean</th>"
-                   "<th>median</th><th>out of</th></tr>")
-        for nb in data["notebooks"]:
-            out.append(f"<tr><td>{e(nb['name'])} — {e(nb['title'])}</td><td class=\"n\">{len(nb['scores'])}</td>"
-                       f"<td class=\"n\">{nb['ungraded']}</td><td class=\"n\">{_num(nb['mean'])}</td>"
-                       f"<td class=\"n\">{_num(nb['median'])}</td><td class=\"n\">{_num(nb['max_score'])}</td></tr>")
-        out.append("</table>")
+        out.append(_table(["notebook", "graded", "could not be graded", "mean", "median", "out of"],
+                          [[f"{e(nb['name'])} — {e(nb['title'])}", len(nb["scores"]), nb["ungraded"], _num(nb["mean"]),
+                            _num(nb["median"]), _num(nb["max_score"])] for nb in data["notebooks"]], numeric=range(1, 6)))
     if "scores" in figures:
         out.append(f"<figure><img src=\"{e(figures['scores'])}\" alt=\"score distribution per notebook\">"
                    "<figcaption>Scores of graded submissions; those that could not be graded are not counted."
@@ -314,25 +304,19 @@ def render_html(data: dict, figures: dict[str, str]) -> str:
                    "full points; <em>cases passed</em>: the mean fraction of its hidden cases passed.</p>")
         if "pass_rates" in figures:
             out.append(f"<figure><img src=\"{e(figures['pass_rates'])}\" alt=\"pass rate of every task\"></figure>")
-        out.append("<table><tr><th>notebook</th><th>task</th><th>graded</th><th>full marks</th>"
-                   "<th>cases passed</th></tr>")
-        for t in data["tasks"]:
-            out.append(f"<tr><td>{e(t['notebook'])}</td><td><code>{e(t['task'])}</code></td>"
-                       f"<td class=\"n\">{t['submissions']}</td>"
-                       f"<td class=\"n\">{t['full_marks']} ({_pct(t['pass_rate'])})</td>"
-                       f"<td class=\"n\">{_pct(t['mean_cases_passed'])}</td></tr>")
-        out.append("</table>")
+        out.append(_table(["notebook", "task", "graded", "full marks", "cases passed"],
+                          [[e(t["notebook"]), f"<code>{e(t['task'])}</code>", t["submissions"],
+                            f"{t['full_marks']} ({_pct(t['pass_rate'])})", _pct(t["mean_cases_passed"])]
+                           for t in data["tasks"]], numeric=range(2, 5)))
     else:
         out.append("<p>No graded tasks.</p>")
     out.append("</section>")
 
     out.append("<section id=\"mistakes\"><h2>Most frequent recognised mistakes</h2>")
     if data["mistakes"]:
-        out.append("<table><tr><th>mistake</th><th>task</th><th>notebook</th><th>students</th><th>cases</th></tr>")
-        for m in data["mistakes"][:TOP_MISTAKES]:
-            out.append(f"<tr><td>{e(m['mistake'])}</td><td><code>{e(m['task'])}</code></td><td>{e(m['notebook'])}</td>"
-                       f"<td class=\"n\">{m['students']}</td><td class=\"n\">{m['cases']}</td></tr>")
-        out.append("</table>")
+        out.append(_table(["mistake", "task", "notebook", "students", "cases"],
+                          [[e(m["mistake"]), f"<code>{e(m['task'])}</code>", e(m["notebook"]), m["students"], m["cases"]]
+                           for m in data["mistakes"][:TOP_MISTAKES]], numeric=(3, 4)))
         if len(data["mistakes"]) > TOP_MISTAKES:
             out.append(f"<p>… and {len(data['mistakes']) - TOP_MISTAKES} more.</p>")
     else:
@@ -341,21 +325,17 @@ def render_html(data: dict, figures: dict[str, str]) -> str:
 
     out.append("<section id=\"ungraded\"><h2>Submissions that could not be graded</h2>")
     if data["ungraded"]:
-        out.append("<table><tr><th>student</th><th>notebook</th><th>why</th></tr>")
-        for u in data["ungraded"]:
-            out.append(f"<tr><td>{e(u['student'])}</td><td>{e(u['notebook'])}</td><td>{e(u['error'])}</td></tr>")
-        out.append("</table>")
+        out.append(_table(["student", "notebook", "why"],
+                          [[e(u["student"]), e(u["notebook"]), e(u["error"])] for u in data["ungraded"]]))
     else:
         out.append("<p>Every submission was graded.</p>")
     out.append("</section>")
 
     out.append("<section id=\"kernels\"><h2>Kernel trouble</h2>")
     if data["kernel_problems"]:
-        out.append("<table><tr><th>student</th><th>notebook</th><th>what happened</th></tr>")
-        for k in data["kernel_problems"]:
-            out.append(f"<tr><td>{e(k['student'])}</td><td>{e(k['notebook'])}</td>"
-                       f"<td>{'; '.join(e(p) for p in k['problems'])}</td></tr>")
-        out.append("</table>")
+        out.append(_table(["student", "notebook", "what happened"],
+                          [[e(k["student"]), e(k["notebook"]), "; ".join(e(p) for p in k["problems"])]
+                           for k in data["kernel_problems"]]))
     else:
         out.append("<p>No cell raised, timed out or killed its kernel; no kernel was restarted.</p>")
     out.append("</section>")

@@ -38,11 +38,13 @@ CREATE TABLE IF NOT EXISTS latest (
 """
 
 
-def write_atomic(path: Path, text: str) -> None:
+def write_atomic(path: Path, text: str | bytes) -> None:
+    """Write ``text`` (UTF-8) or bytes to ``path`` through a temporary file renamed into place."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
+        with (os.fdopen(fd, "wb") if isinstance(text, bytes) else os.fdopen(fd, "w", encoding="utf-8")) as f:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
@@ -98,6 +100,24 @@ class Gradebook:
             "ORDER BY l.student, l.notebook"
         ).fetchall()
         return [json.loads(r[0]) for r in rows]
+
+
+def latest_results(results_dir: Path, gradebook: Path | None = None) -> list[dict]:
+    """The latest result of every student and notebook in ``results_dir``'s gradebook (or ``gradebook``).
+
+    Raises
+    ------
+    FileNotFoundError
+        When there is no gradebook (nothing was graded into ``results_dir``).
+    """
+    book_path = Path(gradebook or Path(results_dir) / "gradebook.sqlite")
+    if not book_path.exists():
+        raise FileNotFoundError(f"{book_path}: no gradebook here (grade first: jgrade grade ... --out {results_dir})")
+    book = Gradebook(book_path)
+    try:
+        return book.latest()
+    finally:
+        book.close()
 
 
 def write_grades_csv(out: Path, students: list[str], results: list[dict]) -> Path:

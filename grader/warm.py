@@ -273,6 +273,13 @@ class WarmProvisioner(LocalProvisioner):
     warm_pid: int | None = None
     exit_code: int | None = None
 
+    @classmethod
+    def for_session(cls, warm: WarmParent, session: Path, ipc: str, uid: int | None) -> "WarmProvisioner":
+        """A provisioner forking from ``warm`` a kernel for ``session`` with socket folder ``ipc``."""
+        p = cls()
+        p.warm, p.session, p.ipc, p.uid = warm, session, ipc, uid
+        return p
+
     @property
     def has_process(self) -> bool:
         return self.warm_pid is not None
