@@ -18,6 +18,7 @@ spherical_wrist    wx, wy, wz        RRR           sin q2 = 0
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -72,17 +73,25 @@ class Family:
 
     def jacobian_at(self, q: np.ndarray) -> np.ndarray:
         """The Jacobian evaluated at numeric ``q``, ``(n, n)`` float64."""
-        f = sp.lambdify(self.q, self.jacobian.tolist(), "math")
-        return np.array(f(*[float(x) for x in q]), dtype=np.float64)
+        return np.array(self._numeric_jacobian(*[float(x) for x in q]), dtype=np.float64)
+
+    # lambdify prints and compiles code: once per family member, not once per configuration, and
+    # without the docstring (the printed expression) that would double its time
+    @functools.cached_property
+    def _numeric_jacobian(self) -> Callable[..., list]:
+        return sp.lambdify(self.q, self.jacobian.tolist(), "math", docstring_limit=0)
+
+    @functools.cached_property
+    def _numeric_conditions(self) -> list[Callable[..., float]]:
+        return [sp.lambdify(self.q, c, "math", docstring_limit=0) for c in self.conditions]
 
     def random_configuration(self, rng: np.random.Generator, margin: float = 0.2) -> np.ndarray:
         """A configuration away from every singular set: each condition is at least ``margin``
         (relative to the family's size) away from zero."""
         scale = float(max([1, *[abs(v) for v in self.lengths.values()]]))
-        funcs = [sp.lambdify(self.q, c, "math") for c in self.conditions]
         while True:
             q = rng.uniform(-math.pi, math.pi, size=self.n)
-            if all(abs(f(*q)) > margin * scale for f in funcs):
+            if all(abs(f(*q)) > margin * scale for f in self._numeric_conditions):
                 return q
 
     def singular_configuration(self, rng: np.random.Generator, which: int | None = None) -> np.ndarray:

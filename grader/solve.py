@@ -55,6 +55,10 @@ def solution_source(name: str, defined: set[str]) -> str:
                 seen.add(ref_name)
                 visit(value)
                 blocks.append(textwrap.dedent(inspect.getsource(value)))
+            elif isinstance(value, types.FunctionType) and not value.__module__.startswith("reference"):
+                seen.add(ref_name)  # a library's function (SymPy's TR10i, say)
+                alias = "" if value.__name__ == ref_name else f" as {ref_name}"
+                imports[ref_name] = f"from {value.__module__} import {value.__name__}{alias}"
             elif isinstance(value, (int, float, str, tuple, frozenset)) and not isinstance(value, bool):
                 seen.add(ref_name)
                 blocks.append(f"{ref_name} = {value!r}\n")

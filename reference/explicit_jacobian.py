@@ -14,7 +14,7 @@ __all__ = ["jacobian_by_differentiation", "p_in_vectors", "basic_jacobian"]
 
 
 def jacobian_by_differentiation(x: sp.Matrix, q: Sequence[sp.Symbol]) -> sp.Matrix:
-    """``dx/dq``: entry ``(r, c)`` is the derivative of ``x[r]`` with respect to ``q[c]``, simplified.
+    """``dx/dq``: entry ``(r, c)`` is the derivative of ``x[r]`` with respect to ``q[c]``.
 
     Parameters
     ----------
@@ -44,9 +44,9 @@ def jacobian_by_differentiation(x: sp.Matrix, q: Sequence[sp.Symbol]) -> sp.Matr
     q = list(q)
     if not all(isinstance(s, sp.Symbol) for s in q):
         raise ValueError(f"q: expected a list of SymPy symbols, got {q!r}")
-    # trigsimp: the derivatives of sines and cosines of joint sums need no more (simplify would
-    # try everything else as well, for twice the time)
-    return sp.Matrix(x.shape[0], len(q), lambda r, c: sp.trigsimp(sp.diff(x[r], q[c])))
+    # left as differentiation gives them: any equal form is right, and simplifying (trigsimp
+    # changes little more than where the minus signs go) would cost eight times the derivative
+    return x.jacobian(q)
 
 
 def p_in_vectors(dh: DHTable, joint_types: str, q: FloatArray) -> FloatArray:

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import sympy as sp
+from sympy.simplify.fu import TR10i
 
 from .conventions import SINGULAR_TOL, FloatArray, as_jacobian
 
@@ -26,16 +27,15 @@ def jacobian_determinant(J: sp.Matrix) -> sp.Expr:
     J = sp.Matrix(J)
     if not J.is_square:
         raise ValueError(f"J: expected a square Matrix, got shape {J.shape}")
-    # with the sines and cosines of sums expanded, factor() finds the common factors that
-    # simplify() would, in a fraction of its time; trigsimp() then folds the sums back
-    return sp.trigsimp(sp.factor(sp.expand_trig(J.det())))
+    constant, factors = _determinant_factors(J)
+    return constant * sp.Mul(*[factor**power for factor, power in factors])
 
 
 def singular_conditions(J: sp.Matrix, q: Sequence[sp.Symbol]) -> list[sp.Expr]:
     """Expressions in ``q`` whose zero sets together are exactly where ``det J = 0``.
 
-    The determinant is simplified and factored; each factor that depends on ``q`` is one
-    condition (constant factors, such as link lengths, are dropped, and so are repeats).
+    The determinant is factored; each factor that depends on ``q`` is one condition (constant
+    factors, such as link lengths, are dropped, and so are repeats), the simplest first.
 
     Parameters
     ----------
@@ -57,19 +57,40 @@ def singular_conditions(J: sp.Matrix, q: Sequence[sp.Symbol]) -> list[sp.Expr]:
     [sin(q2)]
     """
     q = list(q)
-    det = jacobian_determinant(J)
-    if det == 0:
+    J = sp.Matrix(J)
+    if not J.is_square:
+        raise ValueError(f"J: expected a square Matrix, got shape {J.shape}")
+    constant, factors = _determinant_factors(J)
+    if constant == 0:
         return [sp.Integer(0)]
-    _, factors = sp.factor_list(det)
     conditions: list[sp.Expr] = []
     for factor, _power in factors:
         if not factor.free_symbols & set(q):
             continue
-        factor = sp.trigsimp(factor)
         # the same set written twice (sin(q1 + q2) and sin(q1)cos(q2) + cos(q1)sin(q2), say) is one set
         if not any(sp.expand_trig(factor - c) == 0 or sp.expand_trig(factor + c) == 0 for c in conditions):
             conditions.append(factor)
-    return conditions
+    return sorted(conditions, key=lambda c: (sp.count_ops(c), sp.default_sort_key(c)))  # simplest first
+
+
+def _determinant_factors(J: sp.Matrix) -> tuple[sp.Expr, list[tuple[sp.Expr, int]]]:
+    """``det J`` as a constant and a list of ``(factor, power)``, each factor in ``q`` folded back.
+
+    With the sines and cosines of sums expanded, ``factor_list`` finds the common factors that
+    ``simplify()`` would, in a fraction of its time. A factor that is a number once
+    ``sin^2 = 1 - cos^2`` (the ``sin(q1)**2 + cos(q1)**2`` a rotation leaves behind) joins the
+    constant; the others have their products of sines and cosines folded back into sines and
+    cosines of sums (``TR10i``, one of the steps ``trigsimp()`` tries, and the one needed here).
+    """
+    constant, factors = sp.factor_list(sp.expand_trig(J.det()))
+    kept = []
+    for factor, power in factors:
+        pythagorean = sp.expand(factor.subs({s**2: 1 - sp.cos(*s.args) ** 2 for s in factor.atoms(sp.sin)}))
+        if pythagorean.is_number:
+            constant *= pythagorean**power
+        else:
+            kept.append((TR10i(factor), power))
+    return constant, kept
 
 
 def is_singular(J: FloatArray, tol: float = SINGULAR_TOL) -> bool:
