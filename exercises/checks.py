@@ -141,8 +141,8 @@ def zero_sets(expected, got, rel=1e-7):
         return False, f"expressions may only use {', '.join(names)}; found {', '.join(sorted(map(str, stray)))}"
     if not got:
         return False, "returned an empty list, but the Jacobian is singular somewhere"
-    funcs = [sp.lambdify(syms, g, "math") for g in got]
-    det = sp.lambdify(syms, _plain(expected["det"]), "math")
+    funcs = [_numeric(syms, g) for g in got]
+    det = _numeric(syms, _plain(expected["det"]))
     scale = max(1.0, max(abs(_value(det, p)) for p in expected["regular_points"]))
 
     def vanish(f, p):
@@ -219,7 +219,7 @@ def _vanishing_pattern(expected, exprs):
         return None
     syms = sp.symbols(list(expected["symbols"]))
     try:
-        funcs = [sp.lambdify(syms, _plain(e), "math") for e in exprs]
+        funcs = [_numeric(syms, _plain(e)) for e in exprs]
     except Exception:  # noqa: BLE001
         return None
     pattern = []
@@ -284,6 +284,14 @@ def _zeros_along_lines(f, starts, n, steps=97):
     return found
 
 
+def _numeric(args, expr):
+    """``expr`` as a Python function of ``args`` (math module), without lambdify's docstring (the
+    printed expression, half of lambdify's time)."""
+    import sympy as sp
+
+    return sp.lambdify(args, expr, "math", docstring_limit=0)
+
+
 def _value(f, p):
     try:
         v = complex(f(*p))
@@ -315,8 +323,8 @@ def _sym_zero(expr, points=12):
     terms = sp.Add.make_args(sp.expand(expr)) if len(sp.Add.make_args(expr)) < 2 else sp.Add.make_args(expr)
     rng = np.random.default_rng(0)
     try:
-        f = sp.lambdify(free, expr, "math")
-        parts = [sp.lambdify(free, t, "math") for t in terms]
+        f = _numeric(free, expr)
+        parts = _numeric(free, list(terms))  # one function for all the terms: lambdify is the slow part
     except Exception:  # noqa: BLE001 - an expression SymPy cannot print is not equal
         return False
     checked = 0
@@ -325,7 +333,10 @@ def _sym_zero(expr, points=12):
         v = _value(f, p)
         if v is None:
             continue
-        size = max([1.0, *[abs(_value(g, p) or 0.0) for g in parts]])
+        try:  # every term is finite where their sum is
+            size = max([1.0, *[abs(complex(t)) for t in parts(*p)]])
+        except (ZeroDivisionError, ValueError, OverflowError, TypeError):
+            size = 1.0
         if abs(v) > 1e-9 * size:
             return False
         checked += 1

@@ -22,6 +22,7 @@ from pathlib import Path
 from queue import Empty
 
 import zmq
+import zmq.asyncio
 from jupyter_client.asynchronous import AsyncKernelClient
 from jupyter_client.manager import AsyncKernelManager
 from jupyter_core.utils import run_sync
@@ -65,6 +66,11 @@ class SandboxKernelManager(AsyncKernelManager):
     sandbox_command: list[str] = []
     kernel_uid: int | None = None
     warm_provisioner: "warm_kernels.WarmProvisioner | None" = None
+    #: ZeroMQ options for every socket to the kernel: this manager's and its clients'
+    socket_options: dict[int, int] = {}
+
+    def _context_default(self) -> zmq.asyncio.Context:
+        return _with_options(super()._context_default(), self.socket_options)
 
     async def _async_wait(self, pollinterval: float = 0.1) -> None:
         # a killed kernel is gone within milliseconds: look every 10 ms, not every 100
@@ -83,9 +89,19 @@ class SandboxKernelManager(AsyncKernelManager):
         return list(self.sandbox_command)
 
 
+def _with_options(context: zmq.asyncio.Context, options: dict[int, int]) -> zmq.asyncio.Context:
+    for option, value in options.items():
+        context.setsockopt(option, value)
+    return context
+
+
 class ReadyClient(AsyncKernelClient):
     """jupyter_client's client, without the fixed 0.2 s wait for more startup messages once the
     kernel has answered (everything the grader runs is matched to its own request anyway)."""
+
+    def _context_default(self) -> zmq.asyncio.Context:
+        # a client makes a context of its own: it gets its manager's socket options too
+        return _with_options(super()._context_default(), getattr(self.parent, "socket_options", {}))
 
     async def _async_wait_for_ready(self, timeout: float | None = None) -> None:
         deadline = time.monotonic() + (timeout if timeout is not None else float("inf"))
@@ -236,10 +252,11 @@ class Session:
             home = self.workdir / ".home"
             env.update(HOME=str(home), MPLCONFIGDIR=str(home / ".matplotlib"), IPYTHONDIR=str(home / ".ipython"),
                        JUPYTER_CONFIG_DIR=str(home / ".jupyter"), JUPYTER_RUNTIME_DIR=str(home / ".jupyter" / "runtime"))
-        # a kernel cannot make the grader hold a message larger than this
-        km.context.setsockopt(zmq.MAXMSGSIZE, max(4 * self.options.max_value_bytes, self.options.max_output_bytes) + 65536)
-        # the grader connects before the kernel has bound its sockets: retry every 10 ms, not 100
-        km.context.setsockopt(zmq.RECONNECT_IVL, 10)
+        # the grader connects before the kernel has bound its sockets: retry every 10 ms, not 100.
+        # (No ZMQ_MAXMSGSIZE: a SUB socket that refuses a message never reconnects, and IOPub
+        # would be lost for the rest of the notebook. A message is received whole, at most what
+        # the kernel's address space can build, and dropped by the output cap.)
+        km.socket_options = {zmq.RECONNECT_IVL: 10}
         self.client = CappedClient(
             self.nb,
             km=km,

@@ -76,20 +76,30 @@ def singular_conditions(J: sp.Matrix, q: Sequence[sp.Symbol]) -> list[sp.Expr]:
 def _determinant_factors(J: sp.Matrix) -> tuple[sp.Expr, list[tuple[sp.Expr, int]]]:
     """``det J`` as a constant and a list of ``(factor, power)``, each factor in ``q`` folded back.
 
-    With the sines and cosines of sums expanded, ``factor_list`` finds the common factors that
-    ``simplify()`` would, in a fraction of its time. A factor that is a number once
-    ``sin^2 = 1 - cos^2`` (the ``sin(q1)**2 + cos(q1)**2`` a rotation leaves behind) joins the
-    constant; the others have their products of sines and cosines folded back into sines and
-    cosines of sums (``TR10i``, one of the steps ``trigsimp()`` tries, and the one needed here).
+    With the sines and cosines of sums expanded, ``det J`` is a polynomial in the sines and
+    cosines of single joints, whose factors are the common factors ``simplify()`` would find, in
+    a fraction of its time. A factor that is a number once ``sin^2 = 1 - cos^2`` (the
+    ``sin(q1)**2 + cos(q1)**2`` a rotation leaves behind) joins the constant; the others have
+    their products of sines and cosines folded back into sines and cosines of sums (``TR10i``,
+    the one step of ``trigsimp()`` they need).
     """
-    constant, factors = sp.factor_list(sp.expand_trig(J.det()))
+    det = sp.expand_trig(J.det())
+    if not det.free_symbols:
+        return det, []
+    try:
+        constant, polys = sp.Poly(det).factor_list()  # a Poly skips factor()'s rational-function work
+        factors = [(f.as_expr(), power) for f, power in polys]
+    except sp.polys.polyerrors.BasePolynomialError:
+        constant, factors = sp.factor_list(det)
     kept = []
     for factor, power in factors:
         pythagorean = sp.expand(factor.subs({s**2: 1 - sp.cos(*s.args) ** 2 for s in factor.atoms(sp.sin)}))
         if pythagorean.is_number:
             constant *= pythagorean**power
-        else:
-            kept.append((TR10i(factor), power))
+            continue
+        if factor.could_extract_minus_sign():  # -sin(q3) is written sin(q3), its sign in the constant
+            factor, constant = -factor, constant * (-1) ** power
+        kept.append((TR10i(factor), power))
     return constant, kept
 
 

@@ -83,3 +83,23 @@ def test_after_too_many_restarts_the_rest_scores_zero_with_the_reason(solved_01,
     assert skew["passed"] == skew["total"]  # judged before the trouble: kept
     later = next(t for t in r["tasks"] if t["name"] == "point_velocity")
     assert later["score"] == 0 and "restarted" in later["feedback"]["first_failure"]["message"]
+
+
+def test_every_socket_to_the_kernel_retries_its_connection_every_10_ms():
+    """The grader connects before the kernel has bound its sockets. jupyter_client gives a client
+    a ZeroMQ context of its own, so an option set on the manager's context alone never reaches
+    the channels; with ZeroMQ's default (100 ms) every kernel start waited about 0.1 s."""
+    import zmq
+
+    from grader.kernel import Session
+
+    session = Session(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1")]), Options())
+    try:
+        session.start()
+        kc = session.client.kc
+        channels = [kc.shell_channel, kc.iopub_channel, kc.stdin_channel, kc.control_channel]
+        sockets = [c.socket for c in channels] + [session.client.km.context.socket(zmq.DEALER)]
+        assert [s.getsockopt(zmq.RECONNECT_IVL) for s in sockets] == [10] * len(sockets)
+        sockets[-1].close()
+    finally:
+        session.close()
