@@ -13,6 +13,7 @@ per notebook, and the speed-up from 1 worker to all cores.
 
 from __future__ import annotations
 
+import math
 import os
 import platform
 import resource
@@ -90,20 +91,26 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
             folder.mkdir(parents=True)
             for path in solved.values():
                 shutil.copy(path, folder / path.name)
-        per_nb = {}
-        for workers in sorted({1, cores}):
+        per_nb: dict[int, float] = {}
+        counts = sorted({1, cores})
+        # alternated, best of two when repeating: the machine's own noise only ever adds time.
+        # Each run starts without a warm parent, as a batch from the command line does.
+        for workers in counts * (2 if repeat > 1 else 1):
             out = tmp / f"out-{workers}"
+            shutil.rmtree(out, ignore_errors=True)
+            warm.close_all()
             start, busy = time.perf_counter(), _machine_cpu()
             summary = batch.run(paths=[subs], out=out, secret=SECRET, options=Options(workers=workers), progress=None)
             took = time.perf_counter() - start
             cores_busy = (_machine_cpu() - busy) / took
             n = summary["submissions"]
-            per_nb[workers] = took / n
+            per_nb[workers] = min(per_nb.get(workers, math.inf), took / n)
             say(f"   {workers} worker(s): {took:.1f} s, {took / n:.2f} s per notebook = "
                 f"{took / n / bare_mean:.2f}x bare execution per notebook; cores busy on average: {cores_busy:.2f}")
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         if cores > 1:
-            say(f"   speed-up from 1 worker to {cores}: {per_nb[1] / per_nb[cores]:.2f}x")
+            say(f"   speed-up from 1 worker to {cores}: {per_nb[1] / per_nb[cores]:.2f}x"
+                + (" (best run of each)" if repeat > 1 else ""))
         say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
             f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 

@@ -256,7 +256,8 @@ def _warn(text: str) -> None:
 
 
 @atexit.register
-def _close_all() -> None:
+def close_all() -> None:
+    """Close this process's warm parents (the next kernel starts a new one)."""
     for key, parent in list(_parents.items()):
         if parent is not None and key[0] == os.getpid():
             parent.close()
