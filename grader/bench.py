@@ -5,10 +5,11 @@ Measured, on this machine, one after the other:
 1. the floor: a kernel started, given the notebooks' imports, and stopped;
 2. bare execution of each solved notebook with nbclient (what nbgrader and otter pay to run it);
 3. grading each solved notebook alone, every hidden case included, with the time per phase;
-4. a class of ``students`` x 6 notebooks, with 1 worker and with every core.
+4. a class of ``students`` x 6 notebooks: with every core, with 1 worker, and with 1 worker held
+   to 1 core (what each worker of the full run gets).
 
 Ratios: grading / bare execution per notebook, the class's time per notebook / bare execution
-per notebook, and the speed-up from 1 worker to all cores.
+per notebook, and the speed-up from 1 worker to all cores, both from a free worker and per core.
 """
 
 from __future__ import annotations
@@ -84,33 +85,34 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
                 + f"   ({cases} cases, {took / cases * 1000:.0f} ms per case)")
         say("   * planning runs in a thread while the kernel starts and runs the notebook; 'wait' is what is left of it")
 
-        say(f"\n4. a class: {students} students x {len(solved)} notebooks")
+        say(f"\n4. a class: {students} student{'s' * (students != 1)} x {len(solved)} notebooks")
         subs = tmp / "class"
         for k in range(students):
             folder = subs / f"s{k:03d}"
             folder.mkdir(parents=True)
             for path in solved.values():
                 shutil.copy(path, folder / path.name)
-        per_nb: dict[int, float] = {}
-        counts = sorted({1, cores})
-        # alternated, best of two when repeating: the machine's own noise only ever adds time.
-        # Each run starts without a warm parent, as a batch from the command line does.
-        for workers in counts * (2 if repeat > 1 else 1):
-            out = tmp / f"out-{workers}"
+        # Each run starts without a warm parent, as a batch from the command line does. One worker
+        # runs twice: free to use every core (its planning thread and its kernel run at once), and
+        # held to one core, which is what each of the workers of a full run gets: the speed-up per
+        # core. Alternated, best of two when repeating: the machine's own noise only ever adds time.
+        runs = [("1 worker on 1 core", 1, True), (f"{cores} workers", cores, False)] if cores > 1 else []
+        runs = runs * (2 if repeat > 1 else 1) + [("1 worker", 1, False)]
+        per_nb: dict[str, float] = {}
+        for label, workers, one_core in runs:
+            out = tmp / "out"
             shutil.rmtree(out, ignore_errors=True)
             warm.close_all()
-            start, busy = time.perf_counter(), _machine_cpu()
-            summary = batch.run(paths=[subs], out=out, secret=SECRET, options=Options(workers=workers), progress=None)
-            took = time.perf_counter() - start
-            cores_busy = (_machine_cpu() - busy) / took
-            n = summary["submissions"]
-            per_nb[workers] = min(per_nb.get(workers, math.inf), took / n)
-            say(f"   {workers} worker(s): {took:.1f} s, {took / n:.2f} s per notebook = "
-                f"{took / n / bare_mean:.2f}x bare execution per notebook; cores busy on average: {cores_busy:.2f}")
-        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+            took, n, cores_busy = _class_run(subs, out, workers, one_core)
+            per_nb[label] = min(per_nb.get(label, math.inf), took / n)
+            say(f"   {label}: {took:.1f} s, {took / n:.2f} s per notebook = {took / n / bare_mean:.2f}x bare execution"
+                f" per notebook; cores busy on average: {cores_busy:.2f}")
         if cores > 1:
-            say(f"   speed-up from 1 worker to {cores}: {per_nb[1] / per_nb[cores]:.2f}x"
-                + (" (best run of each)" if repeat > 1 else ""))
+            best = " (best run of each)" if repeat > 1 else ""
+            say(f"   speed-up from 1 worker to {cores}: {per_nb['1 worker'] / per_nb[f'{cores} workers']:.2f}x;"
+                f" per core, from 1 worker on 1 core to {cores} on {cores}:"
+                f" {per_nb['1 worker on 1 core'] / per_nb[f'{cores} workers']:.2f}x{best}")
+        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
             f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
@@ -120,6 +122,22 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
             say(f"   {k:<14} {v:6.2f} s  {v / total:5.1%}")
     return 0
+
+
+def _class_run(subs: Path, out: Path, workers: int, one_core: bool) -> tuple[float, int, float]:
+    """Grade the class into ``out``: seconds, submissions, average cores busy. ``one_core`` holds
+    this process, and so the warm parent and kernels it starts, to a single core."""
+    every = os.sched_getaffinity(0)
+    if one_core:
+        os.sched_setaffinity(0, {min(every)})
+    try:
+        start, busy = time.perf_counter(), _machine_cpu()
+        summary = batch.run(paths=[subs], out=out, secret=SECRET, options=Options(workers=workers), progress=None)
+        took = time.perf_counter() - start
+        return took, summary["submissions"], (_machine_cpu() - busy) / took
+    finally:
+        os.sched_setaffinity(0, every)
+        warm.close_all()  # its kernels were held to that core too
 
 
 def _bare(nb) -> float:
