@@ -1,3 +1,3 @@
 """The grader: runs a student's notebook in its own kernel and judges the answers outside it."""
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
