@@ -33,6 +33,7 @@ work folder instead.
 """
 
 import ctypes
+import gc
 import json
 import os
 import signal
@@ -267,6 +268,10 @@ def _warm_up():
 
 def main():
     loaded = _warm_up()
+    # what is imported now is shared with every kernel until written to; keep the kernels'
+    # garbage collector off it, or each collection would touch (and so copy) all of its pages
+    gc.collect()
+    gc.freeze()
     running, exited = set(), {}
     out = sys.stdout.fileno()
 

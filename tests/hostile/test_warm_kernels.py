@@ -50,6 +50,14 @@ def test_kernels_are_forked_from_a_warm_parent_that_holds_the_libraries():
 
 
 @needs_warm
+def test_what_a_kernel_inherits_is_kept_out_of_its_garbage_collector():
+    """The warm parent freezes its objects before forking: a collection in the kernel does not
+    walk them, so it does not touch (and copy) the pages the kernel shares with its parent."""
+    printed, _ = run("import gc; print(gc.get_freeze_count())")
+    assert int(printed[0]) > 100_000  # numpy, sympy, matplotlib and ipykernel's objects
+
+
+@needs_warm
 def test_a_kernel_leaves_nothing_behind_for_the_next_one():
     dirty = ("import os, subprocess, numpy\n"
              "open('/tmp/left-in-tmp', 'w').write('x')\n"
