@@ -285,63 +285,59 @@ def render_html(data: dict, figures: dict[str, str]) -> str:
                    f"{missing}. See SECURITY.md.</p>")
     out.append("</header>")
 
-    out.append("<section id=\"scores\"><h2>Scores per notebook</h2>")
+    scores = []
     if data["notebooks"]:
-        out.append(_table(["notebook", "graded", "could not be graded", "mean", "median", "out of"],
-                          [[f"{e(nb['name'])} — {e(nb['title'])}", len(nb["scores"]), nb["ungraded"], _num(nb["mean"]),
-                            _num(nb["median"]), _num(nb["max_score"])] for nb in data["notebooks"]], numeric=range(1, 6)))
+        scores.append(_table(["notebook", "graded", "could not be graded", "mean", "median", "out of"],
+                             [[f"{e(nb['name'])} — {e(nb['title'])}", len(nb["scores"]), nb["ungraded"], _num(nb["mean"]),
+                               _num(nb["median"]), _num(nb["max_score"])] for nb in data["notebooks"]],
+                             numeric=range(1, 6)))
     if "scores" in figures:
-        out.append(f"<figure><img src=\"{e(figures['scores'])}\" alt=\"score distribution per notebook\">"
-                   "<figcaption>Scores of graded submissions; those that could not be graded are not counted."
-                   "</figcaption></figure>")
+        scores.append(f"<figure><img src=\"{e(figures['scores'])}\" alt=\"score distribution per notebook\">"
+                      "<figcaption>Scores of graded submissions; those that could not be graded are not counted."
+                      "</figcaption></figure>")
     else:
-        out.append("<p>No graded submissions.</p>")
-    out.append("</section>")
+        scores.append("<p>No graded submissions.</p>")
+    out.append(_section("scores", "Scores per notebook", scores, ""))
 
-    out.append("<section id=\"tasks\"><h2>Pass rate of every task</h2>")
+    tasks = []
     if data["tasks"]:
-        out.append("<p><em>Full marks</em>: the fraction of graded submissions of the notebook scoring the task's "
-                   "full points; <em>cases passed</em>: the mean fraction of its hidden cases passed.</p>")
+        tasks.append("<p><em>Full marks</em>: the fraction of graded submissions of the notebook scoring the task's "
+                     "full points; <em>cases passed</em>: the mean fraction of its hidden cases passed.</p>")
         if "pass_rates" in figures:
-            out.append(f"<figure><img src=\"{e(figures['pass_rates'])}\" alt=\"pass rate of every task\"></figure>")
-        out.append(_table(["notebook", "task", "graded", "full marks", "cases passed"],
-                          [[e(t["notebook"]), f"<code>{e(t['task'])}</code>", t["submissions"],
-                            f"{t['full_marks']} ({_pct(t['pass_rate'])})", _pct(t["mean_cases_passed"])]
-                           for t in data["tasks"]], numeric=range(2, 5)))
-    else:
-        out.append("<p>No graded tasks.</p>")
-    out.append("</section>")
+            tasks.append(f"<figure><img src=\"{e(figures['pass_rates'])}\" alt=\"pass rate of every task\"></figure>")
+        tasks.append(_table(["notebook", "task", "graded", "full marks", "cases passed"],
+                            [[e(t["notebook"]), f"<code>{e(t['task'])}</code>", t["submissions"],
+                              f"{t['full_marks']} ({_pct(t['pass_rate'])})", _pct(t["mean_cases_passed"])]
+                             for t in data["tasks"]], numeric=range(2, 5)))
+    out.append(_section("tasks", "Pass rate of every task", tasks, "No graded tasks."))
 
-    out.append("<section id=\"mistakes\"><h2>Most frequent recognised mistakes</h2>")
+    mistakes = []
     if data["mistakes"]:
-        out.append(_table(["mistake", "task", "notebook", "students", "cases"],
-                          [[e(m["mistake"]), f"<code>{e(m['task'])}</code>", e(m["notebook"]), m["students"], m["cases"]]
-                           for m in data["mistakes"][:TOP_MISTAKES]], numeric=(3, 4)))
+        mistakes.append(_table(["mistake", "task", "notebook", "students", "cases"],
+                               [[e(m["mistake"]), f"<code>{e(m['task'])}</code>", e(m["notebook"]), m["students"],
+                                 m["cases"]] for m in data["mistakes"][:TOP_MISTAKES]], numeric=(3, 4)))
         if len(data["mistakes"]) > TOP_MISTAKES:
-            out.append(f"<p>… and {len(data['mistakes']) - TOP_MISTAKES} more.</p>")
-    else:
-        out.append("<p>No recognised mistakes.</p>")
-    out.append("</section>")
+            mistakes.append(f"<p>… and {len(data['mistakes']) - TOP_MISTAKES} more.</p>")
+    out.append(_section("mistakes", "Most frequent recognised mistakes", mistakes, "No recognised mistakes."))
 
-    out.append("<section id=\"ungraded\"><h2>Submissions that could not be graded</h2>")
-    if data["ungraded"]:
-        out.append(_table(["student", "notebook", "why"],
-                          [[e(u["student"]), e(u["notebook"]), e(u["error"])] for u in data["ungraded"]]))
-    else:
-        out.append("<p>Every submission was graded.</p>")
-    out.append("</section>")
+    ungraded = [_table(["student", "notebook", "why"],
+                       [[e(u["student"]), e(u["notebook"]), e(u["error"])] for u in data["ungraded"]])
+                ] if data["ungraded"] else []
+    out.append(_section("ungraded", "Submissions that could not be graded", ungraded, "Every submission was graded."))
 
-    out.append("<section id=\"kernels\"><h2>Kernel trouble</h2>")
-    if data["kernel_problems"]:
-        out.append(_table(["student", "notebook", "what happened"],
-                          [[e(k["student"]), e(k["notebook"]), "; ".join(e(p) for p in k["problems"])]
-                           for k in data["kernel_problems"]]))
-    else:
-        out.append("<p>No cell raised, timed out or killed its kernel; no kernel was restarted.</p>")
-    out.append("</section>")
+    kernels = [_table(["student", "notebook", "what happened"],
+                      [[e(k["student"]), e(k["notebook"]), "; ".join(e(p) for p in k["problems"])]
+                       for k in data["kernel_problems"]])] if data["kernel_problems"] else []
+    out.append(_section("kernels", "Kernel trouble", kernels,
+                        "No cell raised, timed out or killed its kernel; no kernel was restarted."))
 
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Class report</title>"
             f"<style>{STYLE}</style></head><body>\n" + "\n".join(out) + "\n</body></html>\n")
+
+
+def _section(anchor: str, title: str, parts: list[str], empty: str) -> str:
+    """One section of the page: its parts, or the sentence ``empty`` when there is nothing to show."""
+    return "\n".join([f"<section id=\"{anchor}\"><h2>{title}</h2>", *(parts or [f"<p>{empty}</p>"]), "</section>"])
 
 
 def _esc(text: object) -> str:
