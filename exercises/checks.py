@@ -141,8 +141,8 @@ def zero_sets(expected, got, rel=1e-7):
         return False, f"expressions may only use {', '.join(names)}; found {', '.join(sorted(map(str, stray)))}"
     if not got:
         return False, "returned an empty list, but the Jacobian is singular somewhere"
-    funcs = [_numeric(syms, g) for g in got]
-    det = _numeric(syms, _plain(expected["det"]))
+    funcs = [lambdified(syms, g) for g in got]
+    det = lambdified(syms, _plain(expected["det"]))
     scale = max(1.0, max(abs(_value(det, p)) for p in expected["regular_points"]))
 
     def vanish(f, p):
@@ -219,7 +219,7 @@ def _vanishing_pattern(expected, exprs):
         return None
     syms = sp.symbols(list(expected["symbols"]))
     try:
-        funcs = [_numeric(syms, _plain(e)) for e in exprs]
+        funcs = [lambdified(syms, _plain(e)) for e in exprs]
     except Exception:  # noqa: BLE001
         return None
     pattern = []
@@ -284,9 +284,9 @@ def _zeros_along_lines(f, starts, n, steps=97):
     return found
 
 
-def _numeric(args, expr):
+def lambdified(args, expr):
     """``expr`` as a Python function of ``args`` (math module), without lambdify's docstring (the
-    printed expression, half of lambdify's time)."""
+    printed expression, half of lambdify's time). The case generators use it too."""
     import sympy as sp
 
     return sp.lambdify(args, expr, "math", docstring_limit=0)
@@ -323,8 +323,8 @@ def _sym_zero(expr, points=12):
     terms = sp.Add.make_args(sp.expand(expr)) if len(sp.Add.make_args(expr)) < 2 else sp.Add.make_args(expr)
     rng = np.random.default_rng(0)
     try:
-        f = _numeric(free, expr)
-        parts = _numeric(free, list(terms))  # one function for all the terms: lambdify is the slow part
+        f = lambdified(free, expr)
+        parts = lambdified(free, list(terms))  # one function for all the terms: lambdify is the slow part
     except Exception:  # noqa: BLE001 - an expression SymPy cannot print is not equal
         return False
     checked = 0

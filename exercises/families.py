@@ -28,6 +28,8 @@ import sympy as sp
 
 from reference.robot import Robot
 
+from .checks import lambdified
+
 __all__ = ["Family", "FAMILIES", "make_family", "random_length"]
 
 ROW_INDEX = {"vx": 0, "vy": 1, "vz": 2, "wx": 3, "wy": 4, "wz": 5}
@@ -75,15 +77,14 @@ class Family:
         """The Jacobian evaluated at numeric ``q``, ``(n, n)`` float64."""
         return np.array(self._numeric_jacobian(*[float(x) for x in q]), dtype=np.float64)
 
-    # lambdify prints and compiles code: once per family member, not once per configuration, and
-    # without the docstring (the printed expression) that would double its time
+    # lambdify prints and compiles code: once per family member, not once per configuration
     @functools.cached_property
     def _numeric_jacobian(self) -> Callable[..., list]:
-        return sp.lambdify(self.q, self.jacobian.tolist(), "math", docstring_limit=0)
+        return lambdified(self.q, self.jacobian.tolist())
 
     @functools.cached_property
     def _numeric_conditions(self) -> list[Callable[..., float]]:
-        return [sp.lambdify(self.q, c, "math", docstring_limit=0) for c in self.conditions]
+        return [lambdified(self.q, c) for c in self.conditions]
 
     def random_configuration(self, rng: np.random.Generator, margin: float = 0.2) -> np.ndarray:
         """A configuration away from every singular set: each condition is at least ``margin``

@@ -136,8 +136,7 @@ def _class_run(subs: Path, out: Path, workers: int, one_core: bool) -> tuple[flo
         took = time.perf_counter() - start
         return took, summary["submissions"], (_machine_cpu() - busy) / took
     finally:
-        os.sched_setaffinity(0, every)
-        warm.close_all()  # its kernels were held to that core too
+        os.sched_setaffinity(0, every)  # the warm parent started meanwhile stays held: the next run closes it
 
 
 def _bare(nb) -> float:

@@ -24,9 +24,6 @@ def jacobian_determinant(J: sp.Matrix) -> sp.Expr:
     >>> jacobian_determinant(J)
     sin(q2)
     """
-    J = sp.Matrix(J)
-    if not J.is_square:
-        raise ValueError(f"J: expected a square Matrix, got shape {J.shape}")
     constant, factors = _determinant_factors(J)
     return constant * sp.Mul(*[factor**power for factor, power in factors])
 
@@ -57,9 +54,6 @@ def singular_conditions(J: sp.Matrix, q: Sequence[sp.Symbol]) -> list[sp.Expr]:
     [sin(q2)]
     """
     q = list(q)
-    J = sp.Matrix(J)
-    if not J.is_square:
-        raise ValueError(f"J: expected a square Matrix, got shape {J.shape}")
     constant, factors = _determinant_factors(J)
     if constant == 0:
         return [sp.Integer(0)]
@@ -73,7 +67,7 @@ def singular_conditions(J: sp.Matrix, q: Sequence[sp.Symbol]) -> list[sp.Expr]:
     return sorted(conditions, key=lambda c: (sp.count_ops(c), sp.default_sort_key(c)))  # simplest first
 
 
-def _determinant_factors(J: sp.Matrix) -> tuple[sp.Expr, list[tuple[sp.Expr, int]]]:
+def _determinant_factors(J) -> tuple[sp.Expr, list[tuple[sp.Expr, int]]]:
     """``det J`` as a constant and a list of ``(factor, power)``, each factor in ``q`` folded back.
 
     With the sines and cosines of sums expanded, ``det J`` is a polynomial in the sines and
@@ -83,6 +77,9 @@ def _determinant_factors(J: sp.Matrix) -> tuple[sp.Expr, list[tuple[sp.Expr, int
     their products of sines and cosines folded back into sines and cosines of sums (``TR10i``,
     the one step of ``trigsimp()`` they need).
     """
+    J = sp.Matrix(J)
+    if not J.is_square:
+        raise ValueError(f"J: expected a square Matrix, got shape {J.shape}")
     det = sp.expand_trig(J.det())
     if not det.free_symbols:
         return det, []
