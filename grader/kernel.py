@@ -460,6 +460,9 @@ def _results(cell) -> list[dict]:
 
 
 def _cell(source: str):
-    import nbformat
+    """A code cell of the grader's own: built as ``new_code_cell`` builds it, without validating
+    it against the notebook schema (a jsonschema pass of 0.6 ms, a fifth of the cell's round trip)."""
+    from nbformat import NotebookNode
 
-    return nbformat.v4.new_code_cell(source)
+    return NotebookNode(cell_type="code", id=secrets.token_hex(4), metadata=NotebookNode(), execution_count=None,
+                        source=source, outputs=[])

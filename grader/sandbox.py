@@ -36,6 +36,12 @@ KERNEL_VENV = ROOT / ".venv-kernel"
 #: system, regular and systemd dynamic users (61184–65519), so a kernel never shares a user id
 #: with anything else on the machine.
 UID_BASE = 2_000_000
+#: What every kernel (cold or forked warm) is started with, after its connection file. Input
+#: history stays in memory (``In``, ``Out``, ``_ih`` and ``%history`` work as usual) instead of
+#: a thread writing a database after every cell, and ipykernel's 0.5 ms sleep after each cell
+#: is dropped: it gives a cell's last output time to leave before the reply, and the grader
+#: waits for the kernel's idle message on IOPub anyway, which comes after every output.
+KERNEL_ARGUMENTS = ("--HistoryManager.enabled=False", "--IPythonKernel._execute_sleep=0")
 
 
 @dataclass(frozen=True)
@@ -120,8 +126,8 @@ def _self_test(options: Options, isolation: Isolation) -> str | None:
         if isolation.unprivileged_user:
             for d in (work, ipc):
                 os.chown(d, kernel_uid(), kernel_uid())
-        cmd = command(options, isolation, workdir=work, ipcdir=ipc, connection_file=ipc / "c.json")
-        cmd = cmd[:-4] + ["-c", "import numpy, sympy, matplotlib, ipykernel, zmq; open('ok', 'w').write('ok')"]
+        cmd = command(options, isolation, workdir=work, ipcdir=ipc, connection_file=ipc / "c.json",
+                      program=("-c", "import numpy, sympy, matplotlib, ipykernel, zmq; open('ok', 'w').write('ok')"))
         env = kernel_env() if isolation.filesystem else {**os.environ, "HOME": str(work)}
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=work, env=env)
         if r.returncode != 0 or not (work / "ok").exists():
@@ -161,8 +167,12 @@ def _mechanisms(options: Options) -> Isolation:
                      rlimits=bool(prlimit), clean_environment=clean, missing=tuple(missing))
 
 
-def command(options: Options, isolation: Isolation, *, workdir: Path, ipcdir: Path, connection_file: Path) -> list[str]:
-    """The full command that starts one kernel, with every mechanism that is in force."""
+def command(options: Options, isolation: Isolation, *, workdir: Path, ipcdir: Path, connection_file: Path,
+            program: tuple[str, ...] | None = None) -> list[str]:
+    """The full command that starts one kernel, with every mechanism that is in force.
+
+    ``program`` replaces what the kernel's Python runs (``-m ipykernel_launcher ...``); the
+    self-test runs its own check that way, under exactly the same mechanisms."""
     python = kernel_python(options)
     cmd: list[str] = []
     if isolation.filesystem:
@@ -173,7 +183,9 @@ def command(options: Options, isolation: Isolation, *, workdir: Path, ipcdir: Pa
         uid = kernel_uid()
         cmd += ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--inh-caps=-all",
                 "--bounding-set=-all", "--no-new-privs", "--"]
-    cmd += [python, "-m", "ipykernel_launcher", "-f", str(connection_file)]
+    if program is None:
+        program = ("-m", "ipykernel_launcher", "-f", str(connection_file), *KERNEL_ARGUMENTS)
+    cmd += [python, *program]
     return cmd
 
 

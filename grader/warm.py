@@ -121,7 +121,7 @@ class WarmParent:
         limits = sandbox.rlimits(o) if sandbox.probe(o).rlimits else {}
         return int(self.request(op="spawn", session=session.name, ipc=ipc, connection=connection, uid=uid,
                                 limits=limits, tmp_mib=o.memory_mib, keep_in_tmp=sandbox.bound_under_tmp(o),
-                                mode=mode)["pid"])
+                                mode=mode, arguments=list(sandbox.KERNEL_ARGUMENTS))["pid"])
 
     def poll(self, pid: int) -> int | None:
         code = self.request(op="poll", pid=pid)["code"]

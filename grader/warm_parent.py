@@ -119,11 +119,12 @@ def _kernel(req):
         json.dump(req["connection"], f)
     if sys.path and sys.path[0] in ("", "."):
         del sys.path[0]  # as ipykernel_launcher does: the work folder is not a package root
-    sys.argv = ["ipykernel_launcher", "-f", connection]
+    argv = ["-f", connection, *req.get("arguments", ())]
+    sys.argv = ["ipykernel_launcher", *argv]
     try:
         from ipykernel import kernelapp
 
-        kernelapp.launch_new_instance(argv=["-f", connection])
+        kernelapp.launch_new_instance(argv=argv)
     finally:
         os._exit(0)
 

@@ -141,6 +141,24 @@ def test_a_dead_warm_parent_is_replaced():
     assert not os.path.exists(parent.sessions)
 
 
+@pytest.mark.parametrize("warm_kernels", [pytest.param(True, marks=needs_warm), False], ids=["warm", "cold"])
+def test_input_history_is_kept_in_memory_and_never_written(warm_kernels):
+    """Kernels start with sandbox.KERNEL_ARGUMENTS, cold or forked: a student's ``_``, ``Out``,
+    ``In`` and ``%history`` work as in JupyterLab, but no thread writes a database per cell."""
+    printed, _ = run(
+        "6 * 7",
+        "import glob, os\n"
+        "ip = get_ipython()\n"
+        "print(_, 42 in Out.values(), '6 * 7' in In)\n"
+        "ip.run_line_magic('history', '')\n"
+        "print(glob.glob(os.path.join(ip.profile_dir.location, 'history.sqlite*')), ip.kernel._execute_sleep)",
+        options=Options(cell_timeout=20, warm_kernels=warm_kernels))
+    lines = printed[1].splitlines()
+    assert lines[0] == "42 True True"
+    assert "6 * 7" in lines[1:-1]  # %history lists the cell
+    assert lines[-1] == "[] 0.0"
+
+
 def test_without_the_sandbox_kernels_start_cold():
     options = Options(sandbox=False)
     assert warm.available(options) is not None
