@@ -6,14 +6,17 @@ Measured, on this machine, one after the other:
 2. bare execution of each solved notebook with nbclient (what nbgrader and otter pay to run it);
 3. grading each solved notebook alone, every hidden case included, with the time per phase;
 4. a class of ``students`` x 6 notebooks: with every core, with 1 worker, and with 1 worker held
-   to 1 core (what each worker of the full run gets).
+   to 1 core (what each worker of the full run gets); and, for the machine's own ceiling, as
+   one one-worker batch per core at once, each held to its core, sharing nothing.
 
 Ratios: grading / bare execution per notebook, the class's time per notebook / bare execution
-per notebook, and the speed-up from 1 worker to all cores, both from a free worker and per core.
+per notebook, and the speed-up from 1 worker to all cores, both from a free worker and per core,
+beside the speed-up that separate batches get on this machine.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import platform
@@ -95,23 +98,33 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         # Each run starts without a warm parent, as a batch from the command line does. One worker
         # runs twice: free to use every core (its planning thread and its kernel run at once), and
         # held to one core, which is what each of the workers of a full run gets: the speed-up per
-        # core. Alternated, best of two when repeating: the machine's own noise only ever adds time.
-        runs = [("1 worker on 1 core", 1, True), (f"{cores} workers", cores, False)] if cores > 1 else []
-        runs = runs * (2 if repeat > 1 else 1) + [("1 worker", 1, False)]
+        # core. The machine's own ceiling is one one-worker batch per core, each held to its core
+        # and given its share of the students, all at once: processes that share nothing, so what
+        # they lose against one batch alone is the machine's, not the grader's. Alternated, best
+        # of two when repeating: the machine's own noise only ever adds time.
+        runs = [("1 worker on 1 core", 1, "one core"), (f"{cores} workers", cores, "pool"),
+                (f"{cores} separate batches", cores, "separate")] if cores > 1 else []
+        runs = runs * (2 if repeat > 1 else 1) + [("1 worker", 1, "free")]
         per_nb: dict[str, float] = {}
-        for label, workers, one_core in runs:
+        for label, workers, how in runs:
             out = tmp / "out"
             shutil.rmtree(out, ignore_errors=True)
             warm.close_all()
-            took, n, cores_busy = _class_run(subs, out, workers, one_core)
+            if how == "separate":
+                took, n, cores_busy = _separate_runs(subs, out, workers)
+            else:
+                took, n, cores_busy = _class_run(subs, out, workers, how == "one core")
             per_nb[label] = min(per_nb.get(label, math.inf), took / n)
             say(f"   {label}: {took:.1f} s, {took / n:.2f} s per notebook = {took / n / bare_mean:.2f}x bare execution"
                 f" per notebook; cores busy on average: {cores_busy:.2f}")
         if cores > 1:
             best = " (best run of each)" if repeat > 1 else ""
+            one = per_nb["1 worker on 1 core"]
             say(f"   speed-up from 1 worker to {cores}: {per_nb['1 worker'] / per_nb[f'{cores} workers']:.2f}x;"
-                f" per core, from 1 worker on 1 core to {cores} on {cores}:"
-                f" {per_nb['1 worker on 1 core'] / per_nb[f'{cores} workers']:.2f}x{best}")
+                f" per core, from 1 worker on 1 core to {cores} on {cores}: {one / per_nb[f'{cores} workers']:.2f}x{best}")
+            say(f"   the machine's ceiling, {cores} separate batches against 1 on 1 core:"
+                f" {one / per_nb[f'{cores} separate batches']:.2f}x; the grader's workers reach"
+                f" {per_nb[f'{cores} separate batches'] / per_nb[f'{cores} workers']:.0%} of it")
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
             f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
@@ -137,6 +150,41 @@ def _class_run(subs: Path, out: Path, workers: int, one_core: bool) -> tuple[flo
         return took, summary["submissions"], (_machine_cpu() - busy) / took
     finally:
         os.sched_setaffinity(0, every)  # the warm parent started meanwhile stays held: the next run closes it
+
+
+def _separate_runs(subs: Path, out: Path, batches: int) -> tuple[float, int, float]:
+    """Grade the class as ``batches`` one-worker batches at once, each held to a core of its own
+    and given every ``batches``-th student: seconds until the last ends, submissions, cores busy."""
+    import multiprocessing
+
+    students = sorted(p for p in subs.iterdir() if p.is_dir())
+    parts = []
+    for k in range(batches):
+        part = out.parent / f"{out.name}-part{k}"
+        shutil.rmtree(part, ignore_errors=True)
+        (part / "class").mkdir(parents=True)
+        for folder in students[k::batches]:
+            (part / "class" / folder.name).symlink_to(folder, target_is_directory=True)
+        parts.append(part)
+    every = sorted(os.sched_getaffinity(0))
+    fork = multiprocessing.get_context("fork")  # the bench's modules, and no warm parent (closed)
+    start, busy = time.perf_counter(), _machine_cpu()
+    procs = [fork.Process(target=_one_core_batch, args=(part, every[k % len(every)])) for k, part in enumerate(parts)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    took = time.perf_counter() - start
+    if any(p.exitcode != 0 for p in procs):
+        raise RuntimeError(f"a separate batch failed (exit codes {[p.exitcode for p in procs]})")
+    graded = sum(json.loads((part / "summary.json").read_text())["submissions"] for part in parts)
+    return took, graded, (_machine_cpu() - busy) / took
+
+
+def _one_core_batch(part: Path, core: int) -> None:
+    os.sched_setaffinity(0, {core})
+    summary = batch.run(paths=[part / "class"], out=part / "out", secret=SECRET, options=Options(workers=1), progress=None)
+    (part / "summary.json").write_text(json.dumps(summary))
 
 
 def _bare(nb) -> float:
