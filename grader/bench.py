@@ -184,7 +184,7 @@ def _separate_runs(subs: Path, out: Path, batches: int) -> tuple[float, int, flo
 def _one_core_batch(part: Path, core: int) -> None:
     os.sched_setaffinity(0, {core})
     summary = batch.run(paths=[part / "class"], out=part / "out", secret=SECRET, options=Options(workers=1), progress=None)
-    (part / "summary.json").write_text(json.dumps(summary))
+    (part / "summary.json").write_text(json.dumps({**summary, "cores": sorted(os.sched_getaffinity(0))}))
 
 
 def _bare(nb) -> float:
