@@ -100,11 +100,12 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         # held to one core, which is what each of the workers of a full run gets: the speed-up per
         # core. The machine's own ceiling is one one-worker batch per core, each held to its core
         # and given its share of the students, all at once: processes that share nothing, so what
-        # they lose against one batch alone is the machine's, not the grader's. Alternated, best
-        # of two when repeating: the machine's own noise only ever adds time.
+        # they lose against one batch alone is the machine's, not the grader's. When repeating,
+        # the second round runs in the opposite order (the machine's speed drifts) and the best
+        # of the two is taken: the machine's own noise only ever adds time.
         runs = [("1 worker on 1 core", 1, "one core"), (f"{cores} workers", cores, "pool"),
                 (f"{cores} separate batches", cores, "separate")] if cores > 1 else []
-        runs = runs * (2 if repeat > 1 else 1) + [("1 worker", 1, "free")]
+        runs = (runs + runs[::-1] if repeat > 1 else runs) + [("1 worker", 1, "free")]
         per_nb: dict[str, float] = {}
         for label, workers, how in runs:
             out = tmp / "out"
