@@ -11,7 +11,7 @@ import concurrent.futures as cf
 import os
 import sys
 import time
-from collections import Counter
+from collections import Counter, deque
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -72,6 +72,61 @@ def _grade_job(sub: Submission, name: str, secret: bytes, options: Options) -> d
         return _failed(sub, name, f"no kernel could run it: {exc}")
 
 
+def _timed_job(sub: Submission, name: str, secret: bytes, options: Options) -> tuple[dict, float]:
+    start = time.perf_counter()
+    result = _grade_job(sub, name, secret, options)
+    return result, time.perf_counter() - start
+
+
+class _CostliestFirst:
+    """The order a pool grades in: one notebook of each kind first, to learn what each costs,
+    then always one of the kind that has cost the most so far (a kind not measured yet counts
+    as the costliest measured).
+
+    A batch then ends on its cheapest notebooks, and the last worker to finish keeps the
+    others waiting for the least time. (By student, a small class ended on its slowest
+    notebook: at 2 students x 6 notebooks one of 2 workers waited 1.6 s of 7.)
+
+    Examples
+    --------
+    >>> order = _CostliestFirst([("a1", ""), ("b1", ""), ("a2", ""), ("b2", "")], {"a1": "a", "a2": "a", "b1": "b", "b2": "b"})
+    >>> order.pop(), order.pop()
+    (('a1', ''), ('b1', ''))
+    >>> order.took("a", 0.5); order.took("b", 2.0)
+    >>> order.pop(), order.pop(), bool(order)
+    (('b2', ''), ('a2', ''), False)
+    """
+
+    def __init__(self, todo: list, names: dict):
+        self._left: dict[str, deque] = {}
+        for sub, digest in todo:
+            self._left.setdefault(names[sub], deque()).append((sub, digest))
+        self._started: set[str] = set()
+        self._seconds: dict[str, list[float]] = {}
+
+    def __bool__(self) -> bool:
+        return any(self._left.values())
+
+    def pop(self):
+        kinds = [kind for kind, left in self._left.items() if left]
+        fresh = [kind for kind in kinds if kind not in self._started]
+        if fresh:
+            kind = fresh[0]
+        else:
+            means = {kind: sum(t) / len(t) for kind, t in self._seconds.items()}
+            costliest = max(means.values(), default=0.0)
+            kind = max(kinds, key=lambda k: (means.get(k, costliest), len(self._left[k])))
+        self._started.add(kind)
+        return self._left[kind].popleft()
+
+    def took(self, kind: str, seconds: float) -> None:
+        self._seconds.setdefault(kind, []).append(seconds)
+
+
+def _worker_failed(sub: Submission, name: str, exc: BaseException) -> dict:
+    return _failed(sub, name, f"the grader's worker failed on this submission: {type(exc).__name__}: {exc}")
+
+
 def _failed(sub: Submission, name: str, error: str) -> dict:
     """The result of a submission the grader itself could not grade (not stored in the gradebook)."""
     return {"student": sub.student, "notebook": name, "score": 0.0, "max_score": _max_for(sub.path), "tasks": [],
@@ -115,18 +170,26 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
                 infrastructure += _finish(result, digest, book, out, done, bar)
         else:
             # each worker starts its warm parent at once, so its imports overlap the first planning
-            with cf.ProcessPoolExecutor(max_workers=min(workers, len(todo)), initializer=warm.prepare,
-                                        initargs=(options,)) as pool:
-                futures = {pool.submit(_grade_job, sub, names[sub], secret, options): (sub, digest)
-                           for sub, digest in todo}
-                for fut in cf.as_completed(futures):
-                    sub, digest = futures[fut]
-                    try:
-                        result = fut.result()
-                    except Exception as exc:  # noqa: BLE001 - a worker that crashed grades nothing
-                        result = _failed(sub, names[sub], "the grader's worker failed on this submission: "
-                                         f"{type(exc).__name__}: {exc}")
-                    infrastructure += _finish(result, digest, book, out, done, bar)
+            size = min(workers, len(todo))
+            order = _CostliestFirst(todo, names)
+            running: dict[cf.Future, tuple[Submission, str]] = {}
+            with cf.ProcessPoolExecutor(max_workers=size, initializer=warm.prepare, initargs=(options,)) as pool:
+                while order or running:
+                    while order and len(running) < 2 * size:  # one grading, one waiting, per worker
+                        sub, digest = order.pop()
+                        try:
+                            running[pool.submit(_timed_job, sub, names[sub], secret, options)] = (sub, digest)
+                        except cf.BrokenExecutor as exc:  # a worker died and took the pool with it
+                            infrastructure += _finish(_worker_failed(sub, names[sub], exc), digest, book, out, done, bar)
+                    finished, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+                    for fut in finished:
+                        sub, digest = running.pop(fut)
+                        try:
+                            result, seconds = fut.result()
+                            order.took(names[sub], seconds)
+                        except Exception as exc:  # noqa: BLE001 - a worker that crashed grades nothing
+                            result = _worker_failed(sub, names[sub], exc)
+                        infrastructure += _finish(result, digest, book, out, done, bar)
     finally:
         bar.close()
         results = book.latest()

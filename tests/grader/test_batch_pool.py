@@ -1,0 +1,46 @@
+"""The local pool of a batch: a worker that dies takes the pool with it, and yet every
+submission ends with a result, the batch returns, and nothing it could not grade is cached."""
+
+from __future__ import annotations
+
+import json
+import os
+
+from grader import batch
+from grader.options import Options
+
+SECRET = b"p" * 32
+
+
+def test_a_dead_worker_leaves_every_submission_with_a_result(tmp_path, monkeypatch):
+    students = [f"s{k}" for k in range(6)]
+    for who in students:
+        (tmp_path / "class" / who).mkdir(parents=True)
+        (tmp_path / "class" / who / "01_rigid_motion.ipynb").write_bytes(b"")  # graded at once: empty
+    real = batch._grade_job
+
+    def dies_on_s2(sub, name, secret, options):
+        if sub.student == "s2":
+            os._exit(3)  # the worker process itself dies (the pool's workers are forked from here)
+        return real(sub, name, secret, options)
+
+    monkeypatch.setattr(batch, "_grade_job", dies_on_s2)
+    summary = batch.run(paths=[tmp_path / "class"], out=tmp_path / "out", secret=SECRET,
+                        options=Options(workers=2), progress=None)
+
+    assert summary["submissions"] == len(students)
+    errors = {who: json.loads((tmp_path / "out" / who / "01_rigid_motion.json").read_text())["error"]
+              for who in students}
+    assert errors["s2"].startswith("the grader's worker failed on this submission: BrokenProcessPool")
+    for who, error in errors.items():
+        assert "the file is empty" in error or error.startswith("the grader's worker failed"), (who, error)
+    failed = [who for who, error in errors.items() if "worker failed" in error]
+    assert summary["infrastructure_failures"] == len(failed)
+
+    # what the dead pool kept from being graded is not cached: the next run grades it
+    monkeypatch.setattr(batch, "_grade_job", real)
+    again = batch.run(paths=[tmp_path / "class"], out=tmp_path / "out", secret=SECRET,
+                      options=Options(workers=2), progress=None)
+    assert again["graded_now"] >= len(failed) and again["infrastructure_failures"] == 0
+    for who in students:
+        assert "the file is empty" in json.loads((tmp_path / "out" / who / "01_rigid_motion.json").read_text())["error"]
