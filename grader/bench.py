@@ -107,6 +107,7 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
                 (f"{cores} separate batches", cores, "separate")] if cores > 1 else []
         runs = (runs + runs[::-1] if repeat > 1 else runs) + [("1 worker", 1, "free")]
         per_nb: dict[str, float] = {}
+        every = os.sched_getaffinity(0)
         for label, workers, how in runs:
             out = tmp / "out"
             shutil.rmtree(out, ignore_errors=True)
@@ -114,7 +115,7 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
             if how == "separate":
                 took, n, cores_busy = _separate_runs(subs, out, workers)
             else:
-                took, n, cores_busy = _class_run(subs, out, workers, how == "one core")
+                took, n, cores_busy = _class_run(subs, out, workers, min(every) if how == "one core" else None)
             per_nb[label] = min(per_nb.get(label, math.inf), took / n)
             say(f"   {label}: {took:.1f} s, {took / n:.2f} s per notebook = {took / n / bare_mean:.2f}x bare execution"
                 f" per notebook; cores busy on average: {cores_busy:.2f}")
@@ -138,12 +139,12 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
     return 0
 
 
-def _class_run(subs: Path, out: Path, workers: int, one_core: bool) -> tuple[float, int, float]:
-    """Grade the class into ``out``: seconds, submissions, average cores busy. ``one_core`` holds
-    this process, and so the warm parent and kernels it starts, to a single core."""
+def _class_run(subs: Path, out: Path, workers: int, core: int | None = None) -> tuple[float, int, float]:
+    """Grade the class into ``out``: seconds, submissions, average cores busy. ``core`` holds this
+    process, and so the warm parent and kernels it starts, to that one core."""
     every = os.sched_getaffinity(0)
-    if one_core:
-        os.sched_setaffinity(0, {min(every)})
+    if core is not None:
+        os.sched_setaffinity(0, {core})
     try:
         start, busy = time.perf_counter(), _machine_cpu()
         summary = batch.run(paths=[subs], out=out, secret=SECRET, options=Options(workers=workers), progress=None)
@@ -183,9 +184,9 @@ def _separate_runs(subs: Path, out: Path, batches: int) -> tuple[float, int, flo
 
 
 def _one_core_batch(part: Path, core: int) -> None:
-    os.sched_setaffinity(0, {core})
-    summary = batch.run(paths=[part / "class"], out=part / "out", secret=SECRET, options=Options(workers=1), progress=None)
-    (part / "summary.json").write_text(json.dumps({**summary, "cores": sorted(os.sched_getaffinity(0))}))
+    os.sched_setaffinity(0, {core})  # for the rest of this process: the cores it reports are those it ran on
+    _, graded, _ = _class_run(part / "class", part / "out", 1)
+    (part / "summary.json").write_text(json.dumps({"submissions": graded, "cores": sorted(os.sched_getaffinity(0))}))
 
 
 def _bare(nb) -> float:

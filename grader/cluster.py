@@ -30,7 +30,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from . import __version__
-from .batch import Submission, UsageError, _failed, _grade_job
+from .batch import Submission, UsageError, _grade_job, _worker_failed
 from .options import Options
 
 #: Seconds to reach the scheduler, then to wait for its first worker.
@@ -120,8 +120,7 @@ def grade(todo: list[tuple[Submission, str]], names: dict[Submission, str], secr
             try:
                 result = fut.result()
             except Exception as exc:  # noqa: BLE001 - a dead worker (KilledWorker) grades nothing
-                result = _failed(sub, names[sub], "the grader's worker failed on this submission: "
-                                 f"{type(exc).__name__}: {exc}")
+                result = _worker_failed(sub, names[sub], exc)
             fut.release()
             yield sub, digest, result
     finally:
