@@ -8,6 +8,7 @@ the next run with everything already graded reused, unless ``force`` is set.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import multiprocessing
 import os
 import sys
 import time
@@ -123,6 +124,38 @@ class _CostliestFirst:
         self._seconds.setdefault(kind, []).append(seconds)
 
 
+def _cores_for(size: int, options: Options) -> list[int] | None:
+    """The cores a pool of ``size`` workers is held to, one each, or ``None`` to leave them free:
+    when pinning is off, not possible here, or there are fewer usable cores than workers.
+
+    Held to one core, a worker and its kernel hand each message over on that core; free, a
+    hand-over can wake a sleeping core or move a process away from its cache, and two free
+    workers kept their cores less busy and spent more CPU per notebook (see BENCHMARKS.md).
+
+    Examples
+    --------
+    >>> _cores_for(2, Options(pin_workers=False)) is None
+    True
+    >>> _cores_for(len(os.sched_getaffinity(0)) + 1, Options()) is None
+    True
+    """
+    if not options.pin_workers or not hasattr(os, "sched_setaffinity"):
+        return None
+    usable = sorted(os.sched_getaffinity(0))
+    return usable[:size] if len(usable) >= size else None
+
+
+def _start_worker(options: Options, cores: list[int] | None, started) -> None:
+    """A pool worker's first step: take the next core (when held to one), then start the warm
+    parent, which, and every kernel forked from it, inherits the core."""
+    if cores is not None:
+        with started.get_lock():
+            k = started.value
+            started.value += 1
+        os.sched_setaffinity(0, {cores[k % len(cores)]})
+    warm.prepare(options)
+
+
 def _worker_failed(sub: Submission, name: str, exc: BaseException) -> dict:
     return _failed(sub, name, f"the grader's worker failed on this submission: {type(exc).__name__}: {exc}")
 
@@ -173,7 +206,10 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
             size = min(workers, len(todo))
             order = _CostliestFirst(todo, names)
             running: dict[cf.Future, tuple[Submission, str]] = {}
-            with cf.ProcessPoolExecutor(max_workers=size, initializer=warm.prepare, initargs=(options,)) as pool:
+            context = multiprocessing.get_context()
+            held = (options, _cores_for(size, options), context.Value("i", 0))  # workers started so far
+            with cf.ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=_start_worker,
+                                        initargs=held) as pool:
                 while order or running:
                     while order and len(running) < 2 * size:  # one grading, one waiting, per worker
                         sub, digest = order.pop()

@@ -7,7 +7,8 @@ Measured, on this machine, one after the other:
 3. grading each solved notebook alone, every hidden case included, with the time per phase;
 4. a class of ``students`` x 6 notebooks: with every core, with 1 worker, and with 1 worker held
    to 1 core (what each worker of the full run gets); and, for the machine's own ceiling, as
-   one one-worker batch per core at once, each held to its core, sharing nothing.
+   one one-worker batch per core at once, each held to its core, sharing nothing. The setups
+   take turns on parts of the class, so that the machine's drift falls on all of them alike.
 
 Ratios: grading / bare execution per notebook, the class's time per notebook / bare execution
 per notebook, and the speed-up from 1 worker to all cores, both from a free worker and per core,
@@ -40,6 +41,7 @@ from .options import Options
 from .pipeline import grade_notebook
 
 SECRET = b"jgrade-bench-secret-0123456789abcdef"
+PART = 8  # students per part of the class: each setup takes its turn on every part
 SETUP = "import numpy as np\nimport sympy as sp\nimport matplotlib.pyplot as plt\n%matplotlib inline"
 
 
@@ -95,38 +97,46 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
             folder.mkdir(parents=True)
             for path in solved.values():
                 shutil.copy(path, folder / path.name)
-        # Each run starts without a warm parent, as a batch from the command line does. One worker
-        # runs twice: free to use every core (its planning thread and its kernel run at once), and
-        # held to one core, which is what each of the workers of a full run gets: the speed-up per
-        # core. The machine's own ceiling is one one-worker batch per core, each held to its core
-        # and given its share of the students, all at once: processes that share nothing, so what
-        # they lose against one batch alone is the machine's, not the grader's. When repeating,
-        # the second round runs in the opposite order (the machine's speed drifts) and the best
-        # of the two is taken: the machine's own noise only ever adds time.
-        runs = [("1 worker on 1 core", 1, "one core"), (f"{cores} workers", cores, "pool"),
-                (f"{cores} separate batches", cores, "separate")] if cores > 1 else []
-        runs = (runs + runs[::-1] if repeat > 1 else runs) + [("1 worker", 1, "free")]
-        per_nb: dict[str, float] = {}
+        # Every setup grades the whole class, in parts of PART students, and the setups take turns
+        # on each part, each time in another order: the machine's speed drifts by tens of percent
+        # within minutes, and so each setup gets its share of the fast and the slow moments. Each
+        # part is a batch of its own, started without a warm parent, as from the command line. One
+        # worker runs twice: free to use every core (its planning thread and its kernel run at
+        # once), and held to one core, which is what each worker of a full run gets (the speed-up
+        # per core). The machine's own ceiling is one one-worker batch per core, each held to its
+        # core and given its share of the part's students, all at once: processes that share
+        # nothing, so what they lose against one batch alone is the machine's, not the grader's.
+        setups = ([("1 worker on 1 core", 1, "one core"), (f"{cores} workers", cores, "pool"),
+                   (f"{cores} separate batches", cores, "separate")] if cores > 1 else []) + [("1 worker", 1, "free")]
+        parts = _parts(subs, tmp / "parts", PART)
+        say(f"   every setup grades all of it, in {len(parts)} part{'s' * (len(parts) != 1)} of at most {PART} students,"
+            " the setups taking turns on each part")
+        totals = {label: [0.0, 0, 0.0] for label, _, _ in setups}  # seconds, submissions, busy CPU seconds
+        per_part: dict[str, list[float]] = {label: [] for label, _, _ in setups}
         every = os.sched_getaffinity(0)
-        for label, workers, how in runs:
-            out = tmp / "out"
-            shutil.rmtree(out, ignore_errors=True)
-            warm.close_all()
-            if how == "separate":
-                took, n, cores_busy = _separate_runs(subs, out, workers)
-            else:
-                took, n, cores_busy = _class_run(subs, out, workers, min(every) if how == "one core" else None)
-            per_nb[label] = min(per_nb.get(label, math.inf), took / n)
-            say(f"   {label}: {took:.1f} s, {took / n:.2f} s per notebook = {took / n / bare_mean:.2f}x bare execution"
-                f" per notebook; cores busy on average: {cores_busy:.2f}")
+        for k, part in enumerate(parts):
+            for label, workers, how in _turn(setups, k):
+                out = tmp / "out"
+                shutil.rmtree(out, ignore_errors=True)
+                warm.close_all()
+                if how == "separate":
+                    took, n, cores_busy = _separate_runs(part, out, workers)
+                else:
+                    took, n, cores_busy = _class_run(part, out, workers, min(every) if how == "one core" else None)
+                totals[label] = [totals[label][0] + took, totals[label][1] + n, totals[label][2] + cores_busy * took]
+                per_part[label].append(took / n)
+        per_nb = {label: took / n for label, (took, n, _) in totals.items()}
+        for label, (took, n, cpu) in totals.items():
+            say(f"   {label}: {took:.1f} s, {per_nb[label]:.2f} s per notebook = {per_nb[label] / bare_mean:.2f}x bare"
+                f" execution per notebook; cores busy on average: {cpu / took:.2f}")
         if cores > 1:
-            best = " (best run of each)" if repeat > 1 else ""
-            one = per_nb["1 worker on 1 core"]
-            say(f"   speed-up from 1 worker to {cores}: {per_nb['1 worker'] / per_nb[f'{cores} workers']:.2f}x;"
-                f" per core, from 1 worker on 1 core to {cores} on {cores}: {one / per_nb[f'{cores} workers']:.2f}x{best}")
+            pool, one = f"{cores} workers", "1 worker on 1 core"
+            spread = lambda base: _spread(per_part[base], per_part[pool])  # noqa: E731
+            say(f"   speed-up from 1 worker to {cores}: {per_nb['1 worker'] / per_nb[pool]:.2f}x{spread('1 worker')};"
+                f" per core, from 1 worker on 1 core to {cores} on {cores}: {per_nb[one] / per_nb[pool]:.2f}x{spread(one)}")
             say(f"   the machine's ceiling, {cores} separate batches against 1 on 1 core:"
-                f" {one / per_nb[f'{cores} separate batches']:.2f}x; the grader's workers reach"
-                f" {per_nb[f'{cores} separate batches'] / per_nb[f'{cores} workers']:.0%} of it")
+                f" {per_nb[one] / per_nb[f'{cores} separate batches']:.2f}x; the grader's workers reach"
+                f" {per_nb[f'{cores} separate batches'] / per_nb[pool]:.0%} of it")
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
             f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
@@ -137,6 +147,40 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
             say(f"   {k:<14} {v:6.2f} s  {v / total:5.1%}")
     return 0
+
+
+def _parts(subs: Path, root: Path, size: int) -> list[Path]:
+    """The class in ``subs`` dealt into as few folders of at most ``size`` students as will do,
+    alike in size (links to the students' folders, not copies)."""
+    students = sorted(p for p in subs.iterdir() if p.is_dir())
+    count = max(1, math.ceil(len(students) / size))
+    parts = []
+    for k in range(count):
+        part = root / f"part{k}"
+        part.mkdir(parents=True)
+        for folder in students[k::count]:
+            (part / folder.name).symlink_to(folder, target_is_directory=True)
+        parts.append(part)
+    return parts
+
+
+def _turn(setups: list, k: int) -> list:
+    """The order the setups run in on part ``k``: rotated by ``k``, and reversed every other part,
+    so that no setup always comes first, last, or after the same other one.
+
+    Examples
+    --------
+    >>> [_turn(["a", "b", "c"], k) for k in range(3)]
+    [['a', 'b', 'c'], ['a', 'c', 'b'], ['c', 'a', 'b']]
+    """
+    turned = setups[k % len(setups):] + setups[:k % len(setups)]
+    return turned[::-1] if k % 2 else turned
+
+
+def _spread(base: list[float], runs: list[float]) -> str:
+    """The range of the speed-up over the parts, e.g. `` (1.80-1.95x over 5 parts)``."""
+    ups = [b / r for b, r in zip(base, runs)]
+    return f" ({min(ups):.2f}-{max(ups):.2f}x over {len(ups)} parts)" if len(ups) > 1 else ""
 
 
 def _class_run(subs: Path, out: Path, workers: int, core: int | None = None) -> tuple[float, int, float]:

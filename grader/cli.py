@@ -24,6 +24,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
     p.add_argument("--student", help="student id for a lone notebook (default: its folder's name)")
     p.add_argument("--workers", type=int, default=DEFAULT.workers, help="parallel submissions (default: one per core)")
+    p.add_argument("--no-pin", action="store_true",
+                   help="let the system move workers between cores (default: each worker keeps a core of its own)")
     p.add_argument("--force", action="store_true", help="regrade even unchanged submissions")
     p.add_argument("--cases", action="append", default=[], metavar="TASK=K", help="hidden cases for a task")
     p.add_argument("--cell-timeout", type=float, default=DEFAULT.cell_timeout, help="seconds per notebook cell")
@@ -56,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="what identifies a student, whose hidden cases are drawn for them (default: email)")
     p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
     p.add_argument("--students", type=int, default=40, help="students in the class batch")
-    p.add_argument("--repeat", type=int, default=3, help="repetitions of each timing (the median is shown)")
+    p.add_argument("--repeat", type=int, default=3, help="repetitions of the floor and bare timings (the median is shown)")
     p = sub.add_parser("validate", help="prove the course: solutions score full marks, mistakes are caught, data is current")
     p.add_argument("--students", type=int, default=20, help="students' worth of hidden cases per task")
     args = parser.parse_args(argv)
@@ -75,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
             cases = dict(_task_count(c) for c in args.cases)
         except ValueError as exc:
             parser.error(str(exc))
-        options = DEFAULT.with_(workers=args.workers, force=args.force, cases=cases, cell_timeout=args.cell_timeout,
+        options = DEFAULT.with_(workers=args.workers, pin_workers=not args.no_pin, force=args.force, cases=cases, cell_timeout=args.cell_timeout,
                                 call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
                                 memory_mib=args.memory_mib, max_processes=args.max_processes,
                                 scheduler=args.scheduler)

@@ -26,6 +26,10 @@ class Options:
         Largest submission file that is graded at all.
     workers : int
         Submissions graded in parallel (0: one per core).
+    pin_workers : bool
+        Hold each local worker, with the warm parent and kernels it starts, to a core of its own
+        (when there are at least as many usable cores as workers): its kernel and the worker
+        answer each other on the same core instead of waking each other across cores.
     force : bool
         Regrade even when the gradebook holds a result for the same content and grader version.
     kernel_name : str
@@ -53,6 +57,7 @@ class Options:
     max_value_bytes: int = 1_000_000
     max_notebook_bytes: int = 64 * 1024 * 1024
     workers: int = 0
+    pin_workers: bool = True
     force: bool = False
     kernel_name: str = "python3"
     gradebook: Path | None = None

@@ -33,3 +33,14 @@ def test_separate_batches_share_the_students_out_and_each_keeps_to_a_core_of_its
     assert all(len(c) == 1 for c in cores)
     if len(os.sched_getaffinity(0)) > 1:
         assert cores[0] != cores[1]
+
+
+def test_the_class_is_dealt_into_parts_alike_in_size_each_student_once(tmp_path):
+    for k in range(17):
+        (tmp_path / "class" / f"s{k:02d}").mkdir(parents=True)
+    parts = bench._parts(tmp_path / "class", tmp_path / "parts", 8)
+    members = [sorted(p.name for p in part.iterdir()) for part in parts]
+    assert [len(m) for m in members] == [6, 6, 5]
+    assert sorted(sum(members, [])) == sorted(p.name for p in (tmp_path / "class").iterdir())
+    assert all((part / name).resolve() == (tmp_path / "class" / name).resolve() for part, m in zip(parts, members)
+               for name in m)
