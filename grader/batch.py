@@ -124,6 +124,15 @@ class _CostliestFirst:
         self._seconds.setdefault(kind, []).append(seconds)
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (a container's or ``taskset``'s share, not the machine's):
+    how many workers a batch starts by default."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # no affinity on this system
+        return os.cpu_count() or 1
+
+
 def _cores_for(size: int, options: Options) -> list[int] | None:
     """The cores a pool of ``size`` workers is held to, one each, or ``None`` to leave them free:
     when pinning is off, not possible here, or there are fewer usable cores than workers.
@@ -173,7 +182,7 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
     out.mkdir(parents=True, exist_ok=True)
     subs, students = discover(paths, student)
     book = Gradebook(options.gradebook or out / "gradebook.sqlite")
-    workers = options.workers or os.cpu_count() or 1
+    workers = options.workers or usable_cores()
     started = time.time()
     done: list[dict] = []
     todo: list[tuple[Submission, str]] = []

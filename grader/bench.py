@@ -47,7 +47,7 @@ SETUP = "import numpy as np\nimport sympy as sp\nimport matplotlib.pyplot as plt
 
 def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
     say = lambda text="": print(text, file=stream, flush=True)  # noqa: E731
-    cores = os.cpu_count() or 1
+    cores = batch.usable_cores()
     iso = sandbox.probe(Options())
     say(f"machine: {platform.machine()}, {cores} cores, Python {platform.python_version()}, {platform.platform()}")
     say(iso.describe())

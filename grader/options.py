@@ -25,7 +25,7 @@ class Options:
     max_notebook_bytes : int
         Largest submission file that is graded at all.
     workers : int
-        Submissions graded in parallel (0: one per core).
+        Submissions graded in parallel (0: one per core this process may use).
     pin_workers : bool
         Hold each local worker, with the warm parent and kernels it starts, to a core of its own
         (when there are at least as many usable cores as workers): its kernel and the worker

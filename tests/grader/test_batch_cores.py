@@ -107,3 +107,13 @@ def test_workers_are_left_free_when_not_pinned(watched, how):
     for notes in by_worker.values():
         for note in notes:
             assert all(cores == CORES for cores in note["cores"].values()), note
+
+
+def test_a_batch_counts_the_cores_it_may_use_not_the_machines():
+    every = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {CORES[0]})  # as under taskset, or a container's share of the cores
+    try:
+        assert batch.usable_cores() == 1
+    finally:
+        os.sched_setaffinity(0, every)
+    assert batch.usable_cores() == len(CORES)
