@@ -41,6 +41,7 @@ from .options import Options
 from .pipeline import grade_notebook
 
 SECRET = b"jgrade-bench-secret-0123456789abcdef"
+BUSY_ALONE = 1.15  # cores busy while one core grades alone above which something else was running (1.02 idle)
 PART = 8  # students per part of the class: each setup takes its turn on every part
 SETUP = "import numpy as np\nimport sympy as sp\nimport matplotlib.pyplot as plt\n%matplotlib inline"
 
@@ -125,18 +126,8 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
                     took, n, cores_busy = _class_run(part, out, workers, min(every) if how == "one core" else None)
                 totals[label] = [totals[label][0] + took, totals[label][1] + n, totals[label][2] + cores_busy * took]
                 per_part[label].append(took / n)
-        per_nb = {label: took / n for label, (took, n, _) in totals.items()}
-        for label, (took, n, cpu) in totals.items():
-            say(f"   {label}: {took:.1f} s, {per_nb[label]:.2f} s per notebook = {per_nb[label] / bare_mean:.2f}x bare"
-                f" execution per notebook; cores busy on average: {cpu / took:.2f}")
-        if cores > 1:
-            pool, one = f"{cores} workers", "1 worker on 1 core"
-            spread = lambda base: _spread(per_part[base], per_part[pool])  # noqa: E731
-            say(f"   speed-up from 1 worker to {cores}: {per_nb['1 worker'] / per_nb[pool]:.2f}x{spread('1 worker')};"
-                f" per core, from 1 worker on 1 core to {cores} on {cores}: {per_nb[one] / per_nb[pool]:.2f}x{spread(one)}")
-            say(f"   the machine's ceiling, {cores} separate batches against 1 on 1 core:"
-                f" {per_nb[one] / per_nb[f'{cores} separate batches']:.2f}x; the grader's workers reach"
-                f" {per_nb[f'{cores} separate batches'] / per_nb[pool]:.0%} of it")
+        for line in _class_report(totals, per_part, cores, bare_mean):
+            say(line)
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
             f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
@@ -147,6 +138,31 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
             say(f"   {k:<14} {v:6.2f} s  {v / total:5.1%}")
     return 0
+
+
+def _class_report(totals: dict, per_part: dict, cores: int, bare_mean: float) -> list[str]:
+    """The class section's lines: each setup's totals (``label: [seconds, submissions, busy CPU
+    seconds]``), the speed-ups with their range over the parts (``per_part``: seconds per
+    notebook on each part), and a warning when the one-core run found the machine busier than
+    it alone could make it."""
+    lines = []
+    per_nb = {label: took / n for label, (took, n, _) in totals.items()}
+    for label, (took, n, cpu) in totals.items():
+        lines.append(f"   {label}: {took:.1f} s, {per_nb[label]:.2f} s per notebook = {per_nb[label] / bare_mean:.2f}x"
+                     f" bare execution per notebook; cores busy on average: {cpu / took:.2f}")
+    if cores > 1:
+        pool, one = f"{cores} workers", "1 worker on 1 core"
+        alone = totals[one][2] / totals[one][0]
+        if alone > BUSY_ALONE:
+            lines.append(f"   WARNING: while one core graded alone the machine kept {alone:.2f} cores busy: something"
+                         " else ran meanwhile, and the speed-ups below do not hold; run the bench on an idle machine")
+        spread = lambda base: _spread(per_part[base], per_part[pool])  # noqa: E731
+        lines.append(f"   speed-up from 1 worker to {cores}: {per_nb['1 worker'] / per_nb[pool]:.2f}x{spread('1 worker')};"
+                     f" per core, from 1 worker on 1 core to {cores} on {cores}: {per_nb[one] / per_nb[pool]:.2f}x{spread(one)}")
+        lines.append(f"   the machine's ceiling, {cores} separate batches against 1 on 1 core:"
+                     f" {per_nb[one] / per_nb[f'{cores} separate batches']:.2f}x; the grader's workers reach"
+                     f" {per_nb[f'{cores} separate batches'] / per_nb[pool]:.0%} of it")
+    return lines
 
 
 def _parts(subs: Path, root: Path, size: int) -> list[Path]:

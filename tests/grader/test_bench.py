@@ -44,3 +44,27 @@ def test_the_class_is_dealt_into_parts_alike_in_size_each_student_once(tmp_path)
     assert sorted(sum(members, [])) == sorted(p.name for p in (tmp_path / "class").iterdir())
     assert all((part / name).resolve() == (tmp_path / "class" / name).resolve() for part, m in zip(parts, members)
                for name in m)
+
+
+def _totals(alone_busy: float) -> tuple[dict, dict]:
+    totals = {"1 worker on 1 core": [100.0, 100, 100.0 * alone_busy], "2 workers": [52.0, 100, 52.0 * 1.95],
+              "2 separate batches": [51.0, 100, 51.0 * 1.96], "1 worker": [96.0, 100, 96.0 * 1.08]}
+    per_part = {"1 worker on 1 core": [1.0, 1.0], "2 workers": [0.5, 0.54], "2 separate batches": [0.51, 0.51],
+                "1 worker": [0.9, 1.02]}
+    return totals, per_part
+
+
+def test_the_class_report_gives_speed_ups_with_their_range_over_the_parts():
+    lines = bench._class_report(*_totals(1.02), cores=2, bare_mean=2.0)
+    assert lines[0] == ("   1 worker on 1 core: 100.0 s, 1.00 s per notebook = 0.50x bare execution per notebook;"
+                        " cores busy on average: 1.02")
+    speed = next(line for line in lines if "speed-up" in line)
+    assert "1.85x (1.80-1.89x over 2 parts)" in speed  # 0.96 / 0.52 from the free worker
+    assert "1.92x (1.85-2.00x over 2 parts)" in speed  # per core
+    assert not any("WARNING" in line for line in lines)
+
+
+def test_the_class_report_warns_when_something_else_ran_during_the_one_core_run():
+    lines = bench._class_report(*_totals(1.6), cores=2, bare_mean=2.0)
+    assert any(line.startswith("   WARNING: while one core graded alone the machine kept 1.60 cores busy")
+               for line in lines)
