@@ -12,7 +12,6 @@ import pytest
 from grader import batch, release, warm
 from grader.options import Options
 
-pytestmark = pytest.mark.kernel
 SECRET = b"c" * 32
 CORES = sorted(os.sched_getaffinity(0))
 
@@ -86,6 +85,7 @@ def watched(tmp_path, monkeypatch, released_notebook):
     return grade
 
 
+@pytest.mark.kernel
 @pytest.mark.skipif(len(CORES) < 2, reason="needs two usable cores")
 def test_each_worker_and_everything_it_starts_keeps_one_core_of_its_own(watched):
     by_worker = watched(Options(workers=2))
@@ -100,6 +100,7 @@ def test_each_worker_and_everything_it_starts_keeps_one_core_of_its_own(watched)
     assert set(core for (core,) in held.values()) <= set(CORES)
 
 
+@pytest.mark.kernel
 @pytest.mark.parametrize("how", ["pinning off", "more workers than cores"])
 def test_workers_are_left_free_when_not_pinned(watched, how):
     options = Options(workers=2, pin_workers=False) if how == "pinning off" else Options(workers=len(CORES) + 1)
@@ -117,3 +118,13 @@ def test_a_batch_counts_the_cores_it_may_use_not_the_machines():
     finally:
         os.sched_setaffinity(0, every)
     assert batch.usable_cores() == len(CORES)
+
+
+@pytest.mark.parametrize("flags, pinned", [([], True), (["--no-pin"], False)])
+def test_the_command_line_pins_workers_unless_told_not_to(tmp_path, monkeypatch, flags, pinned):
+    from grader import cli, grade
+
+    seen = {}
+    monkeypatch.setattr(grade, "main", lambda **kw: seen.update(kw) or 0)
+    assert cli.main(["grade", str(tmp_path), "--out", str(tmp_path / "out"), *flags]) == 0
+    assert seen["options"].pin_workers is pinned
