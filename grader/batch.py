@@ -161,7 +161,10 @@ def _start_worker(options: Options, cores: list[int] | None, started) -> None:
         with started.get_lock():
             k = started.value
             started.value += 1
-        os.sched_setaffinity(0, {cores[k % len(cores)]})
+        try:
+            os.sched_setaffinity(0, {cores[k % len(cores)]})
+        except OSError:  # the core went offline, or this system refuses: the worker stays free
+            pass
     warm.prepare(options)
 
 
@@ -216,9 +219,9 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
             order = _CostliestFirst(todo, names)
             running: dict[cf.Future, tuple[Submission, str]] = {}
             context = multiprocessing.get_context()
-            held = (options, _cores_for(size, options), context.Value("i", 0))  # workers started so far
+            started = context.Value("i", 0)  # workers started so far: the next one takes the next core
             with cf.ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=_start_worker,
-                                        initargs=held) as pool:
+                                        initargs=(options, _cores_for(size, options), started)) as pool:
                 while order or running:
                     while order and len(running) < 2 * size:  # one grading, one waiting, per worker
                         sub, digest = order.pop()

@@ -4,6 +4,7 @@ forked from it; with pinning off, or more workers than cores, the system places 
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 from pathlib import Path
 
@@ -128,3 +129,17 @@ def test_the_command_line_pins_workers_unless_told_not_to(tmp_path, monkeypatch,
     monkeypatch.setattr(grade, "main", lambda **kw: seen.update(kw) or 0)
     assert cli.main(["grade", str(tmp_path), "--out", str(tmp_path / "out"), *flags]) == 0
     assert seen["options"].pin_workers is pinned
+
+
+def test_a_worker_refused_its_core_starts_free(monkeypatch):
+    calls = []
+
+    def refuse(pid, cores):
+        calls.append(cores)
+        raise OSError(22, "Invalid argument")
+
+    monkeypatch.setattr(os, "sched_setaffinity", refuse)
+    monkeypatch.setattr(batch.warm, "prepare", lambda options: calls.append("warm parent"))
+    started = multiprocessing.Value("i", 0)
+    batch._start_worker(Options(), [CORES[0]], started)
+    assert calls == [{CORES[0]}, "warm parent"] and started.value == 1
