@@ -154,13 +154,13 @@ def _cores_for(size: int, options: Options) -> list[int] | None:
     return usable[:size] if len(usable) >= size else None
 
 
-def _start_worker(options: Options, cores: list[int] | None, started) -> None:
+def _start_worker(options: Options, cores: list[int] | None, taken) -> None:
     """A pool worker's first step: take the next core (when held to one), then start the warm
     parent, which, and every kernel forked from it, inherits the core."""
     if cores is not None:
-        with started.get_lock():
-            k = started.value
-            started.value += 1
+        with taken.get_lock():
+            k = taken.value
+            taken.value += 1
         try:
             os.sched_setaffinity(0, {cores[k % len(cores)]})
         except OSError:  # the core went offline, or this system refuses: the worker stays free
@@ -219,9 +219,9 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
             order = _CostliestFirst(todo, names)
             running: dict[cf.Future, tuple[Submission, str]] = {}
             context = multiprocessing.get_context()
-            started = context.Value("i", 0)  # workers started so far: the next one takes the next core
+            taken = context.Value("i", 0)  # cores taken so far: the next worker to start takes the next one
             with cf.ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=_start_worker,
-                                        initargs=(options, _cores_for(size, options), started)) as pool:
+                                        initargs=(options, _cores_for(size, options), taken)) as pool:
                 while order or running:
                     while order and len(running) < 2 * size:  # one grading, one waiting, per worker
                         sub, digest = order.pop()

@@ -140,6 +140,6 @@ def test_a_worker_refused_its_core_starts_free(monkeypatch):
 
     monkeypatch.setattr(os, "sched_setaffinity", refuse)
     monkeypatch.setattr(batch.warm, "prepare", lambda options: calls.append("warm parent"))
-    started = multiprocessing.Value("i", 0)
-    batch._start_worker(Options(), [CORES[0]], started)
-    assert calls == [{CORES[0]}, "warm parent"] and started.value == 1
+    taken = multiprocessing.Value("i", 0)
+    batch._start_worker(Options(), [CORES[0]], taken)
+    assert calls == [{CORES[0]}, "warm parent"] and taken.value == 1
