@@ -111,6 +111,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "bench":
         from grader import bench
 
+        if args.students < 1 or args.repeat < 1:
+            parser.error("--students and --repeat must be at least 1")
         return bench.main(students=args.students, repeat=args.repeat)
     if args.command == "validate":
         from grader import validate

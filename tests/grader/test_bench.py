@@ -68,3 +68,12 @@ def test_the_class_report_warns_when_something_else_ran_during_the_one_core_run(
     lines = bench._class_report(*_totals(1.6), cores=2, bare_mean=2.0)
     assert any(line.startswith("   WARNING: while one core graded alone the machine kept 1.60 cores busy")
                for line in lines)
+
+
+@pytest.mark.parametrize("flags", [["--students", "0"], ["--repeat", "0"]])
+def test_the_bench_refuses_an_empty_class_or_no_repetition(flags, capsys):
+    from grader import cli
+
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["bench", *flags])
+    assert stop.value.code == 2 and "must be at least 1" in capsys.readouterr().err
