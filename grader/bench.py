@@ -167,17 +167,20 @@ def _class_report(totals: dict, per_part: dict, cores: int, bare_mean: float) ->
 
 def _parts(subs: Path, root: Path, size: int) -> list[Path]:
     """The class in ``subs`` dealt into as few folders of at most ``size`` students as will do,
-    alike in size (links to the students' folders, not copies)."""
+    alike in size."""
+    count = max(1, math.ceil(sum(p.is_dir() for p in subs.iterdir()) / size))
+    return _deal(subs, [root / f"part{k}" for k in range(count)])
+
+
+def _deal(subs: Path, folders: list[Path]) -> list[Path]:
+    """Every ``len(folders)``-th student of ``subs`` into each of ``folders``, by student id
+    (links to the students' folders, not copies); ``folders`` is returned."""
     students = sorted(p for p in subs.iterdir() if p.is_dir())
-    count = max(1, math.ceil(len(students) / size))
-    parts = []
-    for k in range(count):
-        part = root / f"part{k}"
-        part.mkdir(parents=True)
-        for folder in students[k::count]:
-            (part / folder.name).symlink_to(folder, target_is_directory=True)
-        parts.append(part)
-    return parts
+    for k, folder in enumerate(folders):
+        folder.mkdir(parents=True)
+        for student in students[k::len(folders)]:
+            (folder / student.name).symlink_to(student, target_is_directory=True)
+    return folders
 
 
 def _turn(setups: list, k: int) -> list:
@@ -219,15 +222,10 @@ def _separate_runs(subs: Path, out: Path, batches: int) -> tuple[float, int, flo
     and given every ``batches``-th student: seconds until the last ends, submissions, cores busy."""
     import multiprocessing
 
-    students = sorted(p for p in subs.iterdir() if p.is_dir())
-    parts = []
-    for k in range(batches):
-        part = out.parent / f"{out.name}-part{k}"
+    parts = [out.parent / f"{out.name}-part{k}" for k in range(batches)]
+    for part in parts:
         shutil.rmtree(part, ignore_errors=True)
-        (part / "class").mkdir(parents=True)
-        for folder in students[k::batches]:
-            (part / "class" / folder.name).symlink_to(folder, target_is_directory=True)
-        parts.append(part)
+    _deal(subs, [part / "class" for part in parts])
     every = sorted(os.sched_getaffinity(0))
     fork = multiprocessing.get_context("fork")  # the bench's modules, and no warm parent (closed)
     start, busy = time.perf_counter(), _machine_cpu()

@@ -77,8 +77,9 @@ def main(argv: list[str] | None = None) -> int:
             cases = dict(_task_count(c) for c in args.cases)
         except ValueError as exc:
             parser.error(str(exc))
-        options = DEFAULT.with_(workers=args.workers, pin_workers=not args.no_pin, force=args.force, cases=cases, cell_timeout=args.cell_timeout,
-                                call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
+        options = DEFAULT.with_(workers=args.workers, pin_workers=not args.no_pin, force=args.force, cases=cases,
+                                cell_timeout=args.cell_timeout, call_timeout=args.call_timeout,
+                                gradebook=args.gradebook, sandbox=not args.no_sandbox,
                                 memory_mib=args.memory_mib, max_processes=args.max_processes,
                                 scheduler=args.scheduler)
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,

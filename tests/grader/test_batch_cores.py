@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from grader import batch, release, warm
+from grader import batch, release
 from grader.options import Options
 
 SECRET = b"c" * 32
@@ -66,8 +66,7 @@ def watched(tmp_path, monkeypatch, released_notebook):
 
     def noting(sub, name, secret, options):
         result = real(sub, name, secret, options)
-        (notes / f"{os.getpid()}-{sub.student}.json").write_text(json.dumps(
-            {"warm": warm.parent_for(options) is not None, "cores": _cores_of_tree(os.getpid())}))
+        (notes / f"{os.getpid()}-{sub.student}.json").write_text(json.dumps({"cores": _cores_of_tree(os.getpid())}))
         return result
 
     monkeypatch.setattr(batch, "_grade_job", noting)

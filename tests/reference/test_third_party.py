@@ -12,7 +12,7 @@
   ``E_r`` must give.
 
 A wrong sign, frame, row order or joint index in the reference is O(1) here, far above the
-tolerances; the finite differences (fourth order, h = 1e-4) are good to about 1e-10.
+tolerances; the finite differences (``central_diff``, sixth order) are good to about 1e-12.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 from transforms3d import euler, quaternions
 
-from refcheck_helpers import case_id, random_q, random_robot, robot_cases
+from refcheck_helpers import case_id, central_diff, random_q, random_robot, robot_cases
 from reference import (
     E_position,
     E_rotation,
@@ -156,10 +156,9 @@ def test_skew_matrices_are_modern_roboticss_so3():
 
 # --- representations: rates read back from transforms3d -------------------------------------
 
-def _rate(read, R: np.ndarray, omega: np.ndarray, h: float = 1e-4) -> np.ndarray:
-    """d/dt read(exp(t omega^) R) at t = 0 (omega in frame 0), by fourth-order central differences."""
-    at = lambda t: np.asarray(read(mr.MatrixExp3(mr.VecToso3(omega * t)) @ R))  # noqa: E731
-    return (8 * (at(h) - at(-h)) - (at(2 * h) - at(-2 * h))) / (12 * h)
+def _rate(read, R: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """d/dt read(exp(t omega^) R) at t = 0 (omega in frame 0), by central differences."""
+    return central_diff(lambda t: read(mr.MatrixExp3(mr.VecToso3(omega * t)) @ R))
 
 
 def _euler_cases(kind: str, count: int):
@@ -217,8 +216,7 @@ def test_the_analytic_jacobian_gives_the_rates_of_the_tips_position_and_zyz_angl
             continue  # near the singularity or where an angle wraps around: not a fair difference
         pose = lambda t: (lambda T: np.r_[T[:3, 3], _branch_near(  # noqa: E731
             "euler_zyz", euler.mat2euler(T[:3, :3], axes="rzyz"), x_r)])(mr.FKinSpace(M, S, q + qd * t))
-        h = 1e-4
-        rate = (8 * (pose(h) - pose(-h)) - (pose(2 * h) - pose(-2 * h))) / (12 * h)
+        rate = central_diff(pose)
         J_a = analytic_jacobian(basic_jacobian(dh, jt, q), E_position("cartesian", T[:3, 3]),
                                 E_rotation("euler_zyz", x_r))
         np.testing.assert_allclose(J_a @ qd, rate, **BY_DIFFERENCES)
