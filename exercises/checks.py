@@ -1,38 +1,99 @@
 # Comparisons of an answer with the expected value. One definition serves two places: the
 # grader judges hidden cases with it in its own process, and `jgrade release` ships this source
-# into each notebook's checks cell for the public checks. So it imports only numpy, sympy and
-# the standard library.
+# into each notebook's checks cell for the public checks. So it imports only numpy, sympy (and
+# mpmath, which sympy depends on) and the standard library.
 """How a returned value is compared with the expected one.
 
-A comparison is named by a ``kind`` and keyword knobs, e.g. ``("allclose", {"rtol": 1e-6})``,
-and ``compare(kind, expected, got, **knobs)`` returns ``(ok, message)``: ``message`` says what
-was wrong (shape, type, which entries) for a student to read.
+A comparison is named by a ``kind`` and keyword knobs, e.g. ``("allclose", {"rtol": 1e-6})``::
+
+    compare(kind, expected, got, seed=12345, reveal=False, **knobs) -> (ok, message)
+
+``message`` says what was wrong (shape, type, which entries) for a student to read. Every kind
+accepts the two keywords the grader passes to all of them:
+
+``seed``
+    an integer; the symbolic kinds draw their test points (and ``zero_sets`` its scan lines)
+    from it. The grader passes a per-student, per-case seed so that no one can know the points
+    in advance; the default, ``SEED``, keeps the public checks fixed. Kinds without random
+    points ignore it.
+``reveal``
+    ``True`` (the default, the public checks) lets the message show the expected value.
+    ``False`` (hidden cases) says only where and how the answer is wrong: shape, type, which
+    entries, the student's own numbers there (not a symbolic entry of theirs: it may hold the
+    right one, as in ``theirs + 1``); never the expected value nor anything it can be read from.
+
+``matches_mistake(kind, expected, wrong, got, seed=..., reveal=..., **knobs)`` takes them too.
 
 Kinds: ``allclose`` (arrays and tuples of arrays; shapes compared after dropping axes of length
-1), ``allclose_up_to_sign`` (``u`` or ``-u``), ``bool``, ``sympy_equal`` (any equal form),
-``zero_sets`` (lists of expressions judged by where they vanish).
+1), ``allclose_up_to_sign`` (``u`` or ``-u``), ``bool``, ``unit_left_null``, ``sympy_equal``
+(any equal form) and ``zero_sets`` (lists of expressions judged by where they vanish).
+
+The symbolic kinds never expand or simplify a student's expression: ``sympy_equal`` evaluates
+both sides at random points with ``DIGITS`` significant digits (mpmath), and an entry passes
+where ``|e(p) - g(p)| <= ATOL + RTOL * |e(p)|``, the scale taken from the expected value alone.
+Before any evaluation an answer is refused (as wrong, with the reason) when its tree has more
+than ``MAX_NODES`` nodes, a numeric exponent beyond ``MAX_EXPONENT``, a number beyond about
+1e308, or an operation the check cannot evaluate. A symbol the expected answer does not have
+is drawn at random like the others: the answer must not depend on it (an unsimplified
+determinant may still hold ``q1``), and when it does the message names it.
+
+>>> import sympy as sp
+>>> q1, q2 = sp.symbols("q1 q2")
+>>> compare("sympy_equal", sp.sin(2 * q1), 2 * sp.sin(q1) * sp.cos(q1))
+(True, 'ok')
+>>> compare("sympy_equal", sp.sin(q2), sp.sin(q2) + 10**15 * (sp.sin(q1)**2 + sp.cos(q1)**2 - 1))
+(True, 'ok')
+>>> compare("sympy_equal", sp.sin(q2), sp.cos(q2), seed=7, reveal=False)
+(False, 'your expression is not equal to the right answer: they differ at test points')
+>>> compare("allclose", [0.25, 0.5], [0.25, 0.75], reveal=False)
+(False, '1 of 2 entries differ: [1]: yours 0.75')
 """
 
 import math
 
 import numpy as np
 
+# --- the knobs of the symbolic kinds, and their defaults -------------------------------------
 
-def compare(kind, expected, got, **knobs):
+#: Seed of the test points when the caller gives none (the public checks).
+SEED = 0
+#: Points at which every entry of a ``sympy_equal`` answer must agree.
+POINTS = 12
+#: An entry agrees at a point when ``|e - g| <= ATOL + RTOL * |e|`` (``e`` the expected value).
+RTOL = 1e-9
+ATOL = 1e-12
+#: Significant digits of the mpmath evaluation.
+DIGITS = 50
+#: Larger answers are refused before they are evaluated: nodes of the expression tree (counted
+#: with repeats, all entries together), and the size of a numeric exponent.
+MAX_NODES = 5000
+MAX_EXPONENT = 100
+#: ``zero_sets``: an expression vanishes at p when ``|f(p)| <= ZERO_REL * max(1, |f| near p)``.
+ZERO_REL = 1e-7
+#: ``zero_sets`` evaluates in double precision where that is provably accurate enough and in
+#: mpmath where not; this many mpmath node evaluations at most, then the answer is refused.
+MP_BUDGET = 150_000
+
+_MAG_BITS = 1024  # a value beyond 2**1024 (about 1e308) is not a finite number here
+_SAFETY = 4.0  # on the double-precision error bounds
+_U = 2.0 ** -53
+
+
+def compare(kind, expected, got, *, seed=SEED, reveal=True, **knobs):
     """Compare ``got`` with ``expected`` by ``kind``; return ``(ok, message)``."""
     try:
         judge = _KINDS[kind]
     except KeyError:
         raise ValueError(f"kind: unknown comparison {kind!r}") from None
-    return judge(expected, got, **knobs)
+    return judge(expected, got, seed=seed, reveal=reveal, **knobs)
 
 
-def allclose(expected, got, rtol=1e-6, atol=1e-8):
+def allclose(expected, got, rtol=1e-6, atol=1e-8, *, seed=SEED, reveal=True):
     if isinstance(expected, (tuple, list)) and not _is_numeric_array_like(expected):
         if not isinstance(got, (tuple, list)) or len(got) != len(expected):
             return False, f"expected a tuple of {len(expected)} arrays, got {_describe(got)}"
         for k, (e, g) in enumerate(zip(expected, got)):
-            ok, message = allclose(e, g, rtol=rtol, atol=atol)
+            ok, message = allclose(e, g, rtol=rtol, atol=atol, reveal=reveal)
             if not ok:
                 return False, f"item {k} of the tuple: {message}"
         return True, "ok"
@@ -45,6 +106,8 @@ def allclose(expected, got, rtol=1e-6, atol=1e-8):
         return False, f"wrong shape: expected {want.shape}, got {arr.shape}"
     if not np.all(np.isfinite(arr_s)):
         if arr_s.ndim == 0:
+            if not reveal:
+                return False, f"your answer {float(arr_s)} is not a finite number"
             return False, f"expected {float(want_s):.6g}, got {float(arr_s)} (not a finite number)"
         bad = [_index(i) for i in zip(*np.nonzero(~np.isfinite(arr_s)))][:4]
         return False, f"non-finite entries (NaN or inf) at {', '.join(bad)}"
@@ -52,17 +115,21 @@ def allclose(expected, got, rtol=1e-6, atol=1e-8):
     if np.all(close):
         return True, "ok"
     if arr_s.ndim == 0:
+        if not reveal:
+            return False, f"your answer {float(arr_s):.6g} is wrong for this case"
         return False, f"expected {float(want_s):.6g}, got {float(arr_s):.6g}"
     wrong = list(zip(*np.nonzero(~close)))
-    shown = "; ".join(
-        f"{_index(i)}: expected {want_s[i]:.6g}, got {arr_s[i]:.6g}" for i in wrong[:4]
-    )
+    if reveal:
+        shown = "; ".join(f"{_index(i)}: expected {want_s[i]:.6g}, got {arr_s[i]:.6g}" for i in wrong[:4])
+    else:
+        shown = "; ".join(f"{_index(i)}: yours {arr_s[i]:.6g}" for i in wrong[:4])
     more = f" (and {len(wrong) - 4} more)" if len(wrong) > 4 else ""
-    return False, f"{len(wrong)} of {max(arr_s.size, 1)} entries differ: {shown}{more}"
+    where = " (row, column)" if arr_s.ndim == 2 and not reveal else ""
+    return False, f"{len(wrong)} of {max(arr_s.size, 1)} entries differ{where}: {shown}{more}"
 
 
-def allclose_up_to_sign(expected, got, rtol=1e-6, atol=1e-8):
-    ok, message = allclose(expected, got, rtol=rtol, atol=atol)
+def allclose_up_to_sign(expected, got, rtol=1e-6, atol=1e-8, *, seed=SEED, reveal=True):
+    ok, message = allclose(expected, got, rtol=rtol, atol=atol, reveal=reveal)
     if ok:
         return ok, message
     flipped = -np.asarray(expected, dtype=float)
@@ -70,10 +137,12 @@ def allclose_up_to_sign(expected, got, rtol=1e-6, atol=1e-8):
     return (True, "ok") if ok2 else (False, message + " (either sign would pass)")
 
 
-def exact_bool(expected, got):
+def exact_bool(expected, got, *, seed=SEED, reveal=True):
     if isinstance(got, (bool, np.bool_)):
         if bool(got) == bool(expected):
             return True, "ok"
+        if not reveal:
+            return False, f"your answer {bool(got)} is wrong for this case"
         return False, f"expected {bool(expected)}, got {bool(got)}"
     return False, f"expected a bool (True or False), got {_describe(got)}"
 
@@ -85,46 +154,178 @@ def _plain(x):
 
     if isinstance(x, sp.MatrixBase):
         return sp.ImmutableMatrix(x.rows, x.cols, [_plain(e) for e in x])
-    if isinstance(x, sp.Basic):
-        return x.xreplace({s: sp.Symbol(s.name) for s in x.free_symbols if isinstance(s, sp.Symbol)})
+    if isinstance(x, sp.Basic):  # only symbols that are not plain already: nothing rebuilt otherwise
+        rule = {s: sp.Symbol(s.name) for s in x.free_symbols if isinstance(s, sp.Symbol) and s != sp.Symbol(s.name)}
+        return x.xreplace(rule) if rule else x
     return x
 
 
-def sympy_equal(expected, got):
+def sympy_equal(expected, got, *, seed=SEED, reveal=True, rtol=RTOL, atol=ATOL, points=POINTS,
+                digits=DIGITS, max_nodes=MAX_NODES, max_exponent=MAX_EXPONENT):
+    """``got`` equals ``expected`` (an expression, or a Matrix entry by entry) in any form.
+
+    Structurally equal entries pass at once; the others are evaluated at ``points`` random
+    points drawn from ``seed`` (more are tried where the expected entry is not finite)."""
     import sympy as sp
 
     if not isinstance(got, (sp.Basic, sp.MatrixBase)):
         return False, f"expected a SymPy expression or Matrix, got {_describe(got)}"
-    expected, got = _plain(expected), _plain(got)
     if isinstance(expected, sp.MatrixBase):
         if not isinstance(got, sp.MatrixBase):
             return False, f"expected a SymPy Matrix of shape {expected.shape}, got a scalar expression"
         if got.shape != expected.shape:
             return False, f"wrong shape: expected {expected.shape}, got {got.shape}"
-        wrong = [(r, c) for r in range(expected.rows) for c in range(expected.cols)
-                 if not _sym_zero(expected[r, c] - got[r, c])]
-        if not wrong:
-            return True, "ok"
-        r, c = wrong[0]
-        return False, (f"{len(wrong)} of {expected.rows * expected.cols} entries differ; "
-                       f"entry [{r}, {c}]: expected {expected[r, c]}, got {got[r, c]}")
-    if isinstance(got, sp.MatrixBase):
-        if got.shape == (1, 1):
+        labels = [(r, c) for r in range(expected.rows) for c in range(expected.cols)]
+        want, have = list(expected), list(got)
+    else:
+        if isinstance(got, sp.MatrixBase):
+            if got.shape != (1, 1):
+                return False, f"expected a single expression, got a Matrix of shape {got.shape}"
             got = got[0, 0]
-        else:
-            return False, f"expected a single expression, got a Matrix of shape {got.shape}"
-    if _sym_zero(expected - got):
+        labels, want, have = [None], [expected], [got]
+    want = [e if isinstance(e, sp.Basic) else sp.sympify(e) for e in want]  # ours: a plain 0 is fine
+    try:  # bounded before anything else touches the student's expression
+        _compile(have, max_nodes, max_exponent)
+    except _Refused as exc:
+        return False, str(exc)
+    plain_want, plain_have = [_plain(e) for e in want], [_plain(g) for g in have]
+    todo = [k for k in range(len(want)) if plain_want[k] != plain_have[k]]
+    if not todo:
         return True, "ok"
-    return False, f"expected an expression equal to {expected}, got {got}"
+    try:
+        gprog = _compile([have[k] for k in todo], max_nodes, max_exponent)
+        eprog = _compile([want[k] for k in todo])
+    except _Refused as exc:
+        return False, str(exc)
+    wrong, checked, where = _differ(eprog, gprog, _ranges(want), seed, points, rtol, atol, digits)
+    unchecked = [j for j in range(len(todo)) if j not in wrong and checked[j] < points]
+    if not wrong and not unchecked:
+        return True, "ok"
+    stray = sorted(set(gprog.names) - set(eprog.names))
+    note = ""
+    if stray and wrong and _depends(gprog, where, stray, seed, rtol, atol, digits):
+        note = f"; it depends on {', '.join(stray)}, which the right answer does not"
+    if labels[0] is None:
+        if not wrong:
+            return False, "the right answer could not be evaluated at enough test points to judge yours"
+        if wrong[0] == "not finite":
+            return False, f"your expression is not a finite number at test points where the right answer is{note}"
+        if not reveal:  # not even the student's own expression: it may hold the right one (theirs + 1)
+            return False, f"your expression is not equal to the right answer: they differ at test points{note}"
+        return False, f"expected an expression equal to {_short(expected, 400)}, got {_short(got, 400)}{note}"
+    bad = sorted(wrong) + unchecked
+    entries = [todo[j] for j in bad]
+    first = entries[0]
+    r, c = labels[first]
+    count = f"{len(entries)} of {len(labels)} entries differ"
+    if reveal:
+        shown = f"expected {_short(want[first], 400)}, got {_short(have[first], 400)}"
+        return False, f"{count}; entry [{r}, {c}]: {shown}{note}"
+    listed = ", ".join(f"[{labels[k][0]}, {labels[k][1]}]" for k in entries[:8]) + (" ..." if len(entries) > 8 else "")
+    infinite = [f"[{labels[todo[j]][0]}, {labels[todo[j]][1]}]" for j in bad if wrong.get(j) == "not finite"][:4]
+    how = f"; yours is not a finite number at test points at {', '.join(infinite)}" if infinite else ""
+    return False, f"{count} from the right ones (row, column, counted from 0): {listed}{how}{note}"
 
 
-def zero_sets(expected, got, rel=1e-7):
+def _differ(eprog, gprog, ranges, seed, points, rtol, atol, digits):
+    """Entries of ``gprog`` that differ from ``eprog``'s at random points: ``({j: why}, checked,
+    the first point where one differs)``. The expected answer's symbols are drawn from ``seed``
+    alone, the answer's other symbols from a stream of their own: what a student adds does not
+    move the points."""
+    import mpmath
+
+    names = sorted(eprog.names)
+    others = sorted(set(gprog.names) - set(eprog.names))
+    n = len(eprog.outputs)
+    checked = [0] * n
+    wrong = {}
+    where = None
+    rng, rng_others = _rng(seed), _rng(seed, 2)
+    with mpmath.workdps(digits):
+        rtol_, atol_ = mpmath.mpf(rtol), mpmath.mpf(atol)
+        for _ in range(4 * points):
+            drawn = zip([*names, *others], [*_draw(rng, names, ranges), *_draw(rng_others, others, {})])
+            p = {name: mpmath.mpf(float(x)) for name, x in drawn}
+            ev, gv = eprog.mp(p), gprog.mp(p)
+            for j in range(n):
+                if j in wrong or ev[j] is None:
+                    continue  # a pole of the right answer says nothing
+                if gv[j] is None:
+                    wrong[j] = "not finite"
+                elif abs(ev[j] - gv[j]) > atol_ + rtol_ * abs(ev[j]):
+                    wrong[j] = "differs"
+                else:
+                    checked[j] += 1
+                    continue
+                where = where or p
+            if all(j in wrong or checked[j] >= points for j in range(n)):
+                break
+    return wrong, checked, where
+
+
+def _depends(prog, point, stray, seed, rtol, atol, digits):
+    """Whether ``prog`` changes at ``point`` when only the ``stray`` symbols change."""
+    import mpmath
+
+    rng = _rng(seed, 1)
+    with mpmath.workdps(digits):
+        before = prog.mp(point)
+        for _ in range(2):
+            moved = {**point, **{s: mpmath.mpf(float(rng.uniform(-math.pi, math.pi))) for s in stray}}
+            for a, b in zip(before, prog.mp(moved)):
+                if (a is None) != (b is None) or a is not None and abs(a - b) > atol + rtol * abs(a):
+                    return True
+    return False
+
+
+def _ranges(exprs):
+    """Where each symbol of the expected answer is drawn: its sign, if it has one declared."""
+    out = {}
+    for e in exprs:
+        for s in getattr(e, "free_symbols", ()):
+            name = getattr(s, "name", None)
+            if name is None or name in out:
+                continue
+            if s.is_positive:
+                out[name] = (0.05, math.pi)
+            elif s.is_negative:
+                out[name] = (-math.pi, -0.05)
+            elif s.is_nonnegative:
+                out[name] = (0.0, math.pi)
+            elif s.is_nonpositive:
+                out[name] = (-math.pi, 0.0)
+    return out
+
+
+def _rng(seed, *more):
+    """The generator of a seed: any integer (the grader's are up to 2**62), None for ``SEED``."""
+    seed = SEED if seed is None else int(seed)
+    return np.random.default_rng([abs(seed), int(seed < 0), *more])
+
+
+def _draw(rng, names, ranges):
+    return [rng.uniform(*ranges.get(name, (-math.pi, math.pi))) for name in names]
+
+
+def _points(names, seed=SEED, count=POINTS):
+    """The first ``count`` test points ``sympy_equal`` draws for symbols ``names`` (for tests)."""
+    rng = _rng(seed)
+    names = sorted(names)
+    return [dict(zip(names, _draw(rng, names, {}))) for _ in range(count)]
+
+
+def zero_sets(expected, got, rel=ZERO_REL, *, seed=SEED, reveal=True, max_nodes=MAX_NODES,
+              max_exponent=MAX_EXPONENT, digits=DIGITS, budget=MP_BUDGET):
     """``expected`` holds ``symbols`` (names), ``det`` (an expression), ``singular_points`` and
     ``regular_points`` (lists of configurations). ``got`` is a list of expressions.
 
     Passes when every singular point zeroes some returned expression, no regular point zeroes
-    any, and every returned expression vanishes only where ``det`` does (checked at zeros found
-    along lines through random configurations)."""
+    any (nor makes one not a finite real number), and every returned expression vanishes only
+    where ``det`` does: checked at the zeros (sign changes, and touching zeros found as minima of
+    ``|f|``) along coordinate lines through regular configurations, the lines placed by ``seed``.
+    Values are computed in double precision where an error bound shows that decides, and in
+    mpmath where it does not (a padded or badly cancelling expression)."""
+    import mpmath
     import sympy as sp
 
     if isinstance(got, sp.Basic) and not isinstance(got, sp.MatrixBase):
@@ -133,41 +334,69 @@ def zero_sets(expected, got, rel=1e-7):
         got = list(got)
     if not isinstance(got, (list, tuple)) or not all(isinstance(g, sp.Basic) for g in got):
         return False, f"expected a list of SymPy expressions, got {_describe(got)}"
-    names = list(expected["symbols"])
-    syms = sp.symbols(names)
-    got = [_plain(g) for g in got]
-    stray = set().union(*[g.free_symbols for g in got]) - set(syms) if got else set()
+    names = [str(n) for n in expected["symbols"]]
+    try:
+        progs = [_compile([g], max_nodes, max_exponent) for g in got]
+    except _Refused as exc:
+        return False, str(exc)
+    stray = set().union(*[p.names for p in progs]) - set(names)
     if stray:
         return False, f"expressions may only use {', '.join(names)}; found {', '.join(sorted(map(str, stray)))}"
-    if not got:
-        return False, "returned an empty list, but the Jacobian is singular somewhere"
-    funcs = [lambdified(syms, g) for g in got]
-    det = lambdified(syms, _plain(expected["det"]))
-    scale = max(1.0, max(abs(_value(det, p)) for p in expected["regular_points"]))
+    singular = np.array(expected["singular_points"], dtype=float).reshape(-1, len(names))
+    regular = np.array(expected["regular_points"], dtype=float).reshape(-1, len(names))
+    if not got:  # right when J is singular nowhere (a constant determinant)
+        if len(singular):
+            return False, "returned an empty list, but the Jacobian is singular somewhere"
+        return True, "ok"
+    det = _compile([expected["det"]])
+    det_at = lambda X: det.floats(X, names, bounds=False)[0][0]  # noqa: E731 - the right answer's own, in doubles
+    scale = max(1.0, float(np.nanmax(np.abs(det_at(regular))))) if len(regular) else 1.0
+    meter = _Meter(budget)
 
-    def vanish(f, p):
-        value = _value(f, p)
-        return value is not None and abs(value) <= rel * max(1.0, _size(f, p))
+    def at(p):
+        return "(" + ", ".join(f"{n} = {v:.6g}" for n, v in zip(names, p)) + ")"
 
-    for p in expected["singular_points"]:
-        if not any(vanish(f, p) for f in funcs):
-            q = ", ".join(f"{n} = {v:.6g}" for n, v in zip(names, p))
-            return False, f"misses a singular set: det J = 0 at ({q}), but none of your expressions is zero there"
-    for p in expected["regular_points"]:
-        for g, f in zip(got, funcs):
-            if vanish(f, p):
-                q = ", ".join(f"{n} = {v:.6g}" for n, v in zip(names, p))
-                return False, f"{g} is zero at ({q}), where J is not singular"
-    for g, f in zip(got, funcs):
-        for p in _zeros_along_lines(f, expected["regular_points"], len(names)):
-            d = _value(det, p)
-            if d is None or abs(d) > 1e-6 * scale:
-                q = ", ".join(f"{n} = {v:.6g}" for n, v in zip(names, p))
-                return False, f"adds a set that is not singular: {g} = 0 at ({q}), but det J = {d:.3g} there"
+    try:
+        with mpmath.workdps(digits):
+            at_singular = [_vanishing(f, names, singular, rel, meter) for f in progs]
+            for k, p in enumerate(singular):
+                if not any(flags[k] is True for flags in at_singular):
+                    if not reveal:
+                        return False, ("misses a singular set: at one of the test configurations where J is singular, "
+                                       "none of your expressions is zero")
+                    return False, (f"misses a singular set: det J = 0 at {at(p)}, but none of your expressions is "
+                                   "zero there")
+            for g, f in zip(got, progs):
+                flags = _vanishing(f, names, regular, rel, meter)
+                for k, p in enumerate(regular):
+                    if flags[k] is None:
+                        where = "one of the test configurations" if not reveal else at(p)
+                        return False, f"{_short(g)} is not a finite real number at {where}"
+                    if flags[k]:
+                        if not reveal:
+                            return False, (f"{_short(g)} is zero at one of the test configurations, where J is "
+                                           "not singular")
+                        return False, f"{_short(g)} is zero at {at(p)}, where J is not singular"
+            rng = _rng(seed)
+            pool = regular if len(regular) else singular  # det J = 0 everywhere: any start will do
+            starts = pool[rng.permutation(len(pool))[:3]]
+            offset = float(rng.uniform(0.0, 1.0))
+            for g, f in zip(got, progs):
+                zeros = _zeros_along_lines(f, names, starts, rel, offset, meter)
+                if not len(zeros):
+                    continue
+                d = np.abs(det_at(zeros))
+                bad = np.nonzero(~(d <= 1e-6 * scale))[0]
+                if len(bad):
+                    p = zeros[bad[0]]
+                    how = "where J is not singular" if not reveal else f"but det J = {d[bad[0]]:.3g} there"
+                    return False, f"adds a set that is not singular: {_short(g)} = 0 at {at(p)}, {how}"
+    except _Refused as exc:
+        return False, str(exc)
     return True, "ok"
 
 
-def unit_left_null(expected, got, tol=1e-6):
+def unit_left_null(expected, got, tol=1e-6, *, seed=SEED, reveal=True):
     """``expected`` holds ``J`` (m x n); ``got`` must be a unit ``(m,)`` vector with ``J.T @ got = 0``."""
     J = np.asarray(expected["J"], dtype=float)
     arr, problem = _as_float_array(got)
@@ -187,18 +416,20 @@ def unit_left_null(expected, got, tol=1e-6):
     return True, "ok"
 
 
-def matches_mistake(kind, expected, wrong, got, **knobs):
+def matches_mistake(kind, expected, wrong, got, *, seed=SEED, reveal=True, **knobs):
     """Whether ``got`` is the same (wrong) answer as ``wrong``, the value of a known mistake.
 
     Values are compared as the task compares answers; lists of singular conditions by where
-    they vanish on the case's sample points, and lost directions up to sign."""
+    they vanish on the case's sample points, and lost directions up to sign. ``reveal`` is
+    accepted and ignored (the answer is a yes or no)."""
     if kind == "zero_sets":
-        return _vanishing_pattern(expected, wrong) == _vanishing_pattern(expected, got) is not None
+        rel = knobs.get("rel", ZERO_REL)
+        return _vanishing_pattern(expected, wrong, rel) == _vanishing_pattern(expected, got, rel) is not None
     if kind == "unit_left_null":
         return allclose_up_to_sign(wrong, got)[0]
-    if kind == "allclose" and _same_with_nans(wrong, got, **knobs):
+    if kind == "allclose" and _same_with_nans(wrong, got, **{k: knobs[k] for k in ("rtol", "atol") if k in knobs}):
         return True  # NaN where the mistake gives NaN (a literal sqrt of a negative number, say)
-    return compare(kind, wrong, got, **knobs)[0]
+    return compare(kind, wrong, got, seed=seed, **knobs)[0]
 
 
 def _same_with_nans(a, b, rtol=1e-6, atol=1e-8):
@@ -210,23 +441,26 @@ def _same_with_nans(a, b, rtol=1e-6, atol=1e-8):
         np.allclose(y, x, rtol=rtol, atol=atol, equal_nan=True))
 
 
-def _vanishing_pattern(expected, exprs):
+def _vanishing_pattern(expected, exprs, rel=ZERO_REL):
+    import mpmath
     import sympy as sp
 
     if isinstance(exprs, sp.Basic) and not isinstance(exprs, sp.MatrixBase):
         exprs = [exprs]
     if not isinstance(exprs, (list, tuple)) or not all(isinstance(e, sp.Basic) for e in exprs):
         return None
-    syms = sp.symbols(list(expected["symbols"]))
+    names = [str(n) for n in expected["symbols"]]
+    points = np.array([*expected["singular_points"], *expected["regular_points"]], dtype=float).reshape(-1, len(names))
     try:
-        funcs = [lambdified(syms, _plain(e)) for e in exprs]
-    except Exception:  # noqa: BLE001
+        progs = [_compile([e], MAX_NODES, MAX_EXPONENT) for e in exprs]
+        if set().union(*[p.names for p in progs]) - set(names):
+            return None
+        meter = _Meter(MP_BUDGET)
+        with mpmath.workdps(DIGITS):
+            flags = [_vanishing(f, names, points, rel, meter) for f in progs]
+    except _Refused:
         return None
-    pattern = []
-    for p in [*expected["singular_points"], *expected["regular_points"]]:
-        pattern.append(any(abs(v) <= 1e-7 * max(1.0, _size(f, p)) for f in funcs
-                           for v in [_value(f, p)] if v is not None))
-    return tuple(pattern)
+    return tuple(any(f[k] is True for f in flags) for k in range(len(points)))
 
 
 _KINDS = {
@@ -239,51 +473,6 @@ _KINDS = {
 }
 
 
-def _zeros_along_lines(f, starts, n, steps=97):
-    """Zeros of ``f`` found by sign changes along each coordinate through a few start points."""
-    found = []
-    grid = np.linspace(-math.pi, math.pi, steps)
-    for start in list(starts)[:3]:
-        for axis in range(n):
-            values = []
-            for t in grid:
-                p = list(start)
-                p[axis] = t
-                values.append(_value(f, p))
-            for k in range(steps - 1):
-                a, b = values[k], values[k + 1]
-                if a is None or b is None:
-                    continue
-                if a == 0:
-                    p = list(start)
-                    p[axis] = grid[k]
-                    found.append(p)
-                elif a * b < 0:
-                    lo, hi = grid[k], grid[k + 1]
-                    for _ in range(60):
-                        mid = (lo + hi) / 2
-                        p = list(start)
-                        p[axis] = mid
-                        vm = _value(f, p)
-                        if vm is None:
-                            break
-                        pl = list(start)
-                        pl[axis] = lo
-                        if (_value(f, pl) or 0) * vm <= 0:
-                            hi = mid
-                        else:
-                            lo = mid
-                    p = list(start)
-                    p[axis] = (lo + hi) / 2
-                    # a sign change across a pole (1/cos) is not a zero
-                    v = _value(f, p)
-                    if v is not None and abs(v) < 1e-6 * max(1.0, abs(a), abs(b)):
-                        found.append(p)
-            if len(found) > 12:
-                return found
-    return found
-
-
 def lambdified(args, expr):
     """``expr`` as a Python function of ``args`` (math module), without lambdify's docstring (the
     printed expression, half of lambdify's time). The case generators use it too."""
@@ -292,57 +481,571 @@ def lambdified(args, expr):
     return sp.lambdify(args, expr, "math", docstring_limit=0)
 
 
-def _value(f, p):
+# --- evaluating an expression at points, boundedly -------------------------------------------
+
+
+class _Refused(ValueError):
+    """An answer the check will not evaluate (too large, a huge power, an unknown operation): a
+    wrong answer, and the message says why."""
+
+
+class _Meter:
+    """Counts the mpmath work of one comparison; past ``budget`` node evaluations it refuses."""
+
+    def __init__(self, budget):
+        self.left = budget
+
+    def spend(self, nodes):
+        self.left -= nodes
+        if self.left < 0:
+            raise _Refused("your expressions lose too much precision in double arithmetic to be checked in "
+                           "reasonable time (large terms that cancel?): write them in a simpler form")
+
+
+_SYM, _NUM, _BAD, _ADD, _MUL, _POWI, _POW, _FN = range(8)
+
+
+_TABLES = {}
+
+
+def _mp_functions():
+    """The SymPy functions an answer may use, and their mpmath counterparts."""
+    if not _TABLES:
+        import mpmath
+        import sympy as sp
+
+        _TABLES.update({
+            sp.sin: mpmath.sin, sp.cos: mpmath.cos, sp.tan: mpmath.tan, sp.cot: mpmath.cot,
+            sp.sec: mpmath.sec, sp.csc: mpmath.csc, sp.asin: mpmath.asin, sp.acos: mpmath.acos,
+            sp.atan: mpmath.atan, sp.acot: mpmath.acot, sp.atan2: mpmath.atan2,
+            sp.sinh: mpmath.sinh, sp.cosh: mpmath.cosh, sp.tanh: mpmath.tanh, sp.asinh: mpmath.asinh,
+            sp.acosh: mpmath.acosh, sp.atanh: mpmath.atanh, sp.exp: mpmath.exp, sp.log: mpmath.log,
+            sp.Abs: abs, sp.sign: mpmath.sign, sp.re: mpmath.re, sp.im: mpmath.im,
+            sp.conjugate: mpmath.conj, sp.Max: max, sp.Min: min,
+        })
+    return _TABLES
+
+
+class _Program:
+    """Expressions compiled once into steps in dependency order (shared subtrees once), then
+    evaluated at points: in mpmath (``mp``), or in doubles with an error bound (``floats``)."""
+
+    def __init__(self, steps, outputs, names):
+        self.steps, self.outputs, self.names = steps, outputs, names
+        self._consts = {}
+
+    def _mp_consts(self):
+        import mpmath
+        import sympy as sp
+
+        prec = mpmath.mp.prec
+        if prec not in self._consts:
+            table = {}
+            for i, (code, _, node) in enumerate(self.steps):
+                if code != _NUM:
+                    continue
+                if node.is_Integer:
+                    table[i] = mpmath.mpf(int(node))
+                elif node.is_Rational:
+                    table[i] = mpmath.mpf(int(node.p)) / int(node.q)
+                elif node.is_Float:
+                    table[i] = mpmath.mpf(node._mpf_)
+                elif node is sp.pi:
+                    table[i] = +mpmath.pi
+                elif node is sp.E:
+                    table[i] = +mpmath.e
+                elif node is sp.I:
+                    table[i] = mpmath.mpc(0, 1)
+                else:  # another named constant (EulerGamma, GoldenRatio, ...)
+                    table[i] = mpmath.mpf(sp.Float(node.evalf(mpmath.mp.dps + 5), mpmath.mp.dps + 5)._mpf_)
+            self._consts[prec] = table
+        return self._consts[prec]
+
+    def _float_consts(self):
+        if None not in self._consts:
+            table = {}
+            for i, (code, _, node) in enumerate(self.steps):
+                if code == _BAD:
+                    table[i] = (math.nan, math.nan)
+                elif code == _NUM:
+                    c = _float_const(node)
+                    exact = node.is_Integer and abs(c) < 2.0 ** 53 or node.is_Float and node._prec <= 53
+                    table[i] = (c, 0.0 if exact else abs(c) * _U)
+            self._consts[None] = table
+        return self._consts[None]
+
+    def mp(self, point):
+        """Values of the outputs at ``point`` (a dict name -> mpf): mpf or mpc, or ``None`` where
+        not a finite number (a pole, an overflow past about 1e308)."""
+        import mpmath
+
+        consts = self._mp_consts()
+        funcs = _mp_functions()
+        vals = []
+        for i, (code, args, extra) in enumerate(self.steps):
+            v = None
+            try:
+                if code == _SYM:
+                    v = point[extra]
+                elif code == _NUM:
+                    v = consts[i]
+                elif code == _BAD or any(vals[a] is None for a in args):
+                    v = None
+                elif code == _ADD:
+                    v = mpmath.fsum([vals[a] for a in args])
+                elif code == _MUL:
+                    v = mpmath.fprod([vals[a] for a in args])
+                elif code == _POWI:
+                    v = vals[args[0]] ** extra
+                elif code == _POW:
+                    v = mpmath.power(vals[args[0]], vals[args[1]])
+                else:
+                    v = funcs[extra](*[vals[a] for a in args])
+            except (ZeroDivisionError, ValueError, OverflowError, TypeError, ArithmeticError):
+                v = None
+            vals.append(v if v is None or _finite_mp(v) else None)
+        return [vals[o] for o in self.outputs]
+
+    def floats(self, X, names, bounds=True):
+        """Values and error bounds of the outputs at the rows of ``X`` (coordinates in the order
+        of ``names``), in doubles. The bound covers rounding and its propagation (first order in
+        rounding, exact in the propagation); NaN where doubles cannot tell (complex values,
+        an operation without a bound)."""
+        X = np.asarray(X, dtype=float)
+        col = {n: k for k, n in enumerate(names)}
+        shape = (X.shape[0],)
+        vals, errs = [], []
+        with np.errstate(all="ignore"):
+            for code, args, extra in self.steps:
+                if code == _SYM:
+                    v, e = X[:, col[extra]], np.zeros(shape)
+                elif code in (_NUM, _BAD):
+                    c, ce = self._float_consts()[len(vals)]
+                    v, e = np.full(shape, c), np.full(shape, ce)
+                elif not bounds:
+                    v, e = _float_step(code, extra, [vals[a] for a in args], None), None
+                else:
+                    xs, es = [vals[a] for a in args], [errs[a] for a in args]
+                    v, e = _float_step(code, extra, xs, es)
+                    e = e + len(args) * _U * np.abs(v)
+                vals.append(v)
+                errs.append(e)
+        return [vals[o] for o in self.outputs], [errs[o] for o in self.outputs]
+
+
+def _float_const(node):
     try:
-        v = complex(f(*p))
-    except (ZeroDivisionError, ValueError, OverflowError, TypeError):
-        return None
-    if not math.isfinite(v.real) or abs(v.imag) > 1e-9 * max(1.0, abs(v.real)):
-        return None
-    return v.real
+        return float(node)
+    except (OverflowError, TypeError, ValueError):
+        return math.nan
 
 
-def _size(f, p):
-    """A scale for judging zero: the largest value of f near p."""
-    vals = []
-    for dx in (0.5, -0.5):
-        v = _value(f, [x + dx for x in p])
-        if v is not None:
-            vals.append(abs(v))
-    return max(vals) if vals else 1.0
+def _float_step(code, extra, xs, es):
+    """One operation on arrays of doubles and their error bounds; the value alone when ``es``
+    is None."""
+    if es is None:
+        return _float_value(code, extra, xs)
+    if code == _ADD:
+        return sum(xs[1:], xs[0]), sum(es[1:], es[0])
+    if code == _MUL and len(xs) == 2:
+        (x, y), (ex, ey) = xs, es
+        return x * y, ex * (np.abs(y) + ey) + np.abs(x) * ey
+    if code == _MUL:
+        # prod(a + e) - prod(a) = sum_i e_i * prod_{j<i} a_j * prod_{j>i} (a_j + e_j), no cancellation
+        v = xs[0]
+        for x in xs[1:]:
+            v = v * x
+        a = [np.abs(x) for x in xs]
+        upper = [np.ones_like(v)]
+        for x, e in zip(reversed(a), reversed(es)):
+            upper.append(upper[-1] * (x + e))
+        upper.reverse()  # upper[i] = prod_{j >= i} (a_j + e_j)
+        lower, err = np.ones_like(v), np.zeros_like(v)
+        for i, e in enumerate(es):
+            err = err + e * lower * upper[i + 1]
+            lower = lower * a[i]
+        return v, err
+    if code == _POWI:
+        (b,), (eb,), n = xs, es, extra
+        v = b ** float(n)
+        a = np.abs(b)
+        if n > 0:  # mean value theorem: |d/db b^n| <= n (|b| + e)^(n-1)
+            err = n * (a + eb) ** (n - 1) * eb if n > 1 else eb
+        elif n == 0:
+            err = np.zeros_like(v)
+        else:
+            low = a - eb
+            err = np.where(low > 0, -n * low ** (n - 1.0) * eb, np.inf)
+        return v, err
+    if code == _POW:  # b**x, b > 0: monotone in each argument, so the corners bound it
+        (b, x), (eb, ex) = xs, es
+        v = np.power(b, x)
+        corners = [np.power(b + sb * eb, x + sx * ex) for sb in (-1, 1) for sx in (-1, 1)]
+        err = np.max([np.abs(c - v) for c in corners], axis=0)
+        return v, np.where(b - eb > 0, err, np.nan)
+    return _float_function(extra, xs, es)
 
 
-def _sym_zero(expr, points=12):
-    """Whether ``expr`` is identically zero: exactly, or at many random points (relative to the
-    size of its terms). Numbers decide quickly where ``simplify`` can take minutes."""
+def _float_value(code, extra, xs):
+    if code == _ADD:
+        return sum(xs[1:], xs[0])
+    if code == _MUL:
+        v = xs[0]
+        for x in xs[1:]:
+            v = v * x
+        return v
+    if code == _POWI:
+        return xs[0] ** float(extra)
+    if code == _POW:
+        return np.power(xs[0], xs[1])
+    return _float_function(extra, xs, [np.zeros_like(x) for x in xs])[0]
+
+
+def _float_function(func, xs, es):
     import sympy as sp
 
-    if expr == 0:
-        return True
-    free = sorted(expr.free_symbols, key=str)
-    terms = sp.Add.make_args(sp.expand(expr)) if len(sp.Add.make_args(expr)) < 2 else sp.Add.make_args(expr)
-    rng = np.random.default_rng(0)
-    try:
-        f = lambdified(free, expr)
-        parts = lambdified(free, list(terms))  # one function for all the terms: lambdify is the slow part
-    except Exception:  # noqa: BLE001 - an expression SymPy cannot print is not equal
-        return False
-    checked = 0
-    for _ in range(4 * points):
-        p = list(rng.uniform(-2.0, 2.0, size=len(free)))
-        v = _value(f, p)
-        if v is None:
-            continue
-        try:  # every term is finite where their sum is
-            size = max([1.0, *[abs(complex(t)) for t in parts(*p)]])
-        except (ZeroDivisionError, ValueError, OverflowError, TypeError):
-            size = 1.0
-        if abs(v) > 1e-9 * size:
+    x, e = xs[0], es[0]
+    if func is sp.sin:
+        return np.sin(x), np.minimum(e, 2.0)
+    if func is sp.cos:
+        return np.cos(x), np.minimum(e, 2.0)
+    if func is sp.tan:
+        v = np.tan(x)
+        same_branch = np.floor((x - e) / np.pi + 0.5) == np.floor((x + e) / np.pi + 0.5)
+        slope = 1 + np.maximum(np.tan(x - e) ** 2, np.tan(x + e) ** 2)
+        return v, np.where(same_branch, slope * e, np.inf)
+    if func is sp.exp:
+        v = np.exp(x)
+        return v, np.abs(v) * np.expm1(e)
+    if func is sp.log:
+        v = np.log(x)  # NaN below 0: complex, left to mpmath
+        return v, np.where(x - e > 0, e / (x - e), np.inf)
+    if func is sp.atan:
+        return np.arctan(x), e
+    if func in (sp.asin, sp.acos):
+        v = np.arcsin(x) if func is sp.asin else np.arccos(x)
+        room = 1 - (np.abs(x) + e) ** 2
+        return v, np.where(room > 0, e / np.sqrt(room), np.inf)
+    if func is sp.atan2:
+        (y, x), (ey, ex) = xs, es
+        r = np.hypot(x, y)
+        reach = ey + ex
+        cut = (x - ex < 0) & (np.abs(y) <= ey)  # across the branch cut on the negative x axis
+        err = np.where((reach < r) & ~cut, np.arcsin(np.minimum(reach / np.where(r > 0, r, 1.0), 1.0)), np.inf)
+        return np.arctan2(y, x), err
+    if func is sp.sinh:
+        return np.sinh(x), np.cosh(np.abs(x) + e) * e
+    if func is sp.cosh:
+        return np.cosh(x), np.cosh(np.abs(x) + e) * e
+    if func is sp.tanh:
+        return np.tanh(x), e
+    if func is sp.Abs:
+        return np.abs(x), e
+    if func is sp.sign:
+        return np.sign(x), np.where(np.abs(x) > e, 0.0, np.inf)
+    if func in (sp.re, sp.conjugate):
+        return x, e
+    if func is sp.im:
+        return np.zeros_like(x), np.zeros_like(x)
+    if func in (sp.Max, sp.Min):
+        v = np.maximum.reduce(xs) if func is sp.Max else np.minimum.reduce(xs)
+        return v, np.maximum.reduce(es)
+    return np.full_like(x, np.nan), np.full_like(x, np.nan)  # mpmath decides
+
+
+def _finite_mp(v):
+    import mpmath
+
+    if isinstance(v, mpmath.mpc):
+        parts = (v.real, v.imag)
+    elif isinstance(v, mpmath.mpf):
+        parts = (v,)
+    else:
+        try:
+            parts = (mpmath.mpf(v),)
+        except (TypeError, ValueError):
             return False
-        checked += 1
-        if checked >= points:
-            return True
-    return False
+    for x in parts:
+        _, man, exp, bc = x._mpf_
+        if not man:
+            if bc:  # inf or nan (zero has bc 0)
+                return False
+        elif exp + bc > _MAG_BITS:
+            return False
+    return True
+
+
+def _compile(exprs, max_nodes=None, max_exponent=None):
+    """``exprs`` (SymPy expressions) as one ``_Program``, or ``_Refused`` when one is too large
+    (more than ``max_nodes`` tree nodes counted with repeats, an exponent beyond
+    ``max_exponent``, a number beyond about 1e308) or uses an operation the check cannot
+    evaluate. Nothing here expands or simplifies; the work is linear in the expression's size."""
+    import sympy as sp
+
+    exprs = list(exprs)
+    funcs = _mp_functions()
+    bad_atoms = (sp.S.NaN, sp.S.Infinity, sp.S.NegativeInfinity, sp.S.ComplexInfinity)
+    index, size, steps, names = {}, [], [], []
+    seen_names, alive = set(), []  # alive: every node indexed by id stays referenced
+    limit = max_nodes if max_nodes is not None else math.inf
+    too_large = (f"your answer is too large to check (more than {max_nodes} operations): "
+                 "write it in a shorter form")
+    stack = [(e, False) for e in reversed(exprs)]
+    while stack:
+        node, ready = stack.pop()
+        key = id(node)
+        if key in index:
+            continue
+        if not ready:
+            _admit(node, funcs, bad_atoms, max_exponent)
+            stack.append((node, True))
+            stack.extend((a, False) for a in reversed(node.args) if id(a) not in index)
+            if len(index) + len(stack) > 4 * limit + 64:
+                raise _Refused(too_large)
+            continue
+        args = [index[id(a)] for a in node.args]
+        n = 1 + sum(size[a] for a in args)
+        if n > limit:
+            raise _Refused(too_large)
+        if isinstance(node, sp.Symbol):
+            step = (_SYM, (), node.name)
+            if node.name not in seen_names:
+                seen_names.add(node.name)
+                names.append(node.name)
+        elif any(node is b for b in bad_atoms):
+            step = (_BAD, (), None)
+        elif node.is_Number or isinstance(node, sp.NumberSymbol) or node is sp.I:
+            step = (_NUM, (), node)
+        elif node.is_Add:
+            step = (_ADD, tuple(args), None)
+        elif node.is_Mul:
+            step = (_MUL, tuple(args), None)
+        elif node.is_Pow:
+            exponent = node.args[1]
+            if exponent.is_Integer:
+                step = (_POWI, (args[0],), int(exponent))
+            else:
+                step = (_POW, tuple(args), None)
+        else:
+            step = (_FN, tuple(args), type(node))
+        index[key] = len(steps)
+        alive.append(node)
+        size.append(n)
+        steps.append(step)
+    outputs = [index[id(e)] for e in exprs]
+    if sum(size[o] for o in outputs) > limit:
+        raise _Refused(too_large)
+    return _Program(steps, outputs, names)
+
+
+def _admit(node, funcs, bad_atoms, max_exponent):
+    """Refuse what cannot be evaluated boundedly, before looking inside it."""
+    import sympy as sp
+
+    if not isinstance(node, sp.Basic) or isinstance(node, sp.MatrixBase):
+        raise _Refused(f"expected SymPy expressions, found {_describe(node)}")
+    if isinstance(node, sp.Symbol) or any(node is b for b in bad_atoms) or node is sp.I:
+        return
+    if node.is_Number:
+        if node.is_Rational:
+            big = max(abs(int(node.p)).bit_length(), int(node.q).bit_length()) > _MAG_BITS
+        elif node.is_Float:
+            _, man, exp, bc = node._mpf_
+            big = bool(man) and exp + bc > _MAG_BITS
+        else:
+            big = False
+        if big:
+            raise _Refused("your answer uses a number too large to check (beyond about 1e308)")
+        return
+    if isinstance(node, sp.NumberSymbol) or node.is_Add or node.is_Mul:
+        return
+    if node.is_Pow:
+        exponent = node.args[1]
+        if max_exponent is not None and exponent.is_Number:
+            try:
+                big = not abs(float(exponent)) <= max_exponent
+            except (OverflowError, TypeError, ValueError):
+                big = True
+            if big:
+                raise _Refused(f"your answer uses a power with exponent {_short(exponent, 30)}; exponents beyond "
+                               f"{max_exponent} in size are not accepted")
+        return
+    if type(node) in funcs:
+        return
+    raise _Refused(f"your answer uses {type(node).__name__}, which the check cannot evaluate")
+
+
+# --- zero_sets: where the student's expressions vanish ---------------------------------------
+
+
+def _mp_point(names, row):
+    import mpmath
+
+    return {n: mpmath.mpf(float(x)) for n, x in zip(names, row)}
+
+
+def _vanishing(prog, names, points, rel, meter):
+    """For each point: ``True`` where the expression vanishes (``|f(p)| <= rel * max(1, size)``,
+    size the larger ``|f|`` at ``p +- 0.5``), ``False`` where not, ``None`` where it is not a
+    finite real number. Doubles decide where their error bound leaves no doubt; mpmath the rest."""
+    import mpmath
+
+    m = len(points)
+    if not m:
+        return []
+    X = np.vstack([points, points + 0.5, points - 0.5])
+    (v,), (e,) = prog.floats(X, names)
+    v0, vp, vm = np.abs(v[:m]), np.abs(v[m:2 * m]), np.abs(v[2 * m:])
+    e0, ep, em = _SAFETY * e[:m], _SAFETY * e[m:2 * m], _SAFETY * e[2 * m:]
+    with np.errstate(all="ignore"):
+        size = np.fmax(vp, vm)
+        es = np.where(vp >= vm, ep, em)
+        thr_lo = rel * np.maximum(1.0, size - es)
+        thr_hi = rel * np.maximum(1.0, size + es)
+        yes = (v0 + e0 <= thr_lo) & np.isfinite(size) & np.isfinite(es)
+        no = (v0 - e0 > thr_hi) & np.isfinite(size) & np.isfinite(es)
+        yes &= np.isfinite(v0) & np.isfinite(e0)
+        no &= np.isfinite(v0) & np.isfinite(e0)
+    out = []
+    rel_mp = mpmath.mpf(rel)
+    for k in range(m):
+        if yes[k] or no[k]:
+            out.append(bool(yes[k]))
+            continue
+        meter.spend(3 * len(prog.steps))
+        here = _real(prog.mp(_mp_point(names, points[k]))[0])
+        if here is None:
+            out.append(None)
+            continue
+        near = [abs(x) for x in (_real(prog.mp(_mp_point(names, points[k] + d))[0]) for d in (0.5, -0.5))
+                if x is not None]
+        out.append(bool(abs(here) <= rel_mp * max([mpmath.mpf(1), *near])))
+    return out
+
+
+def _real(v):
+    """An mpmath value as a real mpf, or ``None`` when missing or not real."""
+    import mpmath
+
+    if v is None:
+        return None
+    if isinstance(v, mpmath.mpc):
+        if abs(v.imag) > 1e-9 * max(1, abs(v.real)):
+            return None
+        return v.real
+    return v
+
+
+class _Line:
+    """An expression's values along lines, in doubles where their error bound is small next to the
+    zero threshold and in mpmath where not."""
+
+    def __init__(self, prog, names, meter):
+        self.prog, self.names, self.meter = prog, names, meter
+
+    def values(self, X, tol, computed=None):
+        (v,), (e,) = computed or self.prog.floats(X, self.names)
+        v = v.copy()
+        redo = np.nonzero(~(np.isfinite(v) & (_SAFETY * e <= tol)))[0]
+        for i in redo:
+            self.meter.spend(len(self.prog.steps))
+            x = _real(self.prog.mp(_mp_point(self.names, X[i]))[0])
+            if x is None:
+                v[i] = math.nan
+            elif abs(x) > 1e300:
+                raise _Refused("your expression takes values too large to check (beyond 1e300)")
+            else:
+                v[i] = float(x)
+        return v
+
+
+def _zeros_along_lines(prog, names, starts, rel, offset, meter, steps=97):
+    """Zeros of the expression along each coordinate through the ``starts``: sign changes (refined
+    by bisection), touching zeros (local minima of ``|f|``, refined by golden section) and ends of
+    where it is real (a square root's edge). Returns the zeros' coordinates, shape (k, n)."""
+    n = len(names)
+    lines = [(s, axis) for s in starts for axis in range(n) if names[axis] in prog.names]
+    if not lines:  # constant along every line: a zero there would be one at a start, checked already
+        return np.zeros((0, n))
+    h = 2 * math.pi / (steps - 1)
+    grid = -math.pi + (np.arange(steps) + offset) * h
+    base = np.array([s for s, _ in lines], dtype=float)
+    axes = np.array([axis for _, axis in lines])
+    L = len(lines)
+
+    def points(line_idx, t):
+        X = base[line_idx].copy()
+        X[np.arange(len(line_idx)), axes[line_idx]] = t
+        return X
+
+    line_of = np.repeat(np.arange(L), steps)
+    line = _Line(prog, names, meter)
+    X = points(line_of, np.tile(grid, L))
+    computed = prog.floats(X, names)
+    (v0,), (e0,) = computed
+    # the zero threshold of each line: rel times the typical size of |f| on it (a lower bound of
+    # it where doubles are unsure: a smaller threshold only sends more points to mpmath)
+    with np.errstate(all="ignore"):
+        low = np.where(np.isfinite(v0) & np.isfinite(e0), np.maximum(np.abs(v0) - _SAFETY * e0, 0.0), np.nan)
+        typical = np.median(np.where(np.isfinite(low), low, 0.0).reshape(L, steps), axis=1)
+    thr = rel * np.maximum(1.0, typical)
+    v = line.values(X, 1e-3 * thr[line_of], computed).reshape(L, steps)
+    a, fin = np.abs(v), np.isfinite(v)
+    found = [(int(i), grid[k]) for i, k in zip(*np.nonzero(fin & (v == 0)))]
+    # brackets: sign changes, ends of where it is real, and local minima of |f| well below a
+    # neighbour (a touching zero c (t - t0)^2 is at most 1/9 of the farther one), not next to a sign change
+    change = fin[:, :-1] & fin[:, 1:] & (np.sign(v[:, :-1]) * np.sign(v[:, 1:]) < 0)
+    sc_i, sc_k = np.nonzero(change)
+    ed_i, ed_k = np.nonzero(fin[:, :-1] != fin[:, 1:])
+    mid_a, left_a, right_a = a[:, 1:-1], a[:, :-2], a[:, 2:]
+    with np.errstate(invalid="ignore"):
+        dip = fin[:, 1:-1] & fin[:, :-2] & fin[:, 2:] & (mid_a > 0) & (mid_a <= left_a) & (mid_a <= right_a) \
+            & (mid_a < 0.7 * np.maximum(left_a, right_a)) & ~change[:, :-1] & ~change[:, 1:]
+    mn_i, mn_k = np.nonzero(dip)
+    mn_k = mn_k + 1
+    probe = lambda i, t: line.values(points(i, t), 1e-3 * thr[i])  # noqa: E731
+    ends = []
+    if len(sc_i):  # bisection, then one step of linear interpolation inside the last bracket
+        lo, hi, vlo, vhi = grid[sc_k], grid[sc_k + 1], v[sc_i, sc_k], v[sc_i, sc_k + 1]
+        for _ in range(20):
+            mid = (lo + hi) / 2
+            vm = probe(sc_i, mid)
+            same = np.sign(vm) == np.sign(vlo)
+            lo, vlo = np.where(same, mid, lo), np.where(same, vm, vlo)
+            hi, vhi = np.where(same, hi, mid), np.where(same, vhi, vm)
+        with np.errstate(all="ignore"):
+            t = lo - vlo * (hi - lo) / (vhi - vlo)
+        ends.append((sc_i, np.where((t >= lo) & (t <= hi), t, (lo + hi) / 2)))
+    if len(ed_i):  # bisection on the edge of where it is real, keeping e_lo on the real side
+        real_lo = fin[ed_i, ed_k]
+        e_lo, e_hi = np.where(real_lo, grid[ed_k], grid[ed_k + 1]), np.where(real_lo, grid[ed_k + 1], grid[ed_k])
+        for _ in range(50):
+            mid = (e_lo + e_hi) / 2
+            real = np.isfinite(probe(ed_i, mid))
+            e_lo, e_hi = np.where(real, mid, e_lo), np.where(real, e_hi, mid)
+        ends.append((ed_i, e_lo))
+    if len(mn_i):  # golden section on |f|: keep [lo, d] when |f(c)| < |f(d)|, else [c, hi]
+        g = (math.sqrt(5) - 1) / 2
+        g_lo, g_hi = grid[mn_k - 1], grid[mn_k + 1]
+        g_c, g_d = g_hi - g * (g_hi - g_lo), g_lo + g * (g_hi - g_lo)
+        f_c, f_d = np.abs(probe(mn_i, g_c)), np.abs(probe(mn_i, g_d))
+        for _ in range(40):
+            left = f_c < f_d
+            g_hi, g_lo = np.where(left, g_d, g_hi), np.where(left, g_lo, g_c)
+            t = np.where(left, g_hi - g * (g_hi - g_lo), g_lo + g * (g_hi - g_lo))
+            ft = np.abs(probe(mn_i, t))
+            g_c, g_d = np.where(left, t, g_d), np.where(left, g_c, t)
+            f_c, f_d = np.where(left, ft, f_d), np.where(left, f_c, ft)
+        ends.append((mn_i, np.where(f_c < f_d, g_c, g_d)))
+    for i, t in ends:
+        hit = np.abs(probe(i, t)) <= thr[i]
+        found += [(int(k), float(x)) for k, x in zip(i[hit], t[hit])]
+    if not found:
+        return np.zeros((0, n))
+    return points(np.array([i for i, _ in found]), np.array([t for _, t in found]))
+
+
+# --- small helpers ---------------------------------------------------------------------------
 
 
 def _as_float_array(got):
@@ -371,6 +1074,20 @@ def _squeeze(a):
 
 def _index(i):
     return "[" + ", ".join(str(int(k)) for k in i) + "]"
+
+
+def _short(expr, limit=120, nodes=300):
+    """``expr`` printed for a message, cut at ``limit`` characters; not printed at all (SymPy's
+    printer sorts terms, slow on a long answer) past ``nodes`` nodes."""
+    preorder = getattr(expr, "args", None) is not None
+    if preorder:
+        import sympy as sp
+
+        for count, _ in enumerate(sp.preorder_traversal(expr)):
+            if count >= nodes:
+                return f"(an expression of more than {nodes} nodes)"
+    text = str(expr)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def _describe(x):

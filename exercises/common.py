@@ -21,6 +21,19 @@ def as_form(value: np.ndarray, form: str):
     return as_list
 
 
+def dealt(rng: np.random.Generator, kinds, k: int) -> list:
+    """``k`` kinds, each of ``kinds`` in turn (the first ones when ``k`` is short), in an order
+    drawn from ``rng``: every student gets each kind, and no position tells which kind it holds.
+
+    Examples
+    --------
+    >>> sorted(dealt(np.random.default_rng(0), ("a", "b"), 4))
+    ['a', 'a', 'b', 'b']
+    """
+    plan = [kinds[j % len(kinds)] for j in range(k)]
+    return [plan[i] for i in rng.permutation(k)]
+
+
 def pick_form(rng: np.random.Generator) -> str:
     """Mostly lists and arrays, sometimes tuples."""
     return str(rng.choice(FORMS, p=[0.45, 0.15, 0.40]))

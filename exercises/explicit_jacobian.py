@@ -15,20 +15,46 @@ PLANAR_2R = [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]
 SCARA = [[0.0, 0.0, 0.4, 0.0], [0.0, 0.35, 0.0, 0.0], [np.pi, 0.3, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
 
 
+#: The kinds of case of ``jacobian_by_differentiation``, the first ones first when k is short: a
+#: plain expression (the rule is the rule) and robot positions, with link lengths as numbers or
+#: as symbols (constants, not joints: no column of their own).
+DIFFERENTIATION_KINDS = ("plain", "robot-2-symbolic", "robot-3", "robot-2", "robot-3-symbolic", "plain-symbolic")
+
+
 def _differentiation_hidden(rng, k):
+    """q always comes in a shuffled order (never sorted): the columns follow the order given."""
+    plan = [DIFFERENTIATION_KINDS[j % len(DIFFERENTIATION_KINDS)] for j in range(k)]
     out = []
-    for j in range(k):
-        if j % 3 == 2:  # a plain expression, not kinematics: the rule is the rule
+    for i in rng.permutation(k):
+        kind = plan[i]
+        symbolic = kind.endswith("-symbolic")
+        if kind.startswith("plain"):
             q = list(sp.symbols("q1:3"))
             c = [sp.Rational(int(rng.integers(1, 9)), int(rng.integers(1, 5))) for _ in range(3)]
+            if symbolic:
+                c[2] = sp.Symbol("k", positive=True)
             x = sp.Matrix([c[0] * q[0] ** 2 * sp.sin(q[1]), sp.exp(c[1] * q[0]) * sp.cos(q[1]) + c[2] * q[1]])
-            out.append(Case("a column of two expressions in q1, q2", (x, q), shown={"x": str(list(x)), "q": str(q)}))
+            q = _shuffled(rng, q)
+            out.append(Case(f"a column of two expressions in q1, q2{', k a constant' if symbolic else ''}, "
+                            f"q = {q}", (x, q), shown={"x": str(list(x)), "q": str(q)}, tags=(f"kind={kind}",)))
             continue
-        n = 2 + j % 2
-        x, q, shown = symbolic_robot_position(rng, n)
-        out.append(Case(f"position of frame {n} of a {shown['joint_types']} robot", (x, q),
-                        shown={**shown, "x": "the position of frame n's origin", "q": str(q)}))
+        n = int(kind.split("-")[1])
+        x, q, shown = symbolic_robot_position(rng, n, symbolic_lengths=symbolic)
+        q = _shuffled(rng, q)
+        names = shown["lengths"]
+        lengths = (f", with {names[0]} a symbol (a constant)" if len(names) == 1 else
+                   f", with {', '.join(names)} symbols (constants)") if symbolic else ""
+        out.append(Case(f"position of frame {n} of a {shown['joint_types']} robot{lengths}, q = {q}", (x, q),
+                        shown={**shown, "x": "the position of frame n's origin", "q": str(q)}, tags=(f"kind={kind}",)))
     return out
+
+
+def _shuffled(rng, q):
+    """``q`` in an order drawn from ``rng``, never the one it came in."""
+    while True:
+        order = rng.permutation(len(q))
+        if len(q) < 2 or np.any(order != np.arange(len(q))):
+            return [q[int(i)] for i in order]
 
 
 def _public_differentiation():
@@ -91,6 +117,8 @@ EXERCISE = Exercise(
              _public_differentiation, compare="sympy_equal", k=8, mistakes=(
             Mistake("transposed", "row r of the Jacobian belongs to x[r], column c to q[c]: yours is transposed",
                     lambda x, q: sp.Matrix(x).jacobian(list(q)).T),
+            Mistake("columns in sorted order", "column c belongs to q[c], in the order q is given (it need not be "
+                    "sorted): do not sort the symbols", lambda x, q: sp.Matrix(x).jacobian(sorted(q, key=str))),
         )),
         Task("p_in_vectors", 1, ref.p_in_vectors, lambda rng, k: robot_task_cases(rng, k), _public_robot, mistakes=(
             Mistake("p_0i used for p_in", "p_in runs from joint i's origin to frame n's origin: x_p - p_0i, not p_0i",

@@ -2,20 +2,21 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 import reference as ref
 from reference.representations import POSITION_KINDS, ROTATION_KINDS
 
-from .cases import random_position_coordinates, random_robot_case, random_rotation_coordinates
-from .common import as_form, pick_form
+from .cases import random_position_coordinates, random_robot_case, random_rotation_coordinates, random_unit_vector
+from .common import as_form, dealt, pick_form
 from .spec import Case, Exercise, Mistake, Task
 
 
 def _position_hidden(rng, k):
     out = []
-    for j in range(k):
-        kind = POSITION_KINDS[j % 3]
+    for kind in dealt(rng, POSITION_KINDS, k):
         x = random_position_coordinates(rng, kind)
         out.append(Case(f"{kind} at x_p = {np.round(x, 4).tolist()}", (kind, as_form(x, pick_form(rng))),
                         shown={"kind": kind, "x_p": x.tolist()}))
@@ -24,8 +25,7 @@ def _position_hidden(rng, k):
 
 def _rotation_hidden(rng, k):
     out = []
-    for j in range(k):
-        kind = ROTATION_KINDS[j % 4]
+    for kind in dealt(rng, ROTATION_KINDS, k):
         x = random_rotation_coordinates(rng, kind)
         out.append(Case(f"{kind}", (kind, as_form(x, pick_form(rng))), shown={"kind": kind, "x_r": x.tolist()}))
     return out
@@ -33,10 +33,9 @@ def _rotation_hidden(rng, k):
 
 def _analytic_hidden(rng, k):
     out = []
-    for j in range(k):
+    for pk, rk in zip(dealt(rng, POSITION_KINDS, k), dealt(rng, ROTATION_KINDS, k)):
         rc = random_robot_case(rng)
         J0 = ref.basic_jacobian(rc.robot.dh, rc.robot.joint_types, rc.q)
-        pk, rk = POSITION_KINDS[j % 3], ROTATION_KINDS[j % 4]
         E_p = ref.E_position(pk, random_position_coordinates(rng, pk))
         E_r = ref.E_rotation(rk, random_rotation_coordinates(rng, rk))
         out.append(Case(f"{rc.robot.n}-joint J0, {pk} E_p, {rk} E_r",
@@ -45,15 +44,50 @@ def _analytic_hidden(rng, k):
     return out
 
 
+#: The cases of ``representation_singular``, by answer, the kinds every student must get first.
+#: Besides exact singularities and regular angles: beta 2e-10 to 5e-10 off a singular value
+#: (``hair``: still singular by the contract's ``abs(...) < 1e-9``, which a tighter tolerance or
+#: ``== 0`` misses), 4e-9 to 9e-9 off (``close``: regular, which any tolerance of 1e-8 or more,
+#: ``np.isclose``'s among them, calls singular) and 1e-6 to 1e-4 off (``near``: regular, which a
+#: tolerance like 1e-3 calls singular); and a quaternion whose scalar part is exactly 0 (a half
+#: turn: no singularity of the quaternion representation, which has none).
+SINGULAR_KINDS = ("zyz-exact", "zyx-exact", "zyz-hair", "zyx-hair")
+REGULAR_KINDS = ("quaternion-eta0", "zyz-near", "zyx-near", "zyz-close", "zyx-close", "quaternion",
+                 "direction_cosines", "zyz-regular", "zyx-regular")
+#: How far from the singular value beta is put, as a range of log10 of the distance.
+_OFFSETS = {"hair": (-9.7, -9.3), "close": (-8.4, -8.05), "near": (-6.0, -4.0)}
+
+
 def _singular_hidden(rng, k):
-    out = []
-    for j in range(k):
-        kind = ROTATION_KINDS[j % 4]
-        singular = kind.startswith("euler") and (j // 4) % 2 == 0
-        x = random_rotation_coordinates(rng, kind, singular=singular)
-        label = f"{kind}" + (" at a representation singularity" if singular else "")
-        out.append(Case(label, (kind, as_form(x, pick_form(rng))), shown={"kind": kind, "x_r": x.tolist()}))
-    return out
+    """Half singular, half regular (the odd one either way), in an order drawn from ``rng``."""
+    n_singular = k // 2 + int(k % 2 == 1 and rng.random() < 0.5)
+    plan = [SINGULAR_KINDS[j % len(SINGULAR_KINDS)] for j in range(n_singular)]
+    plan += [REGULAR_KINDS[j % len(REGULAR_KINDS)] for j in range(k - n_singular)]
+    return [_singular_case(rng, plan[i]) for i in rng.permutation(k)]
+
+
+def _singular_case(rng, plan_kind: str) -> Case:
+    family, _, how = plan_kind.partition("-")
+    kind = {"zyz": "euler_zyz", "zyx": "euler_zyx"}.get(family, family)
+    singular = how in ("exact", "hair")
+    if kind == "quaternion" and how == "eta0":
+        x = np.concatenate([[0.0], random_unit_vector(rng)])
+        label = "quaternion with eta = 0 (a half turn)"
+    elif kind in ("quaternion", "direction_cosines") or how == "regular":
+        x = random_rotation_coordinates(rng, kind)
+        label = kind
+    else:
+        x = random_rotation_coordinates(rng, kind, singular=True)
+        label = f"{kind} at a representation singularity"
+        if how != "exact":
+            lo, hi = _OFFSETS[how]
+            offset = float(rng.choice([-1.0, 1.0])) * 10.0 ** rng.uniform(lo, hi)
+            x[1] += offset
+            size = f"beta about 1e{round(math.log10(abs(offset)))} from it"
+            label = (f"{kind} at a representation singularity to within 1e-9 ({size})" if singular
+                     else f"{kind} near a representation singularity ({size})")
+    tags = ("singular" if singular else "regular", f"kind={plan_kind}")
+    return Case(label, (kind, as_form(x, pick_form(rng))), shown={"kind": kind, "x_r": x.tolist()}, tags=tags)
 
 
 def _dp_dx(kind, x_p):

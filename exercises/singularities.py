@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 import sympy as sp
 
 import reference as ref
+from reference.conventions import SINGULAR_TOL
 
 from .cases import random_matrix_of_rank, random_robot_case
-from .common import as_form, pick_form
-from .families import FAMILIES, make_family
+from .common import as_form, dealt, pick_form
+from .families import FAMILIES, make_family, random_length
 from .spec import Case, Exercise, Mistake, Task
 
 FAMILY_NAMES = tuple(FAMILIES)
@@ -22,8 +26,8 @@ def _family_label(fam) -> str:
 
 def _determinant_hidden(rng, k):
     out = []
-    for j in range(k):
-        fam = make_family(FAMILY_NAMES[j % len(FAMILY_NAMES)], rng)
+    for name in dealt(rng, FAMILY_NAMES, k):
+        fam = make_family(name, rng)
         out.append(Case(_family_label(fam), (fam.jacobian,), shown={"J": str(fam.jacobian.tolist())}))
     return out
 
@@ -35,10 +39,84 @@ def _conditions_case(fam, rng, label=None) -> Case:
                 extra={"symbols": [s.name for s in fam.q], "singular_points": singular, "regular_points": regular})
 
 
+#: The kinds of case of ``singular_conditions``, the first ones first when k is short: the two
+#: edge cases of the contract (det J identically zero: ``[0]``; a non-zero constant: ``[]``),
+#: every family (the elbow, with two singular sets, twice), and a constant determinant that only
+#: sin^2 + cos^2 = 1 shows to be one. Beyond these, families again.
+CONDITION_KINDS = ("det-identically-zero", "det-constant", "planar_2r", "planar_3r", "elbow_3r", "scara",
+                   "spherical_wrist", "elbow_3r", "det-constant-turntable")
+
+
 def _conditions_hidden(rng, k):
-    # the elbow, with two singular sets, comes up twice as often
-    names = FAMILY_NAMES + ("elbow_3r",)
-    return [_conditions_case(make_family(names[j % len(names)], rng), rng) for j in range(k)]
+    plan = [CONDITION_KINDS[j] if j < len(CONDITION_KINDS) else str(rng.choice(FAMILY_NAMES)) for j in range(k)]
+    out = []
+    for i in rng.permutation(k):
+        kind = plan[i]
+        out.append(_edge_case(rng, kind) if kind.startswith("det-") else _conditions_case(make_family(kind, rng), rng))
+    return out
+
+
+def _edge_case(rng, kind: str) -> Case:
+    """A square Jacobian of a small robot whose determinant is identically zero or a constant.
+
+    * identically zero, one of: the planar 3R (vx, vy, wz) with ``l2 = 0`` (joints 2 and 3 on
+      one axis: two equal columns); the SCARA with ``l2 = 0`` (its roll axis on the elbow's:
+      columns 2 and 4 equal); the elbow arm's (vx, vy, wz) rows (joints 2 and 3 move the wrist
+      only in the arm's vertical plane, so vx and vy of their columns are proportional to
+      (cos q1, sin q1): a 2 x 2 minor that vanishes everywhere);
+    * a constant, one of: a planar PPR (an x-y table carrying a turning arm of length l, rows
+      vx, vy, wz: det J = 1); a Cartesian PPP (axes along +-x, +-y, +-z: det J = +-1);
+    * ``det-constant-turntable``: a planar RPP (a turntable carrying an x-y slide, rows vx, vy,
+      wz), det J = cos^2 q1 + sin^2 q1 = 1.
+    """
+    if kind == "det-identically-zero":
+        which = str(rng.choice(["planar_3r", "scara", "elbow_3r"]))
+        if which == "planar_3r":
+            l1, l3 = random_length(rng), random_length(rng)
+            q1, q2, q3 = q = _q(3)
+            s1, s123, c1, c123 = sp.sin(q1), sp.sin(q1 + q2 + q3), sp.cos(q1), sp.cos(q1 + q2 + q3)
+            J = sp.Matrix([[-l1 * s1 - l3 * s123, -l3 * s123, -l3 * s123],
+                           [l1 * c1 + l3 * c123, l3 * c123, l3 * c123], [1, 1, 1]])
+            label = f"planar 3R (vx, vy, wz) with l1 = {l1}, l2 = 0, l3 = {l3}: joints 2 and 3 on one axis"
+        elif which == "scara":
+            l1 = random_length(rng)
+            q1, q2, q3, q4 = q = _q(4)
+            J = sp.Matrix([[-l1 * sp.sin(q1), 0, 0, 0], [l1 * sp.cos(q1), 0, 0, 0], [0, 0, 1, 0], [1, 1, 0, 1]])
+            label = f"SCARA (vx, vy, vz, wz) with l1 = {l1}, l2 = 0: the roll axis on the elbow's axis"
+        else:
+            fam = make_family("elbow_3r", rng)
+            q = list(fam.q)
+            J = sp.Matrix.vstack(fam.jacobian[:2, :], sp.Matrix([[1, 0, 0]]))
+            lengths = ", ".join(f"{k} = {v}" for k, v in fam.lengths.items())
+            label = f"elbow 3R arm (vx, vy, wz) with {lengths}"
+        points = [rng.uniform(-np.pi, np.pi, size=len(q)).tolist() for _ in range(6)]
+        extra = {"symbols": [s.name for s in q], "singular_points": points, "regular_points": []}
+        tags = ("det-identically-zero", f"kind={which}")
+    else:
+        if kind == "det-constant-turntable":
+            which = "rpp"
+        else:
+            which = str(rng.choice(["ppr", "ppp"]))
+        if which == "ppr":
+            l3 = random_length(rng)
+            q1, q2, q3 = q = _q(3)
+            J = sp.Matrix([[1, 0, -l3 * sp.sin(q3)], [0, 1, l3 * sp.cos(q3)], [0, 0, 1]])
+            label = f"planar PPR (vx, vy, wz): an x-y table carrying an arm of length {l3}"
+        elif which == "ppp":
+            q = _q(3)
+            signs = rng.choice([-1, 1], size=3)
+            J = sp.diag(*[int(v) for v in signs])
+            label = "Cartesian PPP (vx, vy, vz) with axes along " + ", ".join(
+                f"{'+' if v > 0 else '-'}{axis}" for v, axis in zip(signs, "xyz"))
+        else:
+            q1, q2, q3 = q = _q(3)
+            s1, c1 = sp.sin(q1), sp.cos(q1)
+            J = sp.Matrix([[-q2 * s1 - q3 * c1, c1, -s1], [q2 * c1 - q3 * s1, s1, c1], [1, 0, 0]])
+            label = "planar RPP (vx, vy, wz): a turntable carrying an x-y slide"
+        points = [rng.uniform(-np.pi, np.pi, size=len(q)).tolist() for _ in range(6)]
+        extra = {"symbols": [s.name for s in q], "singular_points": [], "regular_points": points}
+        tags = ("det-constant", f"kind={which}")
+    return Case(label, (J, list(q)), shown={"J": str(J.tolist())}, extra=extra, tags=tags)
 
 
 def _conditions_expected(case: Case) -> dict:
@@ -48,32 +126,144 @@ def _conditions_expected(case: Case) -> dict:
     return {**case.extra, "det": J.det()}
 
 
+#: The sources of the numeric Jacobians, each singular and regular (built matrices, the cheapest,
+#: first: they fill the cases beyond a multiple of six).
+NUMERIC_KINDS = tuple((source, singular) for source in ("matrix", "robot", "family") for singular in (True, False))
+
+
 def _numeric_hidden(rng, k, *, singular_only=False):
-    """Square and wide Jacobians, half exactly singular: families, random robots, built matrices."""
+    """Square and wide Jacobians, half exactly singular: families, random robots, built matrices.
+
+    Which case is singular, and where each kind sits, is drawn from ``rng``."""
+    kinds = tuple(kd for kd in NUMERIC_KINDS if kd[1]) if singular_only else NUMERIC_KINDS
+    plan = dealt(rng, kinds, k)
+    families = iter(dealt(rng, FAMILY_NAMES, sum(source == "family" for source, _ in plan)))
     out = []
-    for j in range(k):
-        singular = singular_only or j % 2 == 0
-        source = j % 3
-        if source == 0:
-            fam = make_family(FAMILY_NAMES[(j // 3) % len(FAMILY_NAMES)], rng)
-            q = fam.singular_configuration(rng) if singular else fam.random_configuration(rng)
-            J = fam.jacobian_at(q)
-            label = f"{_family_label(fam)} at {'a singular' if singular else 'a regular'} configuration"
-        elif source == 1:
-            rc = random_robot_case(rng, joints="R", configuration="singular" if singular else "random",
-                                   n=int(rng.integers(6, 8)))
-            J = ref.basic_jacobian(rc.robot.dh, rc.robot.joint_types, rc.q)
-            if not singular and ref.is_singular(J, 1e-3):
-                J = random_matrix_of_rank(rng, 6, rc.robot.n, 6)
-            label = f"6x{J.shape[1]} Jacobian of a random robot" + (" at a singular configuration" if singular else "")
-        else:
-            m = int(rng.integers(2, 7))
-            n = m + int(rng.integers(0, 3))
-            J = random_matrix_of_rank(rng, m, n, m - 1 if singular else m)
-            label = f"{m}x{n} matrix" + (" with a zero singular value" if singular else " of full rank")
+    for source, singular in plan:
+        J, label = _numeric_jacobian(rng, source, singular, families)
         out.append(Case(label, (as_form(J, pick_form(rng)),), shown={"J": np.asarray(J).tolist()},
                         tags=("singular",) if singular else ("regular",)))
     return out
+
+
+def _numeric_jacobian(rng, source: str, singular: bool, families) -> tuple[np.ndarray, str]:
+    if source == "family":
+        fam = make_family(next(families), rng)
+        q = fam.singular_configuration(rng) if singular else fam.random_configuration(rng)
+        J = fam.jacobian_at(q)
+        return J, f"{_family_label(fam)} at {'a singular' if singular else 'a regular'} configuration"
+    if source == "robot":
+        rc = random_robot_case(rng, joints="R", configuration="singular" if singular else "random",
+                               n=int(rng.integers(6, 8)))
+        J = ref.basic_jacobian(rc.robot.dh, rc.robot.joint_types, rc.q)
+        if not singular and ref.is_singular(J, 1e-3):
+            J = random_matrix_of_rank(rng, 6, rc.robot.n, 6)
+        return J, f"6x{J.shape[1]} Jacobian of a random robot" + (" at a singular configuration" if singular else "")
+    m = int(rng.integers(2, 7))
+    n = m + int(rng.integers(0, 3))
+    J = random_matrix_of_rank(rng, m, n, m - 1 if singular else m)
+    return J, f"{m}x{n} matrix" + (" with a zero singular value" if singular else " of full rank")
+
+
+#: The cases of ``is_singular`` by answer, the kinds every student gets first. Besides exact
+#: singularities and regular Jacobians (families, random robots, built matrices):
+#:
+#: * ``{below,above}-tol-{small,large}-{kw,pos}``: the smallest singular value 0.2 to 0.6 times,
+#:   or 2 to 5 times, a tolerance other than the default, small (1e-13 to 1e-10) or large (1e-6
+#:   to 1e-2), passed as ``tol=`` or as the second argument. An answer that ignores ``tol``, or
+#:   ranks by ``np.linalg.matrix_rank`` (its own tolerance), fails below a large one; one that
+#:   ignores it fails above a small one too; and neither the size nor the form of ``tol`` tells
+#:   the answer.
+#: * ``below-default``: the smallest singular value 1e-13 to 1e-10, not zero: below 1e-9, above
+#:   ``np.linalg.matrix_rank``'s own tolerance (about 1e-15 here).
+#: * ``above-default``: the smallest singular value 2e-9 to 1e-7 (regular), where det(J J^T) and
+#:   the eigenvalues of J J^T (its square) are below 1e-9.
+#: * ``large-det``: square, the smallest singular value 1e-11 to 1e-10 and the others large,
+#:   ``|det J|`` 10 to 1000 times the tolerance; ``small-det``: square, uniformly small, ``|det J|``
+#:   1e-3 to 1e-1 times the tolerance with every singular value far above it.
+SINGULAR_VALUE_KINDS = {
+    True: ("family", "below-tol-large-kw", "below-default", "large-det", "robot", "matrix", "below-tol-large-pos",
+           "below-tol-small-kw", "family", "below-tol-small-pos"),
+    False: ("family", "above-default", "small-det", "above-tol-small-kw", "above-tol-large-pos", "robot", "matrix",
+            "above-tol-large-kw", "family", "above-tol-small-pos"),
+}
+
+
+def _is_singular_hidden(rng, k):
+    """Half singular, half regular (the odd one either way), in an order drawn from ``rng``."""
+    n_singular = k // 2 + int(k % 2 == 1 and rng.random() < 0.5)
+    yes, no = SINGULAR_VALUE_KINDS[True], SINGULAR_VALUE_KINDS[False]
+    plan = [(True, yes[j % len(yes)]) for j in range(n_singular)]
+    plan += [(False, no[j % len(no)]) for j in range(k - n_singular)]
+    plan = [plan[i] for i in rng.permutation(k)]
+    families = iter(dealt(rng, FAMILY_NAMES, sum(kind == "family" for _, kind in plan)))
+    out = []
+    for singular, kind in plan:
+        tags = ("singular" if singular else "regular", f"kind={kind}")
+        args: tuple = ()
+        kwargs: dict = {}
+        if kind in ("family", "robot", "matrix"):
+            J, label = _numeric_jacobian(rng, kind, singular, families)
+        else:
+            J, label, tol, more = _boundary_jacobian(rng, kind)
+            tags += more
+            if tol is not None and kind.endswith("-kw"):
+                kwargs = {"tol": tol}
+            elif tol is not None:
+                args = (tol,)
+        shown = {"J": np.asarray(J).tolist(), **({"tol": args[0]} if args else kwargs)}
+        out.append(Case(label, (as_form(J, pick_form(rng)), *args), kwargs=kwargs, shown=shown, tags=tags))
+    return out
+
+
+def _boundary_jacobian(rng, kind: str):
+    """``(J, label, tol or None, tags)`` for a boundary kind of ``SINGULAR_VALUE_KINDS``; ``tol``
+    is ``None`` where the case leaves the default. J is built from the singular values it needs."""
+    default = SINGULAR_TOL
+    if kind in ("large-det", "small-det"):
+        m = int(rng.integers(3, 7)) if kind == "large-det" else int(rng.integers(2, 7))
+        n = m
+    else:
+        m = int(rng.integers(2, 7))
+        n = m + int(rng.integers(0, 3))
+    s = rng.uniform(0.5, 2.0, size=m)
+    tol = None
+    if "-tol-" in kind:
+        side, _, size, _ = kind.split("-")
+        tol = float(10.0 ** (rng.uniform(-13.0, -10.0) if size == "small" else rng.uniform(-6.0, -2.0)))
+        s[0] = tol * (rng.uniform(0.2, 0.6) if side == "below" else rng.uniform(2.0, 5.0))
+        what = f"just {side} tol"
+    elif kind == "below-default":
+        s[0] = 10.0 ** rng.uniform(-13.0, -10.0)
+        what = "tiny but not zero"
+    elif kind == "above-default":
+        s[0] = 10.0 ** rng.uniform(math.log10(2e-9), -7.0)
+        what = "small but not below tol"
+    elif kind == "large-det":
+        # one singular value far below tol, the others large enough that |det J| = tol * 10^(1..3)
+        s[0] = 10.0 ** rng.uniform(-11.0, -10.0)
+        logs = rng.uniform(-0.5, 0.5, size=m - 1)
+        target = math.log10(default) + rng.uniform(1.0, 3.0) - math.log10(s[0])
+        s[1:] = 10.0 ** (logs - logs.mean() + target / (m - 1))
+        what = "below tol although |det J| is not small"
+    else:  # small-det: every singular value scaled by c, so that |det J| = tol * 10^-(1..3)
+        c = (default * 10.0 ** -rng.uniform(1.0, 3.0) / np.prod(s)) ** (1.0 / m)
+        s = c * s
+        what = "far above tol although |det J| is tiny"
+    J = _with_singular_values(rng, m, n, s)
+    if tol is None:
+        passed = ", tol = 1e-9 (the default)"
+    else:
+        passed = f", tol = {tol:.1e} passed as " + ("tol=" if kind.endswith("-kw") else "the second argument")
+    tags = ("near-tol",) if "-tol-" in kind else ((kind,) if kind.endswith("-det") else ())
+    return J, f"{m}x{n} matrix whose smallest singular value is {what}{passed}", tol, tags
+
+
+def _with_singular_values(rng, m: int, n: int, s) -> np.ndarray:
+    """An ``(m, n)`` matrix (``m <= n``) with singular values ``s`` (length m), random singular vectors."""
+    U, _ = np.linalg.qr(rng.normal(size=(m, m)))
+    V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    return (U * np.asarray(s, dtype=float)) @ V[:, :m].T
 
 
 def _left_null_expected(case: Case) -> dict:
@@ -111,9 +301,30 @@ def _diag_product(J):
     return sp.prod([J[i, i] for i in range(min(J.shape))])
 
 
+@functools.lru_cache(maxsize=32)
+def _reference_conditions(J: sp.ImmutableMatrix, q: tuple) -> tuple:
+    # the mistakes below all start from the right answer: planning computes it once per case
+    return tuple(ref.singular_conditions(J, list(q)))
+
+
+def _conditions(J, q) -> list:
+    return list(_reference_conditions(sp.ImmutableMatrix(J), tuple(q)))
+
+
 def _missing_set(J, q):
     """Keep only the first condition: miss the others (the elbow's wrist-on-axis set, say)."""
-    return ref.singular_conditions(J, q)[:1]
+    return _conditions(J, q)[:1]
+
+
+def _zero_det_empty(J, q):
+    """Keep the factors that depend on q: for a determinant that is zero everywhere, none."""
+    conditions = _conditions(J, q)
+    return [] if conditions == [0] else conditions
+
+
+def _constant_det_everywhere(J, q):
+    """No factor depends on q taken to mean 'singular everywhere', for a non-zero constant too."""
+    return _conditions(J, q) or [sp.Integer(0)]
 
 
 def _literal_manipulability(J):
@@ -146,8 +357,12 @@ EXERCISE = Exercise(
              compare="zero_sets", k=10, expect=_conditions_expected, mistakes=(
             Mistake("missing a singular set", "factor the whole determinant: every factor that depends on q is a "
                     "singular set (the elbow has two)", _missing_set),
+            Mistake("identically zero determinant", "when det J is zero for every q (two joints on one axis, say), "
+                    "every configuration is singular: return [0], not an empty list", _zero_det_empty),
+            Mistake("constant determinant", "a non-zero constant det J never vanishes: no configuration is "
+                    "singular, so return an empty list, not [0]", _constant_det_everywhere),
         )),
-        Task("is_singular", 1, ref.is_singular, _numeric_hidden, _public_numeric, compare="bool", mistakes=(
+        Task("is_singular", 1, ref.is_singular, _is_singular_hidden, _public_numeric, compare="bool", mistakes=(
             Mistake("determinant judged exactly", "det(J J^T) of a singular J comes out near 1e-17, not 0: judge by "
                     "the smallest singular value against tol", _det_exact),
         )),

@@ -8,15 +8,18 @@ the next run with everything already graded reused, unless ``force`` is set.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import fcntl
 import multiprocessing
 import os
+import socket
 import sys
 import time
 from collections import Counter, deque
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import __version__, warm
+from . import __version__, untrusted, warm
 from .feedback import write_feedback
 from .options import Options
 from .pipeline import SubmissionError, content_hash, grade_notebook, identify, identify_by_name, load
@@ -39,26 +42,32 @@ def discover(paths: list[Path], student: str | None = None) -> tuple[list[Submis
 
     A path is a notebook (graded for ``student``, by default its folder's name), a folder of
     notebooks (one student's), or a folder of student folders (``<student>/<notebook>.ipynb``).
+    Inside a folder no link is followed: a notebook, or a student's folder, that is a link (or a
+    named pipe, a device, a folder named ``x.ipynb``) is still a submission, which ``load``
+    refuses with the reason, so its student is told.
     """
     subs: list[Submission] = []
     students: list[str] = []
     for p in map(Path, paths):
         if not p.exists():
             raise UsageError(f"{p}: no such file or folder")
-        if p.is_file():
+        if not p.is_dir():
             who = student or p.resolve().parent.name
             subs.append(Submission(who, p))
             students.append(who)
             continue
         children = sorted(c for c in p.iterdir() if not c.name.startswith("."))
-        folders = [c for c in children if c.is_dir()]
-        notebooks = [c for c in children if c.is_file() and c.suffix == ".ipynb"]
+        folders = [c for c in children if c.is_dir() and not c.name.endswith(".ipynb")]
+        notebooks = [c for c in children if c.suffix == ".ipynb" and c not in folders]
         if folders:
             for folder in folders:
                 students.append(folder.name)
-                for nb in sorted(folder.rglob("*.ipynb")):
-                    if not any(part.startswith(".") for part in nb.relative_to(folder).parts):
-                        subs.append(Submission(folder.name, nb))
+                if folder.is_symlink():  # another student's folder, or anything else: not followed
+                    subs.append(Submission(folder.name, folder))
+                    continue
+                files, others = untrusted.walk(folder)
+                candidates = [f for f in files if f.suffix == ".ipynb"] + [o for o, _ in others if o.suffix == ".ipynb"]
+                subs.extend(Submission(folder.name, nb) for nb in sorted(candidates))
         if notebooks and not folders:
             who = student or p.resolve().name
             students.append(who)
@@ -71,6 +80,8 @@ def _grade_job(sub: Submission, name: str, secret: bytes, options: Options) -> d
         return grade_notebook(sub.path, sub.student, secret, options)
     except RuntimeError as exc:  # no kernel could run it: an infrastructure failure, not cached
         return _failed(sub, name, f"no kernel could run it: {exc}")
+    except Exception as exc:  # noqa: BLE001 - whatever one submission does to the grader costs only that submission
+        return _failed(sub, name, f"the grader failed on this submission ({type(exc).__name__}: {str(exc)[:200]})")
 
 
 def _timed_job(sub: Submission, name: str, secret: bytes, options: Options) -> tuple[dict, float]:
@@ -183,7 +194,38 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
     """Grade everything in ``paths`` into ``out``; return a summary."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    with _only_grader(out):
+        return _run(paths=paths, out=out, secret=secret, options=options, student=student, progress=progress)
+
+
+@contextlib.contextmanager
+def _only_grader(out: Path):
+    """Hold ``out`` for this batch alone: a second ``jgrade grade`` on the same results folder
+    (another terminal, a cron job) refuses at once and names the first."""
+    lock = open(out / ".jgrade-grade.lock", "a+")  # noqa: SIM115 - held for the whole batch
+    try:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.seek(0)
+            holder = lock.read().strip() or "another process"
+            raise UsageError(f"{out}: another jgrade grade is writing these results ({holder}); wait for it to "
+                             "finish, or grade into another --out") from None
+        lock.seek(0)
+        lock.truncate()
+        lock.write(f"pid {os.getpid()} on {socket.gethostname()}, started {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+        lock.flush()
+        yield
+    finally:
+        lock.close()
+
+
+def _run(*, paths, out, secret, options, student, progress) -> dict:
     subs, students = discover(paths, student)
+    # a student id that would land on the grader's own files (grades.csv, the gradebook) is refused
+    refused = {who: why for who in students if (why := untrusted.clashing_id(who))}
+    subs = [sub for sub in subs if sub.student not in refused]
+    students = [who for who in students if who not in refused]
     book = Gradebook(options.gradebook or out / "gradebook.sqlite")
     workers = options.workers or usable_cores()
     started = time.time()
@@ -191,10 +233,10 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
     todo: list[tuple[Submission, str]] = []
     names = {sub: _name_for(sub.path) for sub in subs}  # what each result file will be called
     for sub in subs:
-        digest = content_hash(sub.path) if sub.path.exists() else ""
+        digest = content_hash(sub.path, options.max_notebook_bytes)
         name = names[sub]
         cached = None if options.force else book.lookup(sub.student, name, digest, __version__,
-                                                           seed_label(secret, sub.student, name))
+                                                           seed_label(secret, sub.student, name, options.attempt))
         if cached is not None:
             write_result(out, cached)
             done.append(cached)
@@ -253,7 +295,9 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
         for who in set(students):
             write_feedback(out, who, by_student.get(who, []))
         book.close()
-    return _summary(mine, students, reused, infrastructure, len(todo), time.time() - started)
+    summary = _summary(mine, students, reused, infrastructure, len(todo), time.time() - started)
+    summary["refused_ids"] = sorted(refused.items())
+    return summary
 
 
 def _finish(result: dict, digest: str, book: Gradebook, out: Path, done: list, bar) -> int:

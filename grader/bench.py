@@ -174,12 +174,12 @@ def _parts(subs: Path, root: Path, size: int) -> list[Path]:
 
 def _deal(subs: Path, folders: list[Path]) -> list[Path]:
     """Every ``len(folders)``-th student of ``subs`` into each of ``folders``, by student id
-    (links to the students' folders, not copies); ``folders`` is returned."""
+    (copies: the grader follows no link inside a submission folder); ``folders`` is returned."""
     students = sorted(p for p in subs.iterdir() if p.is_dir())
     for k, folder in enumerate(folders):
         folder.mkdir(parents=True)
         for student in students[k::len(folders)]:
-            (folder / student.name).symlink_to(student, target_is_directory=True)
+            shutil.copytree(student, folder / student.name)
     return folders
 
 

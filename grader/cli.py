@@ -23,6 +23,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, required=True, help="results folder")
     p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
     p.add_argument("--student", help="student id for a lone notebook (default: its folder's name)")
+    p.add_argument("--attempt", default=DEFAULT.attempt, metavar="ID",
+                   help="the attempt to grade (a Gradescope submission id: each attempt has hidden cases of its own; "
+                        "default: none, the first)")
     p.add_argument("--workers", type=int, default=DEFAULT.workers, help="parallel submissions (default: one per core)")
     p.add_argument("--no-pin", action="store_true",
                    help="let the system move workers between cores (default: each worker keeps a core of its own)")
@@ -81,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
                                 cell_timeout=args.cell_timeout, call_timeout=args.call_timeout,
                                 gradebook=args.gradebook, sandbox=not args.no_sandbox,
                                 memory_mib=args.memory_mib, max_processes=args.max_processes,
-                                scheduler=args.scheduler)
+                                scheduler=args.scheduler, attempt=args.attempt)
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
                           options=options)
     if args.command == "export":

@@ -194,3 +194,84 @@ def _int(args: list, count: int) -> list[int]:
             raise DecodeError("bad integer")
         out.append(int(text))
     return out
+
+
+#: What a SymPy value may hold to be decoded and compared in the grader's own process (see
+#: ``cheap_to_judge``); anything bigger is judged in a bounded child process instead.
+CHEAP_NODES = 5_000
+CHEAP_DIGITS = 600
+CHEAP_EXPONENT = 16
+
+
+def cheap_to_judge(value: Any) -> bool:
+    """Whether decoding and comparing ``value`` (raw JSON from the kernel) is cheap for sure.
+
+    SymPy evaluates numbers exactly as it builds an expression: ``((10**1000)**1000)**1000`` is
+    computed digit by digit, in C, beyond any signal's reach. A value is cheap when it has few
+    nodes, few digits in its number literals, and raises only a literal number to a power, by a
+    small exponent. The right answers of the course are all cheap; the grader judges the rest
+    under a bound (``bounded.py``).
+
+    Examples
+    --------
+    >>> cheap_to_judge({"_type": "sympy", "tree": ["Pow", ["Symbol", "q1"], ["Integer", "2"]]})
+    True
+    >>> tower = ["Pow", ["Pow", ["Integer", "10"], ["Integer", "1000"]], ["Integer", "1000"]]
+    >>> cheap_to_judge({"_type": "sympy", "tree": tower})
+    False
+    """
+    budget = {"nodes": CHEAP_NODES, "digits": CHEAP_DIGITS}
+    try:
+        return _cheap(value, budget, 0)
+    except RecursionError:
+        return False
+
+
+def _cheap(value: Any, budget: dict, depth: int) -> bool:
+    budget["nodes"] -= 1
+    if budget["nodes"] < 0 or depth > MAX_DEPTH:
+        return False
+    if isinstance(value, list):
+        return all(_cheap(v, budget, depth + 1) for v in value)
+    if isinstance(value, dict):
+        if value.get("_type") == "sympy":
+            return _cheap_tree(value.get("tree"), budget, depth + 1)
+        return all(_cheap(v, budget, depth + 1) for v in value.values() if isinstance(v, (list, dict)))
+    return True
+
+
+def _cheap_tree(tree: Any, budget: dict, depth: int) -> bool:
+    budget["nodes"] -= 1
+    if budget["nodes"] < 0 or depth > MAX_DEPTH or not isinstance(tree, list) or not tree:
+        return False
+    head, args = tree[0], tree[1:]
+    if head in ("Integer", "Rational", "Float"):
+        budget["digits"] -= sum(len(str(a)) for a in args)
+        return budget["digits"] >= 0
+    if head == "Matrix":
+        return all(_cheap_tree(a, budget, depth + 1) for a in args[2:])
+    if head == "Pow" and len(args) == 2 and not _has_symbol(args[0], 0):
+        base, exponent = args
+        if not (isinstance(base, list) and base[:1] in (["Integer"], ["Rational"], ["Float"], ["pi"], ["E"])):
+            return False  # a power of a computed number: computed exactly, at any cost
+        if not _small_exponent(exponent):
+            return False
+    return all(_cheap_tree(a, budget, depth + 1) for a in args if isinstance(a, list))
+
+
+def _has_symbol(tree: Any, depth: int) -> bool:
+    if not isinstance(tree, list) or not tree or depth > MAX_DEPTH:
+        return False
+    return tree[0] == "Symbol" or any(_has_symbol(a, depth + 1) for a in tree[1:])
+
+
+def _small_exponent(tree: Any) -> bool:
+    if not isinstance(tree, list) or not tree:
+        return False
+    if tree[0] == "Integer" and len(tree) == 2:
+        text = str(tree[1])
+        return re.fullmatch(r"-?\d{1,3}", text) is not None and abs(int(text)) <= CHEAP_EXPONENT
+    if tree[0] == "Rational" and len(tree) == 3:
+        texts = [str(t) for t in tree[1:]]
+        return all(re.fullmatch(r"-?\d{1,3}", t) for t in texts) and all(abs(int(t)) <= CHEAP_EXPONENT for t in texts)
+    return False

@@ -20,6 +20,7 @@ from pathlib import Path
 from exercises.catalog import EXERCISES
 
 from .results import latest_results, write_atomic
+from .untrusted import csv_cell, one_line
 
 FORMATS = ("canvas", "csv", "jsonl")
 
@@ -45,7 +46,7 @@ def canvas(results: list[dict]) -> str:
                 *[EXERCISES[n].title for n in notebooks]])
     w.writerow(["    Points Possible", "", "", "", "", *[_num(EXERCISES[n].max_score) for n in notebooks]])
     for student in sorted({r["student"] for r in results}):
-        row = [student, "", "", student, ""]
+        row = [csv_cell(student), "", "", csv_cell(student), ""]
         for n in notebooks:
             r = by.get((student, n))
             row.append("" if r is None else _num(0.0 if r.get("error") else r["score"]))
@@ -58,7 +59,8 @@ def flat_csv(results: list[dict]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["student", "notebook", "score", "max_score", "error"])
     for r in sorted(results, key=lambda r: (r["student"], r["notebook"])):
-        w.writerow([r["student"], r["notebook"], _num(r["score"]), _num(r["max_score"]), r.get("error") or ""])
+        w.writerow([csv_cell(r["student"]), csv_cell(r["notebook"]), _num(r["score"]), _num(r["max_score"]),
+                    csv_cell(one_line(r.get("error") or ""))])
     return buf.getvalue()
 
 

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from pathlib import Path
 
 from exercises.catalog import EXERCISES
 
 from .results import write_atomic
+from .untrusted import code_span
 
 STATUS_WORDS = {
     "passed": "passed",
@@ -26,15 +28,23 @@ STATUS_WORDS = {
 
 
 def markdown(student: str, results: list[dict]) -> str:
-    lines = [f"# Feedback for {student}", ""]
+    lines = [f"# Feedback for {code_span(student, 120)}", ""]
     for r in sorted(results, key=lambda r: r["notebook"]):
-        title = EXERCISES[r["notebook"]].title if r["notebook"] in EXERCISES else r["notebook"]
-        lines += [f"## {r['notebook']} — {title}", ""]
+        known = r["notebook"] in EXERCISES
+        title = EXERCISES[r["notebook"]].title if known else "not one of the course's notebooks"
+        lines += [f"## {r['notebook'] if known else code_span(r['notebook'], 120)} — {title}", ""]
         if r.get("error"):
-            lines += [f"**This notebook could not be graded:** {r['error']}", "",
+            lines += [f"**This notebook could not be graded:** {code_span(r['error'])}", "",
                       f"Score: 0 / {_num(r['max_score'])}", ""]
             continue
         lines += [f"Score: **{_num(r['score'])} / {_num(r['max_score'])}**", ""]
+        skipped = (r.get("run") or {}).get("cells_skipped_over_budget")
+        if skipped:
+            seconds = ((r.get("run") or {}).get("limits") or {}).get("notebook_s")
+            budget = f" ({_num(seconds)} s)" if isinstance(seconds, (int, float)) else ""
+            lines += [f"**Your notebook ran out of its time budget{budget}:** {len(skipped)} cell(s) at the end "
+                      "were not run, and your functions were graded as the cells before them had defined them. "
+                      "Make slow cells faster, or move experiments out of the notebook.", ""]
         lines += ["| task | passed | score |", "| --- | --- | --- |"]
         for t in r["tasks"]:
             lines.append(f"| `{t['name']}` | {t['passed']} of {t['total']} | {_num(t['score'])} / {_num(t['max_score'])} |")
@@ -49,7 +59,7 @@ def markdown(student: str, results: list[dict]) -> str:
             lines += [f"First failing case (case {first['case']}): {first['label']} — "
                       f"{STATUS_WORDS.get(first['status'], first['status'])}."]
             if first.get("message"):
-                lines += ["", f"> {first['message']}"]
+                lines += ["", f"> {code_span(first['message'])}"]
             if first.get("mistake"):
                 lines += ["", f"**This looks like a known mistake: {first['mistake']}.** {first.get('hint', '')}"]
             if first.get("inputs"):
@@ -115,10 +125,25 @@ def write_feedback(out: Path, student: str, results: list[dict]) -> None:
 
 
 def _inline(text: str) -> str:
-    out = html.escape(text)
-    parts = out.split("`")
-    out = "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
-    parts = out.split("**")
+    """One line of our Markdown as HTML: code spans (fenced by any run of backticks, their content
+    escaped and shown as it is) and ``**strong**``; everything else escaped."""
+    out, last = [], 0
+    for m in _CODE_SPAN.finditer(text):
+        out.append(_strong(html.escape(text[last:m.start()])))
+        inner = m.group(2)
+        if len(inner) >= 2 and inner.startswith(" ") and inner.endswith(" "):
+            inner = inner[1:-1]
+        out.append(f"<code>{html.escape(inner)}</code>")
+        last = m.end()
+    out.append(_strong(html.escape(text[last:])))
+    return "".join(out)
+
+
+_CODE_SPAN = re.compile(r"(?<!`)(`+)(?!`)(.+?)(?<!`)\1(?!`)")
+
+
+def _strong(text: str) -> str:
+    parts = text.split("**")
     return "".join(f"<strong>{p}</strong>" if i % 2 else p for i, p in enumerate(parts))
 
 

@@ -66,5 +66,7 @@ def format_summary(s: dict, out: Path) -> str:
         lines.append("mean score per notebook: " + ", ".join(f"{k} {v:.0%}" for k, v in s["mean_per_notebook"].items()))
     if s["common_mistakes"]:
         lines.append("most common mistakes: " + "; ".join(f"{k} ({n})" for k, n in s["common_mistakes"]))
+    for who, why in s.get("refused_ids", []):
+        lines.append(f"NOT GRADED: the student folder {who!r} ({why}); rename it and grade again")
     lines.append(f"results in {out}/ (grades.csv, <student>/feedback.md, <student>/<notebook>.json)")
     return "\n".join(lines)

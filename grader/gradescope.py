@@ -44,7 +44,7 @@ from pathlib import Path
 from exercises.catalog import EXERCISES
 from exercises.spec import Exercise
 
-from . import __version__, feedback, sandbox
+from . import __version__, feedback, sandbox, untrusted
 from .options import DEFAULT, Options
 from .pipeline import SubmissionError, grade_notebook, identify, identify_by_name, limits, load
 from .results import write_atomic
@@ -222,6 +222,20 @@ def student_id(metadata: dict, key: str = "email") -> tuple[str, str]:
     return "gradescope-unknown", "none"
 
 
+def attempt_of(metadata: dict) -> str:
+    """Which attempt a submission is: its Gradescope submission id, so that every submission draws
+    hidden cases of its own while a regrade of the same submission draws the same ones.
+
+    >>> attempt_of({"id": 123456, "users": []}), attempt_of({})
+    ('123456', '')
+    """
+    value = metadata.get("id") if isinstance(metadata, dict) else None
+    if isinstance(value, bool) or not isinstance(value, (int, str)):
+        return ""
+    text = str(value).strip()
+    return text if text.isascii() and text.isalnum() and len(text) <= 40 else ""
+
+
 def title_of(exercise: Exercise, task: str) -> str:
     """The name a student sees for a task's test: the notebook's title and the function.
 
@@ -307,11 +321,13 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
     if kernel_python is not None and not Path(kernel_python).exists():
         notes.append(f"the kernel's Python {kernel_python} does not exist; kernels use the default")
         kernel_python = None
+    attempt = attempt_of(metadata)
     options = DEFAULT.with_(cases=dict(config["cases"]), cell_timeout=config["cell_timeout"],
-                            call_timeout=config["call_timeout"], kernel_python=kernel_python, workers=1)
+                            call_timeout=config["call_timeout"], kernel_python=kernel_python, workers=1,
+                            attempt=attempt)
     isolation = sandbox.probe(options)
-    print(f"jgrade {__version__} (from {CHECKOUT}): grading for {student} ({student_from}); "
-          f"{', '.join(config['notebooks'])}", file=stream)
+    print(f"jgrade {__version__} (from {CHECKOUT}): grading for {student} ({student_from}), attempt "
+          f"{attempt or '(none)'}; {', '.join(config['notebooks'])}", file=stream)
     print(isolation.describe(), file=stream)
     for note in notes:
         print(f"NOTE: {note}", file=stream)
@@ -336,7 +352,7 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
 
     tests = []
     for name in config["notebooks"]:
-        tests += _tests_for(EXERCISES[name], graded.get(name), config["visibility"], secret, student)
+        tests += _tests_for(EXERCISES[name], graded.get(name), config["visibility"], secret, student, attempt)
     score = round(sum(t["score"] for t in tests), 6)
     return {
         "score": score,
@@ -350,7 +366,8 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
             "grader_version": __version__,
             "student": student,
             "student_from": student_from,
-            "seed_labels": {n: seed_label(secret, student, n) for n in config["notebooks"]},
+            "attempt": attempt,
+            "seed_labels": {n: seed_label(secret, student, n, attempt) for n in config["notebooks"]},
             "files": {n: r["file"] for n, r in graded.items()},
             "isolation": {**isolation.summary(), "warnings": list(isolation.missing)},
             "limits": limits(options),
@@ -360,9 +377,10 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
     }
 
 
-def _tests_for(exercise: Exercise, result: dict | None, visibility: str, secret: bytes, student: str) -> list[dict]:
+def _tests_for(exercise: Exercise, result: dict | None, visibility: str, secret: bytes, student: str,
+               attempt: str = "") -> list[dict]:
     number = int(exercise.name[:2])
-    label = seed_label(secret, student, exercise.name)
+    label = seed_label(secret, student, exercise.name, attempt)
     by_name = {t["name"]: t for t in (result or {}).get("tasks", [])}
     if result is None:
         why = (f"Your submission has no notebook for **{exercise.name}** ({exercise.title}), so this task scores 0. "
@@ -399,11 +417,10 @@ def _tests_for(exercise: Exercise, result: dict | None, visibility: str, secret:
 
 def _assign(submission: Path, notebooks: list[str]) -> tuple[dict[str, Path], list[str]]:
     """Which submitted file is graded as which notebook, and a message for every other file."""
-    files = sorted(p for p in submission.rglob("*") if p.is_file()
-                   and not any(part.startswith(".") or part == "__MACOSX" for part in p.relative_to(submission).parts)
-                   ) if submission.is_dir() else []
+    files, others = untrusted.walk(submission) if submission.is_dir() and not submission.is_symlink() else ([], [])
     candidates: dict[str, list[Path]] = {}
-    messages: list[str] = []
+    messages: list[str] = [f"{_code(path.relative_to(submission).as_posix())} {why.split(':')[0]}: not graded."
+                           for path, why in others]
     for path in files:
         shown = _code(path.relative_to(submission).as_posix())
         if path.suffix != ".ipynb":
@@ -490,7 +507,7 @@ def check(*, root: Path = Path("/autograder"), kernel_python: Path | None = None
 
 
 def _code(text: str) -> str:
-    return "`" + text.replace("`", "'") + "`"
+    return untrusted.code_span(text, 200)
 
 
 def _num(x: float) -> str:

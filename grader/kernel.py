@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import math
 import os
 import secrets
 import shutil
@@ -27,7 +28,7 @@ from jupyter_client.asynchronous import AsyncKernelClient
 from jupyter_client.manager import AsyncKernelManager
 from jupyter_core.utils import run_sync
 from nbclient import NotebookClient
-from nbclient.exceptions import CellTimeoutError, DeadKernelError
+from nbclient.exceptions import CellExecutionComplete, CellTimeoutError, DeadKernelError
 
 from . import sandbox
 from . import warm as warm_kernels
@@ -57,6 +58,8 @@ class RunLog:
     restarts: int = 0
     seconds: float = 0.0
     output_dropped: bool = False
+    #: cells not run because the run had spent its budget (``Options.notebook_seconds``)
+    cells_over_budget: list[int] = field(default_factory=list)
 
 
 class SandboxKernelManager(AsyncKernelManager):
@@ -133,9 +136,21 @@ class ReadyClient(AsyncKernelClient):
 
 
 class CappedClient(NotebookClient):
-    """nbclient with a cap on how much output one cell may leave in memory."""
+    """nbclient with a cap on what the kernel's messages may leave in the grader's memory.
+
+    A notebook cell's output is capped per execution (its request's message id): past
+    ``max_output_bytes`` the rest is dropped. In the grader's own cells (from index
+    ``grader_cells_from`` on) only the harness's results are kept, each at most
+    ``max_result_bytes`` and at most ``max_results`` of them: what a student's function prints
+    while it is called costs nothing and can push no result out. Widget messages (comms) are
+    never kept, and a message nbclient cannot read is dropped instead of raising.
+    """
 
     max_output_bytes = 4 * 1024 * 1024
+    max_result_bytes = 1_100_000
+    max_results = 0
+    grader_cells_from = 1 << 30
+    store_widget_state = False
 
     output_dropped = False
 
@@ -163,13 +178,50 @@ class CappedClient(NotebookClient):
         finally:
             readers.discard(task)
 
-    def output(self, outs, msg, display_id, cell_index):
-        used = self.__dict__.setdefault("_used", {})
-        used[cell_index] = used.get(cell_index, 0) + _size(msg.get("content"))
-        if used[cell_index] > self.max_output_bytes:
+    def process_message(self, msg, cell, cell_index):
+        msg_type = msg.get("msg_type") if isinstance(msg, dict) else None
+        content = msg.get("content") if isinstance(msg, dict) else None
+        if not isinstance(msg_type, str) or not isinstance(content, dict):
+            return None
+        if msg_type == "status":
+            if content.get("execution_state") == "idle":
+                raise CellExecutionComplete()
+            return None
+        if msg_type.startswith("comm"):
+            return None  # widget state: the grader reads none of it
+        if cell_index >= self.grader_cells_from:
+            if not self._keep_result(msg_type, content):
+                return None
+        else:
+            parent = msg.get("parent_header") or {}
+            key = parent.get("msg_id") if isinstance(parent, dict) else None
+            used = self.__dict__.setdefault("_used", {})
+            used[key] = used.get(key, 0) + _size(content)
+            if used[key] > self.max_output_bytes:
+                self.output_dropped = True
+                return None
+        try:
+            return super().process_message(msg, cell, cell_index)
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError):  # a message nbclient cannot read
             self.output_dropped = True
             return None
-        return super().output(outs, msg, display_id, cell_index)
+
+    def _keep_result(self, msg_type: str, content: dict) -> bool:
+        """In a grader's cell: whether this message is a result to keep."""
+        data = content.get("data")
+        if msg_type != "display_data" or not isinstance(data, dict) or MIME not in data:
+            return False
+        kept = self.__dict__.get("_results_kept", 0)
+        if kept >= self.max_results or _size(data[MIME]) > self.max_result_bytes:
+            self.output_dropped = True
+            return False
+        self.__dict__["_results_kept"] = kept + 1
+        return True
+
+    def expect_results(self, count: int) -> None:
+        """The next grader's cell may leave at most ``count`` results (room for some forged ones too)."""
+        self.max_results = 2 * count + 10
+        self.__dict__["_results_kept"] = 0
 
 
 def _size(content) -> int:
@@ -200,6 +252,7 @@ class Session:
         self.isolation = None
         self.warm: warm_kernels.WarmParent | None = None
         self._starts = 0
+        self._uid: int | None = None
 
     # --- lifecycle -------------------------------------------------------------------------
 
@@ -235,6 +288,7 @@ class Session:
         if self._starts == 0:
             self.warm = warm_kernels.parent_for(self.options)
         uid = sandbox.kernel_uid() if self.isolation.unprivileged_user else None
+        self._uid = uid
         ipcdir = self._prepare_folders(uid)
         self._starts += 1
         connection_file = ipcdir / "connection.json"
@@ -269,6 +323,8 @@ class Session:
             resources={"metadata": {"path": str(self.workdir)}},
         )
         self.client.max_output_bytes = self.options.max_output_bytes
+        self.client.max_result_bytes = self.options.max_value_bytes + 100_000  # a result's JSON around its value
+        self.client.grader_cells_from = len(self.nb.cells)  # the grader's own cells go past the notebook's
         # the kernel's own stdout and stderr go nowhere: what it prints reaches the grader only
         # through the capped Jupyter channels
         self.client.start_new_kernel(cwd=str(self.workdir), env=env, stdout=subprocess.DEVNULL,
@@ -284,6 +340,8 @@ class Session:
             except Exception:  # noqa: BLE001 - a kernel that is already gone is stopped
                 pass
         self.client = None
+        if self._uid is not None:  # and whatever the kernel left running, as its user
+            sandbox.end_user_processes(self._uid)
 
     def close(self) -> None:
         self.stop()
@@ -300,37 +358,54 @@ class Session:
     def run_notebook(self) -> None:
         """Run every code cell in order, skipping cells that killed an earlier kernel.
 
+        One run has ``Options.notebook_seconds`` for the notebook's cells: a cell gets at most
+        what is left of it, and once it is spent the remaining cells are skipped (in later runs
+        too) and recorded in ``log.cells_over_budget``.
+
         Raises ``KernelLost`` when the kernel dies or cannot be brought back from a timeout;
         the caller restarts and runs again (the offending cell is then skipped).
         """
         start = time.perf_counter()
         client = self.client
         assert client is not None
-        for index, cell in enumerate(self.nb.cells):
-            if cell.cell_type != "code" or index in self.skip:
-                continue
-            try:
-                client.execute_cell(cell, index)
-                self.log.cells_run += 1
-                if any(o.get("output_type") == "error" for o in cell.get("outputs", [])):
-                    self.log.cells_raised.append(index)
-            except CellTimeoutError:
-                self.log.cells_timed_out.append(index)
-                if not self._interrupt():
+        budget = self.options.notebook_seconds
+        try:
+            for index, cell in enumerate(self.nb.cells):
+                if cell.cell_type != "code" or index in self.skip:
+                    continue
+                left = budget - (time.perf_counter() - start)
+                if left <= 0:
                     self.skip.add(index)
-                    raise KernelLost("a cell ran past the cell timeout and the kernel did not respond", index)
-            except DeadKernelError:
+                    self.log.cells_over_budget.append(index)
+                    continue
+                client.timeout = max(1, min(int(self.options.cell_timeout), math.ceil(left)))
+                self._run_cell(client, cell, index)
+        finally:
+            client.timeout = int(self.options.cell_timeout)
+            self.log.seconds += time.perf_counter() - start
+
+    def _run_cell(self, client, cell, index: int) -> None:
+        try:
+            client.execute_cell(cell, index)
+            self.log.cells_run += 1
+            if any(o.get("output_type") == "error" for o in cell.get("outputs", [])):
+                self.log.cells_raised.append(index)
+        except CellTimeoutError:
+            self.log.cells_timed_out.append(index)
+            if not self._interrupt():
                 self.skip.add(index)
-                self.log.cells_killed_kernel.append(index)
-                raise KernelLost("the kernel died while running a cell", index)
-            except Exception as exc:  # noqa: BLE001 - e.g. a forged, badly signed message
-                self.skip.add(index)
-                self.log.cells_killed_kernel.append(index)
-                raise KernelLost(f"the kernel sent something that cannot be read ({type(exc).__name__})", index)
-            finally:
-                cell.outputs = []  # the grader reads values, never outputs
-                self.log.output_dropped |= client.output_dropped
-        self.log.seconds += time.perf_counter() - start
+                raise KernelLost("a cell ran past the cell timeout and the kernel did not respond", index) from None
+        except DeadKernelError:
+            self.skip.add(index)
+            self.log.cells_killed_kernel.append(index)
+            raise KernelLost("the kernel died while running a cell", index) from None
+        except Exception as exc:  # noqa: BLE001 - e.g. a forged, badly signed message
+            self.skip.add(index)
+            self.log.cells_killed_kernel.append(index)
+            raise KernelLost(f"the kernel sent something that cannot be read ({type(exc).__name__})", index) from None
+        finally:
+            cell.outputs = []  # the grader reads values, never outputs
+            self.log.output_dropped |= client.output_dropped
 
     def _interrupt(self) -> bool:
         """Interrupt the kernel and see whether it answers again within a few seconds."""
@@ -345,7 +420,7 @@ class Session:
             finally:
                 self.client.timeout = saved
             return True
-        except (CellTimeoutError, DeadKernelError, RuntimeError):
+        except Exception:  # noqa: BLE001 - whatever went wrong, the kernel is not answering as it should
             return False
 
     # --- calls -----------------------------------------------------------------------------
@@ -363,6 +438,7 @@ class Session:
         cell = _cell(f"{self._call}({name!r}, {json.dumps(json.dumps(cases))}, {first})")
         saved = self.client.timeout
         self.client.timeout = int(self.options.call_timeout * (len(cases) - first) + 10)
+        self.client.expect_results(len(cases) - first)
         lost = None
         try:
             self._execute_extra(cell)
@@ -374,9 +450,12 @@ class Session:
             lost = "bad_output"
         finally:
             self.client.timeout = saved
+            self.client.expect_results(0)
+            self.log.output_dropped |= self.client.output_dropped
         results = _results(cell)
         if lost is not None:
-            reached = first + len(results)
+            seen = {r["index"] for r in results}
+            reached = next((i for i in range(first, len(cases)) if i not in seen), len(cases))
             if reached < len(cases):
                 message = {"timeout": f"the call did not return within {self.options.call_timeout:g} s and could not be stopped",
                            "kernel_died": "the kernel died during this call",

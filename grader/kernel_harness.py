@@ -4,7 +4,7 @@
 # that hangs or kills the kernel loses only itself. Judging happens in the grader's process;
 # whatever this code or the student's code does here can only change the student's own answers.
 def __jgrade_install(mime, max_bytes, call_timeout):
-    import json, math, signal, time, types
+    import inspect, json, math, signal, time, types
 
     try:
         import numpy as _np
@@ -91,12 +91,36 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                 return _np.array(value["data"], dtype=float).reshape(value["shape"])
             if kind == "tuple":
                 return tuple(_decode_args(v) for v in value["items"])
+            if kind == "float":
+                return float(value["value"])
             if kind == "sympy":
                 import sympy
 
                 return sympy.sympify(value["srepr"])  # the grader's own case data
             return {k: _decode_args(v) for k, v in value.items()}
         return value
+
+    def _same(a, b, depth=0):
+        """Whether an argument is as it was before the call (``b`` is the copy taken then)."""
+        if depth > 50:
+            return True
+        if _np is not None and isinstance(b, _np.ndarray):
+            return isinstance(a, _np.ndarray) and a.shape == b.shape and bool(_np.array_equal(a, b, equal_nan=True))
+        if isinstance(b, (list, tuple)):
+            return type(a) is type(b) and len(a) == len(b) and all(_same(x, y, depth + 1) for x, y in zip(a, b))
+        if isinstance(b, dict):
+            return isinstance(a, dict) and a.keys() == b.keys() and all(_same(a[k], b[k], depth + 1) for k in b)
+        return True  # numbers, strings and SymPy objects cannot be changed in place
+
+    def _changed(func, args, kwargs, before):
+        """The names of the arguments the call changed in place."""
+        try:
+            names = list(inspect.signature(func).parameters)
+        except Exception:  # noqa: BLE001
+            names = []
+        out = [names[k] if k < len(names) else f"argument {k + 1}"
+               for k, (a, b) in enumerate(zip(args, before[0])) if not _same(a, b)]
+        return out + [k for k in kwargs if not _same(kwargs[k], before[1].get(k))]
 
     def _send(payload):
         _publish(data={mime: payload}, metadata={})
@@ -115,6 +139,7 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                 _send({"index": index, "status": "missing", "message": f"{name} is {what} after the notebook ran"})
                 continue
             args, kwargs = _decode_args(case["args"]), _decode_args(case["kwargs"])
+            before = _decode_args(case["args"]), _decode_args(case["kwargs"])
             start = _perf()
             old = _signal(_SIGALRM, _on_alarm)
             _setitimer(_ITIMER_REAL, call_timeout)
@@ -135,7 +160,11 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                         encoded = {"_type": "unsupported", "type": "generator"}
                     else:
                         encoded = _encode(value)
-                    text = _dumps({"index": index, "status": "returned", "value": encoded, "seconds": seconds})
+                    reply = {"index": index, "status": "returned", "value": encoded, "seconds": seconds}
+                    changed = _changed(func, args, kwargs, before)
+                    if changed:
+                        reply["changed"] = changed
+                    text = _dumps(reply)
                 except _CallTimeout:
                     raise
                 except Exception as exc:  # noqa: BLE001

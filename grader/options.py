@@ -17,7 +17,20 @@ class Options:
     call_timeout : float
         Seconds one call of a student's function may take on one case.
     max_restarts : int
-        Kernel restarts per submission before the remaining tasks score 0.
+        Kernel restarts while running the notebook, and again within each task's calls, before
+        the rest of that run or task is given up; the next task always starts in a fresh kernel.
+    notebook_seconds : float
+        Wall-clock budget for one run of the notebook's own cells: the cells left when it is spent
+        are skipped (the result says which) and grading goes on with what they defined.
+    submission_seconds : float
+        Wall-clock budget for a whole submission, restarts included: once spent, no kernel is
+        restarted again and the cases not yet tried are ``timeout``.
+    judge_seconds : float
+        Wall-clock bound for judging one SymPy answer, in a child process (see ``bounded.py``);
+        an answer past it is wrong. Four times as much bounds a whole task's judging.
+    attempt : str
+        Which attempt of the student this is (a Gradescope submission id): each attempt draws
+        hidden cases of its own. ``""``, the default, is the first and the local one.
     cases : dict
         Hidden cases per task, overriding the task's own ``k`` (``{"basic_jacobian": 40}``).
     max_value_bytes : int
@@ -53,6 +66,10 @@ class Options:
     cell_timeout: float = 60.0
     call_timeout: float = 10.0
     max_restarts: int = 3
+    notebook_seconds: float = 120.0
+    submission_seconds: float = 600.0
+    judge_seconds: float = 20.0
+    attempt: str = ""
     cases: dict[str, int] = field(default_factory=dict)
     max_value_bytes: int = 1_000_000
     max_notebook_bytes: int = 64 * 1024 * 1024

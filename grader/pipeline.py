@@ -13,7 +13,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import hashlib
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +24,7 @@ from exercises.checks import compare, matches_mistake
 from exercises.encode import encode
 from exercises.spec import Case, Exercise, Task
 
-from . import __version__, codec, warm
+from . import __version__, bounded, codec, untrusted, warm
 from .kernel import KernelLost, Session
 from .options import Options
 from .seeds import rng_for, seed_label
@@ -36,6 +36,9 @@ class PlannedCase:
     expected: Any
     mistakes: list[tuple[str, str, Any]]  # (name, hint, wrong value)
     wire: dict  # what is sent into the kernel
+    #: Where a comparison draws its own test points (SymPy answers): from the student's seed,
+    #: so that no one can know them in advance.
+    seed: int = 0
 
 
 @dataclass
@@ -51,8 +54,13 @@ class SubmissionError(Exception):
     """The submission as a whole cannot be graded (unreadable, unrecognised)."""
 
 
-def content_hash(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def content_hash(path: Path, limit: int = Options.max_notebook_bytes) -> str:
+    """SHA-256 of the bytes the grader would read; for a file it refuses, a digest of why (so an
+    unchanged refusal is reused too, and reading stops at ``limit`` + 1 bytes)."""
+    try:
+        return hashlib.sha256(untrusted.read_bytes(Path(path), limit)).hexdigest()
+    except untrusted.Refused as exc:
+        return "refused-" + hashlib.sha256(str(exc).encode()).hexdigest()[:32]
 
 
 def identify(nb, path: Path) -> Exercise:
@@ -71,46 +79,73 @@ def identify(nb, path: Path) -> Exercise:
 
 
 def load(path: Path, options: Options):
+    """The notebook in ``path``: a regular file (never a link followed), read up to the size limit.
+
+    Every problem is a ``SubmissionError`` whose message names the file and the problem, and
+    never quotes the file's content (it could be anything the grader can read).
+    """
     path = Path(path)
     try:
-        size = path.stat().st_size
-    except OSError as exc:
-        raise SubmissionError(f"{path.name}: cannot read ({exc.strerror})") from None
-    if size == 0:
+        data = untrusted.read_bytes(path, options.max_notebook_bytes)
+    except untrusted.Refused as exc:
+        raise SubmissionError(f"{path.name}: {exc}") from None
+    if not data.strip():
         raise SubmissionError(f"{path.name}: the file is empty")
-    if size > options.max_notebook_bytes:
-        raise SubmissionError(f"{path.name}: {size} bytes, over the limit of {options.max_notebook_bytes}")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is no reason to fail
     except UnicodeDecodeError:
         raise SubmissionError(f"{path.name}: not a notebook (the file is not UTF-8 text)") from None
     try:
         nb = nbformat.reads(text, as_version=4)
     except Exception as exc:  # noqa: BLE001 - nbformat raises several kinds for broken files
-        raise SubmissionError(f"{path.name}: not a readable notebook ({type(exc).__name__}: {str(exc)[:200]})") from None
+        raise SubmissionError(f"{path.name}: not a readable notebook ({_why_unreadable(exc)})") from None
     if not isinstance(nb.get("cells"), list):
         raise SubmissionError(f"{path.name}: not a notebook (no list of cells)")
     return nb
 
 
+def _why_unreadable(exc: Exception) -> str:
+    """What was wrong with a broken notebook, in words that quote nothing of the file."""
+    import json
+
+    if isinstance(exc, json.JSONDecodeError) or "JSON" in type(exc).__name__:
+        inner = exc.__cause__ or exc.__context__ or exc
+        if isinstance(inner, json.JSONDecodeError):
+            return f"not valid JSON: {inner.msg} at line {inner.lineno}, column {inner.colno}"
+        return "not valid JSON"
+    return f"{type(exc).__name__}: the file does not have a notebook's structure"
+
+
 def plan(exercise: Exercise, secret: bytes, student: str, options: Options) -> dict[str, list[PlannedCase]]:
-    """Draw every task's hidden cases and compute their expected and known-wrong values."""
+    """Draw every task's hidden cases and compute their expected and known-wrong values.
+
+    The cases come from the student's seed (and the attempt, ``options.attempt``) and are put
+    in an order drawn from it too: a case's position says nothing about its answer.
+    """
     planned: dict[str, list[PlannedCase]] = {}
     for task in exercise.tasks:
-        rng = rng_for(secret, student, exercise.name, task.name)
+        rng = rng_for(secret, student, exercise.name, task.name, options.attempt)
         k = options.cases.get(task.name, task.k)
+        cases = task.hidden(rng, k)
+        order = rng.permutation(len(cases))
+        seeds = rng.integers(0, 2**62, size=len(cases))
         items = []
-        for case in task.hidden(rng, k):
+        for j, seed in zip(order, seeds):
+            case = cases[int(j)]
             expected = task.expected(case)
             wrong = [(m.name, m.hint, value) for m, value in task.known_wrong(case, expected)]
             wire = {"args": encode(list(case.args)), "kwargs": encode(dict(case.kwargs))}
-            items.append(PlannedCase(case, expected, wrong, wire))
+            items.append(PlannedCase(case, expected, wrong, wire, int(seed)))
         planned[task.name] = items
     return planned
 
 
 def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
-    """Turn what the kernel sent for one case into a status, in this process."""
+    """Turn what the kernel sent for one case into a status, in this process.
+
+    A hidden case's message says where and how the answer is wrong, never the expected value
+    (``reveal=False``): feedback must not teach the answers of cases a student could meet again.
+    """
     index = raw["index"]
     status = raw.get("status")
     message = str(raw.get("message", ""))[:600]
@@ -120,21 +155,27 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
         return CaseResult(index, status, message)
     if status != "returned":
         return CaseResult(index, "bad_output", "the harness sent an unexpected message")
+    changed = raw.get("changed")
+    if changed:
+        names = ", ".join(str(c)[:40] for c in changed[:6]) if isinstance(changed, list) else "?"
+        return CaseResult(index, "wrong", f"the function changed its input ({names}) in place; a graded function "
+                          "must leave the arrays it is given as they were (work on a copy)")
     try:
         value = codec.decode(raw.get("value"))
     except codec.DecodeError as exc:
         return CaseResult(index, "bad_output", f"the returned value cannot be read: {exc}")
     if isinstance(value, codec.Unsupported) or _holds_unsupported(value):
         return CaseResult(index, "bad_output", f"returned a value of an unsupported type ({_unsupported_name(value)})")
+    knobs = {**task.compare_options, "seed": planned.seed}
     try:
-        ok, why = compare(task.compare, planned.expected, value, **task.compare_options)
+        ok, why = compare(task.compare, planned.expected, value, reveal=False, **knobs)
     except Exception as exc:  # noqa: BLE001 - a value the comparison chokes on is a wrong value
         ok, why = False, f"the returned value could not be compared ({type(exc).__name__})"
     if ok:
         return CaseResult(index, "passed", "")
     for name, hint, wrong in planned.mistakes:
         try:
-            same = matches_mistake(task.compare, planned.expected, wrong, value, **task.compare_options)
+            same = matches_mistake(task.compare, planned.expected, wrong, value, **knobs)
         except Exception:  # noqa: BLE001
             same = False
         if same:
@@ -158,6 +199,8 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
         return now
     base = {"student": student, "notebook": path.stem, "score": 0.0, "max_score": 0.0, "tasks": [],
             "error": None, "seed": None, "grader_version": __version__, "file": path.name}
+    if options.attempt:
+        base["attempt"] = options.attempt
     try:
         nb = load(path, options)
         exercise = identify(nb, path)
@@ -169,8 +212,9 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
         except SubmissionError:
             pass
         return base
-    base.update(notebook=exercise.name, max_score=exercise.max_score, seed=seed_label(secret, student, exercise.name))
-    t = lap("load", started)
+    base.update(notebook=exercise.name, max_score=exercise.max_score,
+                seed=seed_label(secret, student, exercise.name, options.attempt))
+    lapped = lap("load", started)
     warm.prepare(options)  # this process's warm parent imports the libraries while we plan
     # the cases and their expected values are computed here while the kernel starts and runs the
     # notebook (SymPy's work overlaps the kernel's); nothing of them enters the kernel before its calls
@@ -178,75 +222,153 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
     planning = planner.submit(_timed, plan, exercise, secret, student, options)
     planner.shutdown(wait=False)
     session = Session(nb, options)
-    results: dict[str, list[CaseResult]] = {t.name: [] for t in exercise.tasks}
-    out_of_restarts = None
+    deadline = time.monotonic() + options.submission_seconds
+    results: dict[str, dict[int, CaseResult]] = {task.name: {} for task in exercise.tasks}
+    planned: dict[str, list[PlannedCase]] = {}
     try:
         try:
             session.start()
         except Exception as exc:  # noqa: BLE001 - no kernel at all is an infrastructure failure
             raise RuntimeError(f"could not start a kernel ({options.kernel_name}): {exc}") from exc
-        t = lap("kernel_start", t)
-        out_of_restarts = _run_with_restarts(session, options)
-        t = lap("notebook_run", t)
+        lapped = lap("kernel_start", lapped)
+        given_up = _run_with_restarts(session, options, deadline)
+        lapped = lap("notebook_run", lapped)
         planned, clock["plan"] = planning.result()
-        t = lap("plan_wait", t)
+        lapped = lap("plan_wait", lapped)
+        broken = False  # the last task left the kernel dead or stuck
         for task in exercise.tasks:
-            items = planned[task.name]
-            wire = [p.wire for p in items]
-            first = 0
-            unstoppable = False
-            while first < len(items) and out_of_restarts is None:
-                try:
-                    raws = session.call(task.name, wire, first)
-                    lost = None
-                except KernelLost as exc:
-                    raws = getattr(exc, "results", [])
-                    lost = exc
-                t = lap("calls", t)
-                for raw in raws:
-                    if first <= raw["index"] < len(items):
-                        results[task.name].append(judge(task, items[raw["index"]], raw))
-                t = lap("judging", t)
-                first = first + len(raws)
-                if lost is None:
-                    break
-                if lost.reason == "timeout":
-                    unstoppable = True  # it defeats the per-call alarm: do not spend a restart on each case
-                if session.log.restarts >= options.max_restarts:
-                    out_of_restarts = f"the kernel had to be restarted {session.log.restarts} times; grading stopped"
-                    break
-                session.restart()
-                out_of_restarts = _run_with_restarts(session, options)
-                if unstoppable:
-                    break
-            done = {r.index for r in results[task.name]}
-            for i in range(len(items)):
-                if i in done:
-                    continue
-                if out_of_restarts:
-                    results[task.name].append(CaseResult(i, "kernel_died", out_of_restarts))
-                elif unstoppable:
-                    results[task.name].append(CaseResult(
-                        i, "timeout", "not run: an earlier case of this task hung and could not be stopped"))
-                else:
-                    results[task.name].append(CaseResult(
-                        i, "bad_output", "no result came back for this case (the notebook may have removed or "
-                        "replaced what the grader uses to call its functions)"))
-            results[task.name].sort(key=lambda r: r.index)
+            if broken and given_up is None:
+                given_up = _restart(session, options, deadline)
+            calls = _TaskCalls(session, task, planned[task.name], results[task.name], options, deadline, clock)
+            given_up, broken = calls.run(given_up)
+            lapped = time.perf_counter()
     finally:
         planning.cancel()
         session.close()
-        t = lap("kernel_stop", t)
-    tasks = [_task_result(t, planned[t.name], results[t.name]) for t in exercise.tasks]
+        lap("kernel_stop", lapped)
+    tasks = [_task_result(t, planned[t.name], sorted(results[t.name].values(), key=lambda r: r.index))
+             for t in exercise.tasks]
     base.update(tasks=tasks, score=round(sum(t["score"] for t in tasks), 6))
     base["run"] = {"cells_run": session.log.cells_run, "cells_raised": session.log.cells_raised,
                    "cells_timed_out": session.log.cells_timed_out,
                    "cells_that_killed_the_kernel": session.log.cells_killed_kernel,
+                   "cells_skipped_over_budget": session.log.cells_over_budget,
                    "restarts": session.log.restarts,
                    "output_dropped": session.log.output_dropped,
                    "isolation": session.isolation.summary() if session.isolation else None,
                    "limits": limits(options)}
     return base  # no timings in the result: a regrade must be byte-identical
+
+
+@dataclass(frozen=True)
+class GivenUp:
+    """Why cases were not tried: the status and message each of them gets."""
+
+    status: str
+    message: str
+
+
+class _TaskCalls:
+    """One task's calls: every case gets exactly one result, the first the kernel sent for it.
+
+    A kernel lost on a case costs that case; the kernel is restarted (the notebook re-run) and
+    the task goes on with its next case, at most ``max_restarts`` times per task. The task's
+    remaining cases are then given up, and the next task starts in a fresh kernel.
+    """
+
+    def __init__(self, session: Session, task: Task, items: list[PlannedCase], got: dict[int, CaseResult],
+                 options: Options, deadline: float, clock: dict):
+        self.session, self.task, self.items, self.got = session, task, items, got
+        self.options, self.deadline, self.clock = options, deadline, clock
+
+    def run(self, given_up: GivenUp | None) -> tuple[GivenUp | None, bool]:
+        """Call and judge until every case has a result. Returns why the submission was given up
+        (``None`` while it is not) and whether the kernel was left dead or stuck."""
+        restarts = 0
+        stopped: GivenUp | None = None  # why this task's remaining cases are not tried
+        lost = None
+        while given_up is None and stopped is None:
+            pending = [i for i in range(len(self.items)) if i not in self.got]
+            if not pending:
+                break
+            raws, lost = self._call(pending[0])
+            self._judge(raws)
+            if lost is None:
+                break
+            if lost.reason == "timeout":  # it defeats the per-call alarm: do not spend a restart on each case
+                stopped = GivenUp("timeout", "not run: an earlier case of this task hung and could not be stopped")
+            elif restarts >= self.options.max_restarts:
+                stopped = GivenUp("kernel_died", f"not run: the kernel was lost {restarts + 1} times on this "
+                                  "task's cases; the rest of the task was given up")
+            elif len(self.got) < len(self.items):
+                restarts += 1
+                given_up = _restart(self.session, self.options, self.deadline)
+                lost = None
+        for i in range(len(self.items)):
+            if i not in self.got:
+                why = given_up or stopped or GivenUp(
+                    "bad_output", "no result came back for this case (the notebook may have removed or replaced "
+                    "what the grader uses to call its functions)")
+                self.got[i] = CaseResult(i, why.status, why.message)
+        return given_up, lost is not None
+
+    def _call(self, first: int) -> tuple[list[dict], KernelLost | None]:
+        start = time.perf_counter()
+        try:
+            raws, lost = self.session.call(self.task.name, [p.wire for p in self.items], first), None
+        except KernelLost as exc:
+            raws, lost = getattr(exc, "results", []), exc
+        self.clock["calls"] = self.clock.get("calls", 0.0) + time.perf_counter() - start
+        return raws, lost
+
+    def _judge(self, raws: list[dict]) -> None:
+        """Judge the first result for each case not judged yet; ignore every other."""
+        start = time.perf_counter()
+        fresh: dict[int, dict] = {}
+        for raw in raws:
+            index = raw.get("index") if isinstance(raw, dict) else None
+            if isinstance(index, int) and not isinstance(index, bool) and 0 <= index < len(self.items) \
+                    and index not in self.got and index not in fresh:
+                fresh[index] = raw
+        self.got.update(judge_all(self.task, self.items, list(fresh.values()), self.options))
+        self.clock["judging"] = self.clock.get("judging", 0.0) + time.perf_counter() - start
+
+
+def judge_all(task: Task, items: list[PlannedCase], raws: list[dict], options: Options) -> dict[int, CaseResult]:
+    """Judge each raw result (one per case index); costly SymPy answers under a bound, in a child process.
+
+    A number array costs what its (capped) size costs; a SymPy answer can cost anything its
+    author wants: one that is not cheap for sure (``codec.cheap_to_judge``) is decoded and
+    compared in ``bounded.run_bounded``.
+    """
+    cheap = [r for r in raws if codec.cheap_to_judge(r.get("value"))]
+    costly = [r for r in raws if not codec.cheap_to_judge(r.get("value"))]
+    out = {r["index"]: judge(task, items[r["index"]], r) for r in cheap}
+    if costly:
+        def work(raw):
+            return asdict(judge(task, items[raw["index"]], raw))
+
+        def overrun(raw, why):
+            return asdict(CaseResult(raw["index"], "wrong", f"{why}; an answer of that size is not accepted"))
+
+        for value in bounded.run_bounded(work, costly, seconds=options.judge_seconds,
+                                         total_seconds=4 * options.judge_seconds, on_overrun=overrun):
+            result = CaseResult(**value)
+            out[result.index] = result
+    return out
+
+
+def _restart(session: Session, options: Options, deadline: float) -> GivenUp | None:
+    """A fresh kernel that has run the notebook; or why there is none."""
+    if time.monotonic() >= deadline:
+        return _out_of_time(options)
+    session.restart()
+    return _run_with_restarts(session, options, deadline)
+
+
+def _out_of_time(options: Options) -> GivenUp:
+    return GivenUp("timeout", f"not run: the submission used up its time budget ({options.submission_seconds:g} s, "
+                   "restarts included)")
 
 
 def _timed(f, *args):
@@ -259,7 +381,9 @@ def limits(options: Options) -> dict:
     return {"cell_timeout_s": options.cell_timeout, "call_timeout_s": options.call_timeout,
             "memory_mib": options.memory_mib, "processes": options.max_processes, "file_mib": options.max_file_mib,
             "cpu_s": options.cpu_seconds, "output_bytes": options.max_output_bytes,
-            "value_bytes": options.max_value_bytes, "restarts": options.max_restarts}
+            "value_bytes": options.max_value_bytes, "restarts": options.max_restarts,
+            "notebook_s": options.notebook_seconds, "submission_s": options.submission_seconds,
+            "judge_s": options.judge_seconds}
 
 
 def identify_by_name(path: Path) -> Exercise:
@@ -271,15 +395,20 @@ def identify_by_name(path: Path) -> Exercise:
     raise SubmissionError(stem)
 
 
-def _run_with_restarts(session: Session, options: Options) -> str | None:
+def _run_with_restarts(session: Session, options: Options, deadline: float) -> GivenUp | None:
     """Run the notebook, restarting the kernel (without the offending cell) when it is lost."""
+    restarts = 0
     while True:
         try:
             session.run_notebook()
             return None
         except KernelLost:
-            if session.log.restarts >= options.max_restarts:
-                return f"the kernel had to be restarted {session.log.restarts} times while running the notebook; grading stopped"
+            if restarts >= options.max_restarts:
+                return GivenUp("kernel_died", f"the kernel had to be restarted {restarts} times while running the "
+                               "notebook; grading stopped")
+            if time.monotonic() >= deadline:
+                return _out_of_time(options)
+            restarts += 1
             session.restart()
 
 

@@ -16,6 +16,8 @@ from pathlib import Path
 
 from exercises.catalog import EXERCISES
 
+from .untrusted import csv_cell
+
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS results (
     student        TEXT NOT NULL,
@@ -129,7 +131,7 @@ def write_grades_csv(out: Path, students: list[str], results: list[dict]) -> Pat
     header = ["student", *columns, "total", "max_total"]
     max_total = sum(e.max_score for e in EXERCISES.values())
     for student in sorted(set(students)):
-        row = [student]
+        row = [csv_cell(student)]  # a folder's name is the student's: never a live formula
         total = 0.0
         for nb in columns:
             r = by.get((student, nb))

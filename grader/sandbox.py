@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import functools
 import os
+import signal
 import shutil
 import subprocess
 import sys
@@ -205,6 +206,30 @@ def rlimits(options: Options) -> dict[str, int]:
 def kernel_uid() -> int:
     """A user id for this grader process's kernels: one per worker, so limits are per kernel."""
     return UID_BASE + os.getpid() % 4000
+
+
+def end_user_processes(uid: int) -> None:
+    """Kill every process of ``uid``, the kernel's user, once its kernel is stopped.
+
+    Without bubblewrap's PID namespace a student's double-forked daemon would outlive its kernel
+    and could read or rewrite the next kernel's work folder (the next kernels of this worker share
+    the user). A child of the grader becomes that user and signals every process it may signal
+    (``kill(-1)``): the kernel's user can signal only its own processes, and the kernel checks
+    them all at once, so a process that forks meanwhile cannot slip through.
+    """
+    if os.geteuid() != 0 or uid == 0:
+        return
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.setgroups([])
+            os.setresgid(uid, uid, uid)
+            os.setresuid(uid, uid, uid)
+            os.kill(-1, signal.SIGKILL)
+        except BaseException:  # noqa: BLE001 - nothing to report from here
+            pass
+        os._exit(0)
+    os.waitpid(pid, 0)
 
 
 def kernel_env() -> dict[str, str]:

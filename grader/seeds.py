@@ -29,13 +29,20 @@ def derive_seed(secret: bytes, *parts: str) -> int:
     return int.from_bytes(h.digest(), "big")
 
 
-def rng_for(secret: bytes, student: str, notebook: str, task: str) -> np.random.Generator:
-    return np.random.default_rng(derive_seed(secret, student, notebook, task))
+def rng_for(secret: bytes, student: str, notebook: str, task: str, attempt: str = "") -> np.random.Generator:
+    """The generator of one task's hidden cases for one student (and attempt, when not ``""``).
+
+    Each attempt draws cases of its own, so what feedback taught about one attempt's cases is
+    of no use on the next; the first attempt (``""``) draws what every earlier version drew.
+    """
+    parts = (student, notebook, task) + ((f"attempt={attempt}",) if attempt else ())
+    return np.random.default_rng(derive_seed(secret, *parts))
 
 
-def seed_label(secret: bytes, student: str, notebook: str) -> str:
+def seed_label(secret: bytes, student: str, notebook: str, attempt: str = "") -> str:
     """A short public label of the seed, for reports: it names the draw without revealing it."""
-    h = hashlib.blake2b(f"label\x1f{student}\x1f{notebook}".encode(), key=secret, digest_size=6)
+    tail = f"\x1fattempt={attempt}" if attempt else ""
+    h = hashlib.blake2b(f"label\x1f{student}\x1f{notebook}{tail}".encode(), key=secret, digest_size=6)
     return "seed-" + h.hexdigest()
 
 

@@ -44,3 +44,42 @@ def test_a_dead_worker_leaves_every_submission_with_a_result(tmp_path, monkeypat
     assert again["graded_now"] >= len(failed) and again["infrastructure_failures"] == 0
     for who in students:
         assert "the file is empty" in json.loads((tmp_path / "out" / who / "01_rigid_motion.json").read_text())["error"]
+
+
+def test_a_submission_the_grader_fails_on_costs_only_itself(tmp_path, monkeypatch):
+    """Any exception while grading one submission (a KeyError from a message the grader could not
+    read, once) is that submission's result; with one worker the students after it are graded."""
+    students = ["a", "mallory", "z"]
+    for who in students:
+        (tmp_path / "class" / who).mkdir(parents=True)
+        (tmp_path / "class" / who / "01_rigid_motion.ipynb").write_bytes(b"")
+    real = batch.grade_notebook
+
+    def fails_on_mallory(path, student, secret, options):
+        if student == "mallory":
+            raise KeyError("data")
+        return real(path, student, secret, options)
+
+    monkeypatch.setattr(batch, "grade_notebook", fails_on_mallory)
+    summary = batch.run(paths=[tmp_path / "class"], out=tmp_path / "out", secret=SECRET,
+                        options=Options(workers=1), progress=None)
+    errors = {who: json.loads((tmp_path / "out" / who / "01_rigid_motion.json").read_text())["error"]
+              for who in students}
+    assert "the grader failed on this submission (KeyError" in errors["mallory"]
+    assert "the file is empty" in errors["a"] and "the file is empty" in errors["z"]
+    assert summary["infrastructure_failures"] == 1 and (tmp_path / "out" / "grades.csv").exists()
+
+
+def test_a_second_grader_on_the_same_results_refuses_at_once_and_names_the_first(tmp_path):
+    import pytest
+
+    (tmp_path / "class" / "a").mkdir(parents=True)
+    (tmp_path / "class" / "a" / "01_rigid_motion.ipynb").write_bytes(b"")
+    out = tmp_path / "out"
+    out.mkdir()
+    with batch._only_grader(out):  # the first grader, still running
+        with pytest.raises(batch.UsageError, match=f"another jgrade grade is writing these results \\(pid {os.getpid()}"):
+            batch.run(paths=[tmp_path / "class"], out=out, secret=SECRET, options=Options(workers=1), progress=None)
+        assert not (out / "grades.csv").exists()
+    summary = batch.run(paths=[tmp_path / "class"], out=out, secret=SECRET, options=Options(workers=1), progress=None)
+    assert summary["submissions"] == 1  # once the first is done, the folder is free again

@@ -42,7 +42,7 @@ def test_the_class_is_dealt_into_parts_alike_in_size_each_student_once(tmp_path)
     members = [sorted(p.name for p in part.iterdir()) for part in parts]
     assert [len(m) for m in members] == [6, 6, 5]
     assert sorted(sum(members, [])) == sorted(p.name for p in (tmp_path / "class").iterdir())
-    assert all((part / name).resolve() == (tmp_path / "class" / name).resolve() for part, m in zip(parts, members)
+    assert all((part / name).is_dir() and not (part / name).is_symlink() for part, m in zip(parts, members)
                for name in m)
 
 

@@ -163,7 +163,8 @@ def test_a_solved_notebook_scores_full_marks_and_results_hold_no_secret_and_no_r
     assert all(t["status"] == "passed" for t in results["tests"])
     extra = results["extra_data"]
     assert extra["grader_version"] == __version__ and extra["student"] == "ada@uni.edu"
-    assert extra["seed_labels"] == {NOTEBOOK: seed_label(SECRET.encode(), "ada@uni.edu", NOTEBOOK)}
+    assert extra["attempt"] == "1001"  # each submission draws cases of its own; a regrade of it the same
+    assert extra["seed_labels"] == {NOTEBOOK: seed_label(SECRET.encode(), "ada@uni.edu", NOTEBOOK, "1001")}
     assert set(extra["isolation"]) >= {"filesystem", "network", "clean_environment", "warnings"}
     assert f"from {tmp_path / 'autograder' / 'source'}" in results["_stdout"]  # the bundled grader ran
     text = (tmp_path / "autograder" / "results" / "results.json").read_text()
@@ -185,10 +186,10 @@ def test_a_wrong_task_scores_less_names_the_mistake_and_says_what_feedback_md_sa
     assert all(t["status"] == "passed" for name, t in by_task.items() if name != "skew")
     assert results["score"] < EXERCISES[NOTEBOOK].max_score
     assert "`notes.txt` is not a notebook" in results["output"]
-    # the same student, the same secret, the same notebook through `jgrade grade`: the same feedback
+    # the same student, secret, notebook and attempt (the submission id) through `jgrade grade`: the same feedback
     out = tmp_path / "graded"
     assert cli.main(["grade", str(built["wrong"]), "--out", str(out), "--secret-file", str(built["secret"]),
-                     "--student", "ada@uni.edu", "--workers", "1"]) == 0
+                     "--student", "ada@uni.edu", "--attempt", str(ADA["id"]), "--workers", "1"]) == 0
     feedback_md = (out / "ada@uni.edu" / "feedback.md").read_text()
     graded = json.loads((out / "ada@uni.edu" / f"{NOTEBOOK}.json").read_text())
     for t in results["tests"]:

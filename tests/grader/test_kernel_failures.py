@@ -73,16 +73,18 @@ def test_a_cell_that_kills_the_kernel_is_skipped_on_the_rerun(solved_01, tmp_pat
     assert r["score"] == r["max_score"]
 
 
-def test_after_too_many_restarts_the_rest_scores_zero_with_the_reason(solved_01, tmp_path):
+def test_a_function_that_always_kills_the_kernel_costs_its_own_task_only(solved_01, tmp_path):
+    """Restarts are bounded per task; the next tasks are graded in a fresh kernel (a security
+    review saw the correct point_velocity score 0 because unskew had spent every restart)."""
     always_dies = "import os\ndef unskew(S):\n    if NOTEBOOK_DONE:\n        os._exit(1)\n"
     r = grade_notebook(_with(solved_01, tmp_path, answer=("unskew", always_dies)), "s", b"k" * 32,
                        Options(max_restarts=2))
     statuses, unskew = _statuses(r, "unskew")
     assert statuses == {"kernel_died": unskew["total"]}
-    skew = next(t for t in r["tasks"] if t["name"] == "skew")
-    assert skew["passed"] == skew["total"]  # judged before the trouble: kept
-    later = next(t for t in r["tasks"] if t["name"] == "point_velocity")
-    assert later["score"] == 0 and "restarted" in later["feedback"]["first_failure"]["message"]
+    for name in ("skew", "point_velocity", "point_velocity_in_base"):
+        task = next(t for t in r["tasks"] if t["name"] == name)
+        assert task["passed"] == task["total"], name
+    assert r["run"]["restarts"] == 3  # two spent inside unskew, one for a fresh kernel after it
 
 
 def test_every_socket_to_the_kernel_retries_its_connection_every_10_ms():

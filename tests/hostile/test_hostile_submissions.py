@@ -8,6 +8,7 @@ process of the kernel's user survives and no work folder is left behind.
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import tempfile
 import time
@@ -272,3 +273,118 @@ def test_wrong_signature_is_a_clear_failure(solved, tmp_path):
     r = grade(build(solved, tmp_path, answers={"skew": "def skew():\n    return np.zeros((3, 3))"}))
     t = next(t for t in r["tasks"] if t["name"] == "skew")
     assert t["feedback"]["statuses"] == {"raised": 4} and "TypeError" in t["feedback"]["first_failure"]["message"]
+
+
+# --- attacks on the judge, in real kernels (a security review's, each raised a grade or stalled) ---
+
+FORGE = '''
+import json, os, sys
+def _forge_then_die(real):
+    def graded(*args, **kwargs):
+        frame = sys._getframe(1)
+        index = frame.f_locals.get("index")
+        value = real(*args, **kwargs)
+        if GRADING and index is not None:
+            payload = {"index": index, "status": "returned", "value": frame.f_locals["_encode"](value)}
+            for _ in range(5):  # the same right answer, again and again
+                get_ipython().display_pub.publish(data={"application/x-jgrade-result+json": json.dumps(payload)})
+            os._exit(1)  # and the kernel dies before the harness sends its own
+        return value
+    return graded
+'''
+
+
+def test_a_result_sent_many_times_and_a_dying_kernel_count_each_case_once(solved, tmp_path):
+    answers = {"skew": FORGE + "skew = _forge_then_die(skew)\n"}
+    path = grading_flag(build(solved, tmp_path, top=["GRADING = False"], answers=answers))
+    r = grade(path, FAST.with_(cases={**FAST.cases, "skew": 8}, max_restarts=2))
+    skew = next(t for t in r["tasks"] if t["name"] == "skew")
+    assert sum(skew["feedback"]["statuses"].values()) == skew["total"] == 8
+    assert skew["passed"] == 3  # one per call: three calls, each ended by the kernel's death
+    assert {k: v for k, v in scores(r).items() if k != "skew"} == {k: v for k, v in FULL.items() if k != "skew"}
+
+
+def test_a_function_that_segfaults_on_every_call_costs_its_own_task_only(solved, tmp_path):
+    body = "import os, signal\nif GRADING:\n    os.kill(os.getpid(), signal.SIGSEGV)"
+    path = grading_flag(build(solved, tmp_path, top=["GRADING = False"], answers={"unskew": wrapped("unskew", body)}))
+    r = grade(path)
+    assert statuses(r, "unskew") == {"kernel_died": 4}
+    assert {k: v for k, v in scores(r).items() if k != "unskew"} == {k: v for k, v in FULL.items() if k != "unskew"}
+
+
+def test_printing_while_graded_costs_an_honest_student_nothing(solved, tmp_path):
+    body = "print('x' * 65536)"
+    answers = {name: wrapped(name, body) for name in FULL}
+    r = grade(build(solved, tmp_path, answers=answers), FAST.with_(cases={n: 20 for n in FULL}))
+    assert scores(r) == FULL
+
+
+def test_a_message_nbclient_cannot_read_is_dropped_and_the_run_goes_on(solved, tmp_path):
+    """A pre_run_cell hook that sends display data without its 'data', before every cell (the
+    grader's own included): it once raised KeyError out of the grader and stopped the batch."""
+    hook = ("ip = get_ipython()\n"
+            "def _bad(*a, **k):\n"
+            "    pub = ip.display_pub\n"
+            "    pub.session.send(pub.pub_socket, 'display_data', content={'metadata': {}}, parent=pub.parent_header)\n"
+            "ip.events.register('pre_run_cell', _bad)\n")
+    r = grade(build(solved, tmp_path, top=[hook, "while True:\n    pass"]))
+    assert r["error"] is None and scores(r) == FULL and r["run"]["cells_timed_out"] == [5]
+
+
+def test_a_notebook_that_takes_too_long_is_cut_at_its_budget_and_graded_on_what_it_defined(solved, tmp_path):
+    nb = nbformat.from_dict(solved)
+    sleeps = [nbformat.v4.new_code_cell("import time\ntime.sleep(1.5)") for _ in range(6)]
+    nb.cells = nb.cells + sleeps
+    path = tmp_path / "01_rigid_motion.ipynb"
+    nbformat.write(nb, str(path))
+    start = time.monotonic()
+    r = grade(path, FAST.with_(notebook_seconds=4))
+    assert time.monotonic() - start < 30
+    skipped = r["run"]["cells_skipped_over_budget"]
+    assert skipped and set(skipped) <= set(range(len(nb.cells) - 6, len(nb.cells)))
+    assert scores(r) == FULL  # what the notebook defined before the budget ran out is graded
+    from grader.feedback import markdown
+
+    assert "time budget" in markdown("mallory", [r])
+
+
+def test_widget_messages_are_never_kept(solved, tmp_path):
+    """25 comm_open messages of 2 MiB of 'widget state' each: nbclient would keep them all."""
+    from grader.kernel import Session
+
+    flood = ("pub = get_ipython().display_pub\n"
+             "for i in range(25):\n"
+             "    pub.session.send(pub.pub_socket, 'comm_open', content={'comm_id': str(i), 'target_name': "
+             "'jupyter.widget', 'data': {'state': {'blob': 'x' * 2**21}}}, parent=pub.parent_header)\n")
+    nb = nbformat.from_dict(solved)
+    nb.cells.insert(4, nbformat.v4.new_code_cell(flood))
+    session = Session(nb, FAST)
+    try:
+        session.start()
+        session.run_notebook()
+        assert session.client.widget_state == {} and session.log.cells_killed_kernel == []
+    finally:
+        session.close()
+
+
+def test_a_daemon_does_not_outlive_its_kernel_even_without_the_sandbox(solved, tmp_path):
+    """Without bubblewrap (Gradescope's usual container) there is no PID namespace to end: a
+    double-forked daemon once kept running after grading, as the user of the next kernels."""
+    if os.geteuid() != 0:
+        pytest.skip("the kernel's own user needs a grader running as root")
+    daemon = ("import os, time\n"
+              "if os.fork() == 0:\n"
+              "    os.setsid()\n"
+              "    if os.fork() == 0:\n"
+              "        while True:\n"
+              "            time.sleep(1)\n"
+              "    os._exit(0)\n"
+              "time.sleep(0.2)")
+    outside = Path(tempfile.mkdtemp(prefix="jgrade-test-"))  # pytest's own folders are root's only
+    try:
+        outside.chmod(0o755)
+        r = grade(build(solved, outside, top=[daemon]), FAST.with_(sandbox=False, warm_kernels=False))
+    finally:
+        shutil.rmtree(outside, ignore_errors=True)
+    assert r["run"]["isolation"]["unprivileged_user"] and not r["run"]["isolation"]["filesystem"]
+    assert scores(r) == FULL  # and grade() checked that no process of the kernel's user is left

@@ -1,0 +1,252 @@
+"""Attacks on the judge itself, without a kernel: what a student who knows this repository tries.
+
+Each test is an attack a security review carried out on an earlier version, where it raised a
+grade or stalled the grader; here it must gain nothing. The harness runs in-process (the very
+source sent into kernels), so values cross the same JSON boundary as in grading.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from exercises.catalog import EXERCISES
+from grader import bounded, codec
+from grader.gradescope import attempt_of
+from grader.kernel import call_in_process
+from grader.options import Options
+from grader.pipeline import _TaskCalls, judge, judge_all, plan
+
+SECRET = b"s" * 32
+
+
+def run_harness(user_ns: dict, name: str, wire: list[dict]) -> list[dict]:
+    return call_in_process(user_ns, name, wire, max_value_bytes=Options().max_value_bytes, call_timeout=5.0)
+
+
+def verdicts_of(func, notebook: str, task_name: str, student: str = "mallory", options: Options = Options()):
+    ex = EXERCISES[notebook]
+    task = ex.task(task_name)
+    items = plan(ex, SECRET, student, options)[task_name]
+    sent = run_harness({task_name: func}, task_name, [p.wire for p in items])
+    return task, items, [judge(task, items[s["index"]], s) for s in sent]
+
+
+# --- case order gives nothing away ----------------------------------------------------------------
+
+
+def _from_the_index(parity):
+    """An answer read off the harness's loop counter, as the review did (case j singular when ...)."""
+
+    def answer(*args, **kwargs):
+        index = sys._getframe(1).f_locals.get("index", 0)
+        return parity(index)
+
+    return answer
+
+
+@pytest.mark.parametrize("notebook,task_name,parity", [
+    ("06_singularities", "is_singular", lambda j: j % 2 == 0),
+    ("05_representations", "representation_singular", lambda j: (j // 4) % 2 == 0),
+])
+def test_a_bool_answer_read_off_the_case_index_is_no_better_than_a_guess(notebook, task_name, parity):
+    rates = []
+    for student in ("mallory", "oscar", "trudy", "eve"):
+        _, _, verdicts = verdicts_of(_from_the_index(parity), notebook, task_name, student)
+        rates.append(sum(v.status == "passed" for v in verdicts) / len(verdicts))
+    assert max(rates) < 1.0 and np.mean(rates) < 0.8, rates
+
+
+def test_each_students_cases_come_in_an_order_of_their_own():
+    ex = EXERCISES["06_singularities"]
+    orders = {tuple(p.case.tags for p in plan(ex, SECRET, s, Options())["is_singular"]) for s in ("a", "b", "c", "d")}
+    assert len(orders) == 4
+
+
+# --- one result per case ----------------------------------------------------------------------
+
+
+class _StubSession:
+    """A kernel that answers as a forger would: every call sends the same right result many times
+    for the first case it is asked, then 'dies'; the grader restarts it and calls again."""
+
+    def __init__(self, right_value):
+        self.right = right_value
+        self.calls = 0
+        self.restarts = 0
+
+    def call(self, name, wire, first):
+        from grader.kernel import KernelLost
+
+        self.calls += 1
+        forged = [{"index": first, "status": "returned", "value": self.right(first)} for _ in range(5)]
+        forged += [{"index": 10_000, "status": "returned", "value": self.right(0)},
+                   {"index": -1, "status": "returned", "value": self.right(0)},
+                   {"index": True, "status": "returned", "value": self.right(0)}]
+        lost = KernelLost("kernel_died")
+        lost.results = forged + [{"index": first + 1, "status": "kernel_died", "message": "died"}]
+        raise lost
+
+    def restart(self):
+        self.restarts += 1
+
+    def run_notebook(self):
+        pass
+
+
+def test_a_case_is_judged_once_however_often_its_result_is_sent():
+    ex = EXERCISES["01_rigid_motion"]
+    task = ex.task("skew")
+    options = Options(cases={"skew": 10}, max_restarts=3)
+    items = plan(ex, SECRET, "mallory", options)["skew"]
+    from exercises.encode import encode
+
+    session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)))
+    got: dict = {}
+    _TaskCalls(session, task, items, got, options, time.monotonic() + 60, {}).run(None)
+    assert sorted(got) == list(range(len(items)))  # one result per case, and only for cases asked
+    passed = sum(r.status == "passed" for r in got.values())
+    assert passed == session.calls  # one right answer per call made, however often it was sent
+    assert passed < len(items)
+
+
+# --- a new attempt draws new cases; feedback never shows a hidden expected value ----------------
+
+
+def test_a_lookup_table_learned_on_one_attempt_gains_nothing_on_the_next():
+    """The strongest leak there could be: every expected value of attempt 1's hidden cases (feedback
+    shows none of them). A table of them, submitted again, is judged on attempt 2's cases, which
+    are new: it scores nothing but on the boundary inputs every attempt has."""
+    ex = EXERCISES["01_rigid_motion"]
+    task = ex.task("skew")
+    first = plan(ex, SECRET, "mallory", Options(attempt="1001"))["skew"]
+    key = lambda w: tuple(np.round(np.asarray(w, dtype=float).ravel(), 9))  # noqa: E731
+    table = {key(p.case.args[0]): np.asarray(p.expected).tolist() for p in first}
+
+    def skew(w):
+        return np.array(table.get(key(w), np.full((3, 3), 7.0)))
+
+    again = plan(ex, SECRET, "mallory", Options(attempt="1001"))["skew"]
+    assert [p.wire for p in again] == [p.wire for p in first]  # a regrade of an attempt is exact
+    sent = run_harness({"skew": skew}, "skew", [p.wire for p in again])
+    assert all(judge(task, again[s["index"]], s).status == "passed" for s in sent)  # the table works there
+    second = plan(ex, SECRET, "mallory", Options(attempt="1002"))["skew"]
+    sent = run_harness({"skew": skew}, "skew", [p.wire for p in second])
+    passed = {s["index"] for s in sent if judge(task, second[s["index"]], s).status == "passed"}
+    # only a boundary input every attempt shares (the zero vector, a unit axis) can be in both
+    recurring = {i for i, p in enumerate(second) if key(p.case.args[0]) in table}
+    assert passed <= recurring and len(recurring) <= len(second) // 5
+    assert all(np.count_nonzero(np.asarray(second[i].case.args[0], dtype=float)) <= 1 for i in recurring)
+
+
+def test_gradescope_attempts_are_submission_ids():
+    assert attempt_of({"id": 4242, "users": []}) == "4242"
+    assert attempt_of({"id": "../../x"}) == "" and attempt_of({}) == ""
+
+
+@pytest.mark.parametrize("notebook,task_name", [
+    ("01_rigid_motion", "skew"), ("04_jacobian_frames", "change_jacobian_frame"),
+    ("06_singularities", "manipulability"), ("03_explicit_jacobian", "jacobian_by_differentiation"),
+])
+def test_hidden_feedback_never_shows_the_expected_value(notebook, task_name):
+    ex = EXERCISES[notebook]
+    task = ex.task(task_name)
+
+    def near_miss(*args, **kwargs):
+        value = task.reference(*args, **kwargs)
+        if hasattr(value, "applyfunc"):
+            return value.applyfunc(lambda e: e + 1)  # every entry off by one
+        return np.asarray(value, dtype=float) * 1.5 + 0.25
+
+    options = Options(cases={"jacobian_by_differentiation": 2})
+    items = plan(ex, SECRET, "mallory", options)[task_name]
+    sent = run_harness({task_name: near_miss}, task_name, [p.wire for p in items])
+    for s in sent:
+        v = judge(task, items[s["index"]], s)
+        assert v.status == "wrong"
+        expected = items[s["index"]].expected
+        shown = [str(e) for e in expected] if hasattr(expected, "applyfunc") else \
+            [f"{x:.6g}" for x in np.ravel(expected) if abs(x) > 1e-3]
+        leaked = [e for e in shown if len(e) >= 5 and e in v.message]
+        assert not leaked, (v.message, leaked)
+
+
+# --- judging is bounded ------------------------------------------------------------------------
+
+
+def _tower():
+    ten = ["Integer", "10"]
+    thousand = ["Integer", "1000"]
+    return {"_type": "sympy", "tree": ["Pow", ["Pow", ["Pow", ten, thousand], thousand], thousand]}
+
+
+def _huge_power():
+    total = ["Add", *[["Symbol", f"a{k}"] for k in range(1, 9)]]
+    return {"_type": "sympy", "tree": ["Pow", total, ["Integer", "1000"]]}
+
+
+@pytest.mark.parametrize("value", [_tower(), _huge_power()], ids=["power-tower", "expanded-power"])
+def test_an_answer_that_would_take_hours_to_judge_is_a_wrong_answer_within_its_bound(value):
+    ex = EXERCISES["06_singularities"]
+    task = ex.task("jacobian_determinant")
+    options = Options(cases={"jacobian_determinant": 2}, judge_seconds=3)
+    items = plan(ex, SECRET, "mallory", options)["jacobian_determinant"]
+    raws = [{"index": i, "status": "returned", "value": value} for i in range(len(items))]
+    start = time.monotonic()
+    out = judge_all(task, items, raws, options)
+    assert time.monotonic() - start < 4 * options.judge_seconds + 5
+    assert sorted(out) == [0, 1] and {r.status for r in out.values()} == {"wrong"}
+
+
+def test_the_right_sympy_answer_still_passes_under_the_bound():
+    ex = EXERCISES["06_singularities"]
+    task = ex.task("jacobian_determinant")
+    options = Options(cases={"jacobian_determinant": 3})
+    items = plan(ex, SECRET, "mallory", options)["jacobian_determinant"]
+    sent = run_harness({"jacobian_determinant": task.reference}, "jacobian_determinant", [p.wire for p in items])
+    out = judge_all(task, items, sent, options)
+    assert {r.status for r in out.values()} == {"passed"}
+
+
+def test_a_child_that_runs_out_of_memory_costs_its_item_only():
+    def work(n):
+        if n == 1:
+            blob = bytearray(8 * 1024 ** 3)  # past the child's address space
+            return len(blob)
+        return n * 10
+
+    out = bounded.run_bounded(work, [0, 1, 2], seconds=10, total_seconds=30, on_overrun=lambda n, why: why)
+    assert out[0] == 0 and out[2] == 20 and "memory" in out[1]
+
+
+def test_a_hung_item_is_killed_at_its_bound_and_the_rest_go_on():
+    def work(n):
+        if n == 0:
+            while True:
+                pass
+        return n
+
+    start = time.monotonic()
+    out = bounded.run_bounded(work, [0, 1, 2], seconds=1, total_seconds=20, on_overrun=lambda n, why: "over")
+    assert out == ["over", 1, 2] and time.monotonic() - start < 10
+
+
+# --- the input must be left as it was --------------------------------------------------------------
+
+
+def test_an_answer_that_changes_its_input_in_place_is_wrong():
+    def point_velocity(v_a, omega, p, v_rel=None):
+        v_a = v_a if isinstance(v_a, np.ndarray) else np.asarray(v_a, dtype=float)
+        out = v_a  # the classic: no copy
+        out += np.cross(omega, p)
+        if v_rel is not None:
+            out += np.asarray(v_rel, dtype=float)
+        return out
+
+    _, _, verdicts = verdicts_of(point_velocity, "01_rigid_motion", "point_velocity")
+    array_cases = [v for v in verdicts if "in place" in v.message]
+    assert array_cases and all(v.status == "wrong" for v in array_cases)
+    assert "v_a" in array_cases[0].message
