@@ -240,12 +240,12 @@ def _differ(eprog, gprog, ranges, seed, points, rtol, atol, digits):
     checked = [0] * n
     wrong = {}
     where = None
-    rng, rng_others = _rng(seed), _rng(seed, 2)
+    rng, rng_others, rng_tail = _rng(seed), _rng(seed, 2), _rng(seed, 3)
     with mpmath.workdps(digits):
         rtol_, atol_ = mpmath.mpf(rtol), mpmath.mpf(atol)
         for _ in range(4 * points):
             drawn = zip([*names, *others], [*_draw(rng, names, ranges), *_draw(rng_others, others, {})])
-            p = {name: mpmath.mpf(float(x)) for name, x in drawn}
+            p = {name: _off_the_grid(x, rng_tail) for name, x in drawn}
             ev, gv = eprog.mp(p), gprog.mp(p)
             for j in range(n):
                 if j in wrong or ev[j] is None:
@@ -261,6 +261,15 @@ def _differ(eprog, gprog, ranges, seed, points, rtol, atol, digits):
             if all(j in wrong or checked[j] >= points for j in range(n)):
                 break
     return wrong, checked, where
+
+
+def _off_the_grid(x, rng):
+    """``x`` as an mpmath number with digits beyond a double's, from the seed: a test point is then
+    no binary fraction, so that ``sin(2**60 * pi * q)`` is not zero at every point drawn."""
+    import mpmath
+
+    tail = mpmath.mpf(int(rng.integers(1, 2**40))) / mpmath.mpf(int(rng.integers(2**40, 2**41)) | 1)
+    return mpmath.mpf(float(x)) + tail * mpmath.mpf(10) ** -20
 
 
 def _depends(prog, point, stray, seed, rtol, atol, digits):
@@ -389,8 +398,11 @@ def zero_sets(expected, got, rel=ZERO_REL, *, seed=SEED, reveal=True, max_nodes=
                 bad = np.nonzero(~(d <= 1e-6 * scale))[0]
                 if len(bad):
                     p = zeros[bad[0]]
-                    how = "where J is not singular" if not reveal else f"but det J = {d[bad[0]]:.3g} there"
-                    return False, f"adds a set that is not singular: {_short(g)} = 0 at {at(p)}, {how}"
+                    if not reveal:  # the point would give away the test configuration it was found from
+                        return False, (f"adds a set that is not singular: {_short(g)} = 0 at configurations "
+                                       "where J is not singular")
+                    return False, (f"adds a set that is not singular: {_short(g)} = 0 at {at(p)}, "
+                                   f"but det J = {d[bad[0]]:.3g} there")
     except _Refused as exc:
         return False, str(exc)
     return True, "ok"

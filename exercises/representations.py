@@ -63,10 +63,18 @@ def _singular_hidden(rng, k):
     n_singular = k // 2 + int(k % 2 == 1 and rng.random() < 0.5)
     plan = [SINGULAR_KINDS[j % len(SINGULAR_KINDS)] for j in range(n_singular)]
     plan += [REGULAR_KINDS[j % len(REGULAR_KINDS)] for j in range(k - n_singular)]
-    return [_singular_case(rng, plan[i]) for i in rng.permutation(k)]
+    plan = [plan[i] for i in rng.permutation(k)]
+    # each family's singular values in turn (ZYZ: 0, pi; ZYX: pi/2, -pi/2) for the cases at or near
+    # one, so that both branches come up
+    count = {f: sum(kd.startswith(f + "-") and not kd.endswith("-regular") for kd in plan) for f in _BRANCHES}
+    branches = {f: iter(dealt(rng, (0, 1), count[f])) for f in _BRANCHES}
+    return [_singular_case(rng, kind, branches) for kind in plan]
 
 
-def _singular_case(rng, plan_kind: str) -> Case:
+_BRANCHES = {"zyz": (0.0, math.pi), "zyx": (math.pi / 2, -math.pi / 2)}
+
+
+def _singular_case(rng, plan_kind: str, branches: dict) -> Case:
     family, _, how = plan_kind.partition("-")
     kind = {"zyz": "euler_zyz", "zyx": "euler_zyx"}.get(family, family)
     singular = how in ("exact", "hair")
@@ -78,6 +86,7 @@ def _singular_case(rng, plan_kind: str) -> Case:
         label = kind
     else:
         x = random_rotation_coordinates(rng, kind, singular=True)
+        x[1] = _BRANCHES[family][next(branches[family])]
         label = f"{kind} at a representation singularity"
         if how != "exact":
             lo, hi = _OFFSETS[how]

@@ -183,9 +183,9 @@ def _numeric_jacobian(rng, source: str, singular: bool, families) -> tuple[np.nd
 #:   1e-3 to 1e-1 times the tolerance with every singular value far above it.
 SINGULAR_VALUE_KINDS = {
     True: ("family", "below-tol-large-kw", "below-default", "large-det", "robot", "matrix", "below-tol-large-pos",
-           "below-tol-small-kw", "family", "below-tol-small-pos"),
+           "below-tol-small-kw", "spread-small", "below-tol-small-pos", "family"),
     False: ("family", "above-default", "small-det", "above-tol-small-kw", "above-tol-large-pos", "robot", "matrix",
-            "above-tol-large-kw", "family", "above-tol-small-pos"),
+            "above-tol-large-kw", "spread-large", "above-tol-small-pos", "family"),
 }
 
 
@@ -246,6 +246,19 @@ def _boundary_jacobian(rng, kind: str):
         target = math.log10(default) + rng.uniform(1.0, 3.0) - math.log10(s[0])
         s[1:] = 10.0 ** (logs - logs.mean() + target / (m - 1))
         what = "below tol although |det J| is not small"
+    elif kind == "spread-small":
+        # every singular value small, the smallest below tol: J J^T's condition number is modest
+        # (a test relative to the largest singular value, or to cond(J), calls it regular)
+        s = 10.0 ** rng.uniform(-3.0, -2.0, size=m)
+        s[0] = 10.0 ** rng.uniform(-9.7, -9.3)
+        what = "below tol, and so are the others nearly"
+    elif kind == "spread-large":
+        # the smallest singular value well above tol, the largest huge: cond(J) beyond 1 / tol
+        # (a test relative to the largest singular value calls it singular)
+        s = 10.0 ** rng.uniform(-2.0, 7.0, size=m)
+        s[0] = 10.0 ** rng.uniform(-3.0, -2.0)
+        s[-1] = 10.0 ** rng.uniform(7.0, 8.0)
+        what = "well above tol, the largest huge"
     else:  # small-det: every singular value scaled by c, so that |det J| = tol * 10^-(1..3)
         c = (default * 10.0 ** -rng.uniform(1.0, 3.0) / np.prod(s)) ** (1.0 / m)
         s = c * s

@@ -108,6 +108,8 @@ def _ndarray(value: dict) -> np.ndarray:
             if x not in ("nan", "inf", "-inf"):
                 raise DecodeError("ndarray with non-numeric data")
             x = float(x)
+        if isinstance(x, int) and abs(x) > 10**MAX_DIGITS:
+            raise DecodeError("ndarray with an integer too large")
         out[i] = float(x)
     return out.reshape(shape)
 
@@ -208,9 +210,9 @@ def cheap_to_judge(value: Any) -> bool:
 
     SymPy evaluates numbers exactly as it builds an expression: ``((10**1000)**1000)**1000`` is
     computed digit by digit, in C, beyond any signal's reach. A value is cheap when it has few
-    nodes, few digits in its number literals, and raises only a literal number to a power, by a
-    small exponent. The right answers of the course are all cheap; the grader judges the rest
-    under a bound (``bounded.py``).
+    nodes, few digits in its number literals, and only small literal exponents, whose product
+    along any chain of powers of powers stays small (``sqrt(x**2 + y**2)``: 2 x 1/2). The right
+    answers of the course are all cheap; the grader judges the rest under a bound (``bounded.py``).
 
     Examples
     --------
@@ -218,6 +220,9 @@ def cheap_to_judge(value: Any) -> bool:
     True
     >>> tower = ["Pow", ["Pow", ["Integer", "10"], ["Integer", "1000"]], ["Integer", "1000"]]
     >>> cheap_to_judge({"_type": "sympy", "tree": tower})
+    False
+    >>> ten = ["Add", ["Integer", "10"], ["Symbol", "q1"], ["Mul", ["Integer", "-1"], ["Symbol", "q1"]]]
+    >>> cheap_to_judge({"_type": "sympy", "tree": ["Pow", ["Pow", ten, ["Integer", "9"]], ["Integer", "9"]]})
     False
     """
     budget = {"nodes": CHEAP_NODES, "digits": CHEAP_DIGITS}
@@ -236,6 +241,8 @@ def _cheap(value: Any, budget: dict, depth: int) -> bool:
     if isinstance(value, dict):
         if value.get("_type") == "sympy":
             return _cheap_tree(value.get("tree"), budget, depth + 1)
+        if value.get("_type") == "ndarray":
+            return True  # numbers only, at most the capped size of a result: cheap whatever they are
         return all(_cheap(v, budget, depth + 1) for v in value.values() if isinstance(v, (list, dict)))
     return True
 
@@ -250,19 +257,20 @@ def _cheap_tree(tree: Any, budget: dict, depth: int) -> bool:
         return budget["digits"] >= 0
     if head == "Matrix":
         return all(_cheap_tree(a, budget, depth + 1) for a in args[2:])
-    if head == "Pow" and len(args) == 2 and not _has_symbol(args[0], 0):
-        base, exponent = args
-        if not (isinstance(base, list) and base[:1] in (["Integer"], ["Rational"], ["Float"], ["pi"], ["E"])):
-            return False  # a power of a computed number: computed exactly, at any cost
-        if not _small_exponent(exponent):
+    if head == "Pow":
+        # whatever its base looks like (``10 + q1 - q1`` is the number 10 once built), a power is
+        # cheap only with a small literal exponent, and powers of powers only up to a small total
+        if len(args) != 2 or not _small_exponent(args[1]):
             return False
+        power = budget.get("power", 1) * max(abs(int(t)) for t in args[1][1:])
+        if power > CHEAP_EXPONENT:
+            return False
+        saved, budget["power"] = budget.get("power", 1), power
+        try:
+            return _cheap_tree(args[0], budget, depth + 1)
+        finally:
+            budget["power"] = saved
     return all(_cheap_tree(a, budget, depth + 1) for a in args if isinstance(a, list))
-
-
-def _has_symbol(tree: Any, depth: int) -> bool:
-    if not isinstance(tree, list) or not tree or depth > MAX_DEPTH:
-        return False
-    return tree[0] == "Symbol" or any(_has_symbol(a, depth + 1) for a in tree[1:])
 
 
 def _small_exponent(tree: Any) -> bool:

@@ -288,7 +288,9 @@ class Session:
         if self._starts == 0:
             self.warm = warm_kernels.parent_for(self.options)
         uid = sandbox.kernel_uid() if self.isolation.unprivileged_user else None
-        self._uid = uid
+        # with a PID namespace of its own, everything the kernel started dies with it; without, its
+        # user's processes are killed when it stops
+        self._uid = uid if not self.isolation.processes else None
         ipcdir = self._prepare_folders(uid)
         self._starts += 1
         connection_file = ipcdir / "connection.json"
@@ -340,7 +342,7 @@ class Session:
             except Exception:  # noqa: BLE001 - a kernel that is already gone is stopped
                 pass
         self.client = None
-        if self._uid is not None:  # and whatever the kernel left running, as its user
+        if self._uid is not None:  # and whatever the kernel left running, as its user (no PID namespace)
             sandbox.end_user_processes(self._uid)
 
     def close(self) -> None:
@@ -525,9 +527,10 @@ def _results(cell) -> list[dict]:
             if isinstance(payload, str):
                 try:
                     payload = json.loads(payload)
-                except ValueError:
+                except (ValueError, RecursionError):  # a forged result nested too deep to parse
                     continue
-            if isinstance(payload, dict) and isinstance(payload.get("index"), int):
+            if isinstance(payload, dict) and isinstance(payload.get("index"), int) \
+                    and not isinstance(payload.get("index"), bool):
                 out.append(payload)
     # keep the first result per index, in order
     seen, ordered = set(), []

@@ -110,7 +110,14 @@ def __jgrade_install(mime, max_bytes, call_timeout):
             return type(a) is type(b) and len(a) == len(b) and all(_same(x, y, depth + 1) for x, y in zip(a, b))
         if isinstance(b, dict):
             return isinstance(a, dict) and a.keys() == b.keys() and all(_same(a[k], b[k], depth + 1) for k in b)
-        return True  # numbers, strings and SymPy objects cannot be changed in place
+        if isinstance(b, (int, float)) and not isinstance(b, bool):  # a list's entry, say
+            return isinstance(a, (int, float)) and (a == b or (a != a and b != b))
+        if hasattr(b, "shape") and hasattr(b, "applyfunc"):  # a SymPy Matrix, which is mutable
+            try:
+                return a.shape == b.shape and bool(a == b)
+            except Exception:  # noqa: BLE001
+                return False
+        return True  # strings and SymPy expressions cannot be changed in place
 
     def _changed(func, args, kwargs, before):
         """The names of the arguments the call changed in place."""

@@ -164,6 +164,8 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
         value = codec.decode(raw.get("value"))
     except codec.DecodeError as exc:
         return CaseResult(index, "bad_output", f"the returned value cannot be read: {exc}")
+    except Exception as exc:  # noqa: BLE001 - whatever a hostile value makes the decoder raise is a bad value
+        return CaseResult(index, "bad_output", f"the returned value cannot be read ({type(exc).__name__})")
     if isinstance(value, codec.Unsupported) or _holds_unsupported(value):
         return CaseResult(index, "bad_output", f"returned a value of an unsupported type ({_unsupported_name(value)})")
     knobs = {**task.compare_options, "seed": planned.seed}
@@ -318,6 +320,9 @@ class _TaskCalls:
             raws, lost = self.session.call(self.task.name, [p.wire for p in self.items], first), None
         except KernelLost as exc:
             raws, lost = getattr(exc, "results", []), exc
+        except Exception:  # noqa: BLE001 - something the kernel sent broke the call: a kernel to replace
+            raws, lost = [{"index": first, "status": "bad_output",
+                           "message": "the kernel sent something that cannot be read"}], KernelLost("bad_output")
         self.clock["calls"] = self.clock.get("calls", 0.0) + time.perf_counter() - start
         return raws, lost
 

@@ -142,6 +142,27 @@ def singular_tol_ignored(J, tol=1e-9):
     return bool(np.linalg.svd(J, compute_uv=False)[-1] < 1e-9)
 
 
+def singular_by_condition_number(J, tol=1e-9):
+    """A relative test (cond(J) beyond 1 / tol) where the contract says: smallest singular value < tol."""
+    J = np.asarray(J, dtype=float)
+    return bool(np.linalg.cond(J) > 1 / tol)
+
+
+def singular_relative_to_largest(J, tol=1e-9):
+    s = np.linalg.svd(np.asarray(J, dtype=float), compute_uv=False)
+    return bool(s[-1] < tol * s[0])
+
+
+def representation_one_branch_only(kind, x_r):
+    """Tests only beta = +pi/2 for ZYX and only beta = 0 for ZYZ: half the singular set."""
+    beta = _beta(x_r)
+    if kind == "euler_zyz":
+        return bool(abs(beta) < 1e-9)
+    if kind == "euler_zyx":
+        return bool(abs(beta - math.pi / 2) < 1e-9)
+    return False
+
+
 # 06 singular_conditions
 
 
@@ -179,6 +200,11 @@ MUTANTS = [
 MORE_MUTANTS = [
     ("jacobian_by_differentiation", jacobian_free_symbols),
     ("representation_singular", representation_isclose),
+    # a red team's: a relative criterion passed every student's cases (every J had its largest
+    # singular value near 1), and one branch of the Euler singularities passed some students'
+    ("is_singular", singular_by_condition_number),
+    ("is_singular", singular_relative_to_largest),
+    ("representation_singular", representation_one_branch_only),
 ]
 
 
@@ -247,7 +273,11 @@ def test_is_singular_cases_sit_on_the_intended_side_of_tol():
                 assert J.shape[0] == J.shape[1] and abs(np.linalg.det(J)) < tol / 5 and sigma_min > 5 * tol
             if "large-det" in case.tags:
                 assert J.shape[0] == J.shape[1] and abs(np.linalg.det(J)) > 5 * tol and sigma_min < tol / 1.5
-    assert len(kinds) == 18, kinds  # every kind of each answer (9 and 9) comes up
+            if "kind=spread-small" in case.tags:  # singular, though cond(J) is modest
+                assert sigma_min < tol / 1.5 and np.linalg.cond(J) < 1 / tol
+            if "kind=spread-large" in case.tags:  # regular, though cond(J) is beyond 1 / tol
+                assert sigma_min > 1e3 * tol and np.linalg.cond(J) > 1 / tol
+    assert len(kinds) == 20, kinds  # every kind of each answer (10 and 10) comes up
 
 
 def test_representation_cases_sit_on_the_intended_side_of_1e_9():

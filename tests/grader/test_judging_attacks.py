@@ -7,6 +7,7 @@ source sent into kernels), so values cross the same JSON boundary as in grading.
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 
@@ -250,3 +251,95 @@ def test_an_answer_that_changes_its_input_in_place_is_wrong():
     array_cases = [v for v in verdicts if "in place" in v.message]
     assert array_cases and all(v.status == "wrong" for v in array_cases)
     assert "v_a" in array_cases[0].message
+
+
+# --- a red team's attacks on the first version of these defences -------------------------------
+
+
+def _disguised_tower():
+    ten = ["Add", ["Integer", "10"], ["Symbol", "q1"], ["Mul", ["Integer", "-1"], ["Symbol", "q1"]]]
+    k = ["Integer", "1000"]
+    return {"_type": "sympy", "tree": ["Pow", ["Pow", ["Pow", ten, k], k], k]}
+
+
+def test_a_power_tower_disguised_behind_a_symbol_that_cancels_is_judged_under_the_bound():
+    test_an_answer_that_would_take_hours_to_judge_is_a_wrong_answer_within_its_bound(_disguised_tower())
+
+
+@pytest.mark.parametrize("value", [
+    {"_type": "ndarray", "shape": [1], "data": [10**400]},
+    {"_type": "ndarray", "shape": [2], "data": [1.0, 10**61]},
+])
+def test_a_number_too_large_for_a_float_is_a_bad_value_not_a_grader_failure(value):
+    ex = EXERCISES["01_rigid_motion"]
+    task = ex.task("skew")
+    items = plan(ex, SECRET, "mallory", Options(cases={"skew": 1}))["skew"]
+    v = judge(task, items[0], {"index": 0, "status": "returned", "value": value})
+    assert v.status == "bad_output"
+
+
+def test_a_forged_result_nested_too_deep_to_parse_is_ignored():
+    from grader.kernel import MIME, _results
+
+    cell = {"outputs": [{"output_type": "display_data", "data": {MIME: "[" * 100_000 + "]" * 100_000}},
+                        {"output_type": "display_data", "data": {MIME: json.dumps({"index": True, "status": "x"})}},
+                        {"output_type": "display_data", "data": {MIME: json.dumps({"index": 0, "status": "raised",
+                                                                                  "message": "m"})}}]}
+    assert _results(cell) == [{"index": 0, "status": "raised", "message": "m"}]
+
+
+def test_changing_a_list_entry_or_a_sympy_matrix_in_place_is_caught_too():
+    def point_velocity(v_a, omega, p, v_rel=None):
+        out = np.asarray(v_a, dtype=float) + np.cross(np.asarray(omega, float), np.asarray(p, float))
+        if v_rel is not None:
+            out = out + np.asarray(v_rel, dtype=float)
+        if isinstance(v_a, list):
+            v_a[0] = 999.0  # the list it was given, changed
+        return out
+
+    _, _, verdicts = verdicts_of(point_velocity, "01_rigid_motion", "point_velocity", student="oscar")
+    assert any("in place" in v.message for v in verdicts)
+
+    import sympy as sp
+
+    ex = EXERCISES["06_singularities"]
+    task = ex.task("jacobian_determinant")
+    items = plan(ex, SECRET, "mallory", Options(cases={"jacobian_determinant": 2}))["jacobian_determinant"]
+
+    def jacobian_determinant(J):
+        value = sp.Matrix(J).det()
+        J[0, 0] = 12345  # the Matrix it was given, changed
+        return value
+
+    sent = run_harness({"jacobian_determinant": jacobian_determinant}, "jacobian_determinant", [p.wire for p in items])
+    assert all(judge(task, items[s["index"]], s).status == "wrong" for s in sent)
+
+
+def test_a_hidden_zero_sets_message_gives_no_test_configuration_away():
+    import sympy as sp
+
+    ex = EXERCISES["06_singularities"]
+    task = ex.task("singular_conditions")
+    items = plan(ex, SECRET, "mallory", Options())["singular_conditions"]
+
+    def singular_conditions(J, q):
+        return [*task.reference(J, q), sp.Symbol(q[0].name) - sp.Rational(1, 3)]
+
+    sent = run_harness({"singular_conditions": singular_conditions}, "singular_conditions", [p.wire for p in items])
+    for s in sent:
+        v = judge(task, items[s["index"]], s)
+        points = items[s["index"]].expected["regular_points"] + items[s["index"]].expected["singular_points"]
+        shown = {f"{x:.6g}" for p in points for x in p}
+        assert not [x for x in shown if len(x) > 4 and x in v.message], v.message
+
+
+def test_padding_that_vanishes_on_binary_fractions_does_not_hide_a_difference():
+    """Test points were doubles: sin(2**60 * pi * q) is 0 at every one of them."""
+    import sympy as sp
+
+    from exercises.checks import compare
+
+    q1, q2 = sp.symbols("q1 q2")
+    right = sp.sin(q1) * q2
+    ok, _ = compare("sympy_equal", right, right + 5 * sp.sin(2**60 * sp.pi * q1), seed=99, reveal=False)
+    assert not ok

@@ -55,14 +55,19 @@ def build(nb, tmp_path, *, top=(), answers=None, name="01_rigid_motion.ipynb"):
 
 def grade(path, options=FAST):
     parent = warm.parent_for(options)  # a warm parent outlives submissions; its session folders must not
-    scratch = path.parent / "scratch"  # the grader's temporary folders go here, and must be gone after
-    scratch.mkdir()
+    # the grader's temporary folders go here, and must be gone after (a short path: a kernel's
+    # sockets live there, and a Unix socket's path may not exceed about 100 bytes)
+    scratch = Path(tempfile.mkdtemp(prefix="jg-", dir="/tmp"))
+    scratch.chmod(0o755)
     saved, tempfile.tempdir = tempfile.tempdir, str(scratch)
     try:
         r = grade_notebook(path, "mallory", b"k" * 32, options)
     finally:
         tempfile.tempdir = saved
-    assert os.listdir(scratch) == [], "work folders left behind"
+    try:
+        assert os.listdir(scratch) == [], "work folders left behind"
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
     if parent is not None:
         assert os.listdir(parent.sessions) == [], "session folders left behind"
     if r.get("run", {}).get("isolation", {}).get("unprivileged_user"):
@@ -380,11 +385,6 @@ def test_a_daemon_does_not_outlive_its_kernel_even_without_the_sandbox(solved, t
               "            time.sleep(1)\n"
               "    os._exit(0)\n"
               "time.sleep(0.2)")
-    outside = Path(tempfile.mkdtemp(prefix="jgrade-test-"))  # pytest's own folders are root's only
-    try:
-        outside.chmod(0o755)
-        r = grade(build(solved, outside, top=[daemon]), FAST.with_(sandbox=False, warm_kernels=False))
-    finally:
-        shutil.rmtree(outside, ignore_errors=True)
+    r = grade(build(solved, tmp_path, top=[daemon]), FAST.with_(sandbox=False, warm_kernels=False))
     assert r["run"]["isolation"]["unprivileged_user"] and not r["run"]["isolation"]["filesystem"]
     assert scores(r) == FULL  # and grade() checked that no process of the kernel's user is left
