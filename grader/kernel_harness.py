@@ -121,13 +121,15 @@ def __jgrade_install(mime, max_bytes, call_timeout):
 
     def _changed(func, args, kwargs, before):
         """The names of the arguments the call changed in place."""
+        moved = [k for k, (a, b) in enumerate(zip(args, before[0])) if not _same(a, b)]
+        named = [k for k in kwargs if not _same(kwargs[k], before[1].get(k))]
+        if not moved:
+            return named
         try:
             names = list(inspect.signature(func).parameters)
         except Exception:  # noqa: BLE001
             names = []
-        out = [names[k] if k < len(names) else f"argument {k + 1}"
-               for k, (a, b) in enumerate(zip(args, before[0])) if not _same(a, b)]
-        return out + [k for k in kwargs if not _same(kwargs[k], before[1].get(k))]
+        return [names[k] if k < len(names) else f"argument {k + 1}" for k in moved] + named
 
     def _send(payload):
         _publish(data={mime: payload}, metadata={})
