@@ -60,6 +60,8 @@ class RunLog:
     output_dropped: bool = False
     #: cells not run because the run had spent its budget (``Options.notebook_seconds``)
     cells_over_budget: list[int] = field(default_factory=list)
+    #: the kernel's processes together passed the memory limit and were killed
+    memory_killed: bool = False
 
 
 class SandboxKernelManager(AsyncKernelManager):
@@ -253,6 +255,7 @@ class Session:
         self.warm: warm_kernels.WarmParent | None = None
         self._starts = 0
         self._uid: int | None = None
+        self._watchdog: sandbox.MemoryWatchdog | None = None
 
     # --- lifecycle -------------------------------------------------------------------------
 
@@ -332,10 +335,16 @@ class Session:
         self.client.start_new_kernel(cwd=str(self.workdir), env=env, stdout=subprocess.DEVNULL,
                                      stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
         self.client.start_new_kernel_client()
+        if uid is not None and self.options.memory_mib:  # the whole tree's memory, not each process's alone
+            self._watchdog = sandbox.MemoryWatchdog(uid, self.options.memory_mib * 1024 * 1024)
         self._call = None
         self._install_harness()
 
     def stop(self) -> None:
+        if self._watchdog is not None:
+            self._watchdog.stop()
+            self.log.memory_killed |= self._watchdog.tripped
+            self._watchdog = None
         if self.client is not None and self.client.km is not None:
             try:
                 self.client._cleanup_kernel()

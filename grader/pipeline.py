@@ -257,6 +257,7 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
                    "cells_skipped_over_budget": session.log.cells_over_budget,
                    "restarts": session.log.restarts,
                    "output_dropped": session.log.output_dropped,
+                   "killed_for_memory": session.log.memory_killed,
                    "isolation": session.isolation.summary() if session.isolation else None,
                    "limits": limits(options)}
     return base  # no timings in the result: a regrade must be byte-identical

@@ -232,6 +232,70 @@ def end_user_processes(uid: int) -> None:
     os.waitpid(pid, 0)
 
 
+def user_resident_bytes(uid: int) -> int:
+    """Resident memory of every process of ``uid`` together (``/proc``; 0 where it cannot be read)."""
+    total = 0
+    page = os.sysconf("SC_PAGE_SIZE")
+    try:
+        pids = [name for name in os.listdir("/proc") if name.isdigit()]
+    except OSError:
+        return 0
+    for pid in pids:
+        try:
+            if os.stat(f"/proc/{pid}").st_uid != uid:
+                continue
+            with open(f"/proc/{pid}/statm") as f:
+                total += int(f.read().split()[1]) * page
+        except (OSError, ValueError, IndexError):
+            continue  # gone meanwhile
+    return total
+
+
+class MemoryWatchdog:
+    """The memory limit of a kernel's whole process tree, where no cgroup holds it: every
+    ``interval`` seconds the resident memory of all the processes of the kernel's user is summed,
+    and past ``limit_bytes`` they are all killed (the kernel with them: the grader then sees a
+    kernel that died, restarts it and goes on). rlimits bound each process alone; a kernel that
+    starts four processes of 1.8 GiB each is held by this.
+    """
+
+    def __init__(self, uid: int, limit_bytes: int, interval: float = 0.5):
+        import threading
+
+        self.uid, self.limit, self.interval = uid, limit_bytes, interval
+        self.tripped = False
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, name="jgrade-memory", daemon=True)
+        self._thread.start()
+
+    def _watch(self) -> None:
+        while not self._stop.wait(self.interval):
+            if user_resident_bytes(self.uid) > self.limit:
+                self.tripped = True
+                _kill_user_from_here(self.uid)
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5)
+
+
+def _kill_user_from_here(uid: int) -> None:
+    """SIGKILL to every process of ``uid`` (as root, from any thread: no fork)."""
+    for _ in range(3):
+        found = False
+        for name in os.listdir("/proc"):
+            if not name.isdigit():
+                continue
+            try:
+                if os.stat(f"/proc/{name}").st_uid == uid:
+                    os.kill(int(name), signal.SIGKILL)
+                    found = True
+            except OSError:
+                continue
+        if not found:
+            return
+
+
 def kernel_env() -> dict[str, str]:
     """The whole environment of a kernel: nothing of the grader's own leaks in."""
     return {

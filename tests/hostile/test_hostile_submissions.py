@@ -388,3 +388,16 @@ def test_a_daemon_does_not_outlive_its_kernel_even_without_the_sandbox(solved, t
     r = grade(build(solved, tmp_path, top=[daemon]), FAST.with_(sandbox=False, warm_kernels=False))
     assert r["run"]["isolation"]["unprivileged_user"] and not r["run"]["isolation"]["filesystem"]
     assert scores(r) == FULL  # and grade() checked that no process of the kernel's user is left
+
+
+def test_processes_that_together_pass_the_memory_limit_are_killed(solved, tmp_path):
+    """Each process keeps under its own address-space limit; together they pass the kernel's."""
+    if os.geteuid() != 0:
+        pytest.skip("the kernel's own user needs a grader running as root")
+    hogs = ("import subprocess, sys, time\n"
+            "hogs = [subprocess.Popen([sys.executable, '-c', \"x = b'x' * 450_000_000\\nimport time\\ntime.sleep(60)\"])"
+            " for _ in range(6)]\n"
+            "time.sleep(6)")
+    r = grade(build(solved, tmp_path, top=[hogs]))
+    assert r["run"]["killed_for_memory"] is True and r["run"]["restarts"] >= 1
+    assert scores(r) == FULL  # the cell that did it is skipped on the rerun
