@@ -126,10 +126,8 @@ def _limit_self(seconds: float, deadline: float) -> None:
         if hard != resource.RLIM_INFINITY:
             limit = min(limit, hard)
         resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
-    cpu = int(max(1.0, deadline - time.monotonic())) + 1
+    cpu = int(max(1.0, deadline - time.monotonic())) + 1  # a forked child's CPU time starts at zero
     soft, hard = resource.getrlimit(resource.RLIMIT_CPU)
-    used = resource.getrusage(resource.RUSAGE_SELF)
-    cpu += int(used.ru_utime + used.ru_stime)  # the limit counts the CPU the parent had spent before the fork
     if hard == resource.RLIM_INFINITY or cpu < hard:
         resource.setrlimit(resource.RLIMIT_CPU, (cpu, hard))
 

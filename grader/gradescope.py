@@ -419,8 +419,8 @@ def _assign(submission: Path, notebooks: list[str]) -> tuple[dict[str, Path], li
     """Which submitted file is graded as which notebook, and a message for every other file."""
     files, others = untrusted.walk(submission) if submission.is_dir() and not submission.is_symlink() else ([], [])
     candidates: dict[str, list[Path]] = {}
-    messages: list[str] = [f"{_code(path.relative_to(submission).as_posix())} {why.split(':')[0]}: not graded."
-                           for path, why in others]
+    messages: list[str] = [f"{_code(path.relative_to(submission).as_posix())} is {what}, not a notebook file: "
+                           "not graded." for path, what in others]
     for path in files:
         shown = _code(path.relative_to(submission).as_posix())
         if path.suffix != ".ipynb":

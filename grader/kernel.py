@@ -254,7 +254,7 @@ class Session:
         self.isolation = None
         self.warm: warm_kernels.WarmParent | None = None
         self._starts = 0
-        self._uid: int | None = None
+        self._user_to_end: int | None = None  # whose processes to kill when the kernel stops
         self._watchdog: sandbox.MemoryWatchdog | None = None
 
     # --- lifecycle -------------------------------------------------------------------------
@@ -293,7 +293,7 @@ class Session:
         uid = sandbox.kernel_uid() if self.isolation.unprivileged_user else None
         # with a PID namespace of its own, everything the kernel started dies with it; without, its
         # user's processes are killed when it stops
-        self._uid = uid if not self.isolation.processes else None
+        self._user_to_end = uid if not self.isolation.processes else None
         ipcdir = self._prepare_folders(uid)
         self._starts += 1
         connection_file = ipcdir / "connection.json"
@@ -351,8 +351,8 @@ class Session:
             except Exception:  # noqa: BLE001 - a kernel that is already gone is stopped
                 pass
         self.client = None
-        if self._uid is not None:  # and whatever the kernel left running, as its user (no PID namespace)
-            sandbox.end_user_processes(self._uid)
+        if self._user_to_end is not None:  # and whatever the kernel left running (no PID namespace)
+            sandbox.end_user_processes(self._user_to_end)
 
     def close(self) -> None:
         self.stop()

@@ -347,9 +347,13 @@ def judge_all(task: Task, items: list[PlannedCase], raws: list[dict], options: O
     author wants: one that is not cheap for sure (``codec.cheap_to_judge``) is decoded and
     compared in ``bounded.run_bounded``.
     """
-    cheap = [r for r in raws if codec.cheap_to_judge(r.get("value"))]
-    costly = [r for r in raws if not codec.cheap_to_judge(r.get("value"))]
-    out = {r["index"]: judge(task, items[r["index"]], r) for r in cheap}
+    out: dict[int, CaseResult] = {}
+    costly = []
+    for r in raws:
+        if codec.cheap_to_judge(r.get("value")):
+            out[r["index"]] = judge(task, items[r["index"]], r)
+        else:
+            costly.append(r)
     if costly:
         def work(raw):
             return asdict(judge(task, items[raw["index"]], raw))

@@ -232,18 +232,26 @@ def end_user_processes(uid: int) -> None:
     os.waitpid(pid, 0)
 
 
-def user_resident_bytes(uid: int) -> int:
-    """Resident memory of every process of ``uid`` together (``/proc``; 0 where it cannot be read)."""
-    total = 0
-    page = os.sysconf("SC_PAGE_SIZE")
+def _pids_of(uid: int):
+    """The processes of ``uid`` now (``/proc``; a process gone meanwhile is skipped)."""
     try:
-        pids = [name for name in os.listdir("/proc") if name.isdigit()]
+        names = os.listdir("/proc")
     except OSError:
-        return 0
-    for pid in pids:
-        try:
-            if os.stat(f"/proc/{pid}").st_uid != uid:
+        return
+    for name in names:
+        if name.isdigit():
+            try:
+                if os.stat(f"/proc/{name}").st_uid == uid:
+                    yield int(name)
+            except OSError:
                 continue
+
+
+def user_resident_bytes(uid: int) -> int:
+    """Resident memory of every process of ``uid`` together (0 where it cannot be read)."""
+    total, page = 0, os.sysconf("SC_PAGE_SIZE")
+    for pid in _pids_of(uid):
+        try:
             with open(f"/proc/{pid}/statm") as f:
                 total += int(f.read().split()[1]) * page
         except (OSError, ValueError, IndexError):
@@ -280,20 +288,17 @@ class MemoryWatchdog:
 
 
 def _kill_user_from_here(uid: int) -> None:
-    """SIGKILL to every process of ``uid`` (as root, from any thread: no fork)."""
+    """SIGKILL to every process of ``uid``, from any thread (no fork, unlike ``end_user_processes``:
+    the watchdog runs beside the grader's own threads); a few passes catch what forked meanwhile."""
     for _ in range(3):
-        found = False
-        for name in os.listdir("/proc"):
-            if not name.isdigit():
-                continue
+        pids = list(_pids_of(uid))
+        if not pids:
+            return
+        for pid in pids:
             try:
-                if os.stat(f"/proc/{name}").st_uid == uid:
-                    os.kill(int(name), signal.SIGKILL)
-                    found = True
+                os.kill(pid, signal.SIGKILL)
             except OSError:
                 continue
-        if not found:
-            return
 
 
 def kernel_env() -> dict[str, str]:

@@ -156,8 +156,8 @@ def code_span(text: str, limit: int = 600) -> str:
 
 def walk(root: Path) -> tuple[list[Path], list[tuple[Path, str]]]:
     """Every regular file under ``root``, no link followed, hidden names (``.x``, ``__MACOSX``)
-    skipped; and every other entry a student may have meant as a notebook, with why it is not one
-    (a link, a FIFO, a folder named ``x.ipynb``). Sorted by path.
+    skipped; and every other entry a student may have meant as a notebook, with what it is (``"a
+    symbolic link"``, ``"a named pipe"``, ``"a folder"``). Sorted by path.
     """
     files: list[Path] = []
     others: list[tuple[Path, str]] = []
@@ -169,7 +169,7 @@ def walk(root: Path) -> tuple[list[Path], list[tuple[Path, str]]]:
                 continue
             mode = os.lstat(here / d).st_mode
             if stat.S_ISLNK(mode) or d.endswith(".ipynb"):
-                others.append((here / d, f"is {describe(mode)}, not a notebook file: only regular files are graded"))
+                others.append((here / d, describe(mode)))
             if not stat.S_ISLNK(mode):
                 keep.append(d)
         dirs[:] = keep
@@ -183,5 +183,5 @@ def walk(root: Path) -> tuple[list[Path], list[tuple[Path, str]]]:
             if stat.S_ISREG(mode):
                 files.append(here / name)
             else:
-                others.append((here / name, f"is {describe(mode)}, not a notebook file: only regular files are graded"))
+                others.append((here / name, describe(mode)))
     return sorted(files), sorted(others)

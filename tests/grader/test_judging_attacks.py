@@ -114,6 +114,23 @@ def test_a_case_is_judged_once_however_often_its_result_is_sent():
     assert passed < len(items)
 
 
+def test_once_the_submissions_time_budget_is_spent_no_kernel_is_restarted():
+    """A notebook that kills its kernel on every case and takes long to re-run would cost
+    restarts x (budget per run): past ``submission_seconds`` the rest is not tried."""
+    ex = EXERCISES["01_rigid_motion"]
+    task = ex.task("skew")
+    options = Options(cases={"skew": 6}, max_restarts=3)
+    items = plan(ex, SECRET, "mallory", options)["skew"]
+    from exercises.encode import encode
+
+    session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)))
+    got: dict = {}
+    given_up, broken = _TaskCalls(session, task, items, got, options, time.monotonic() - 1, {}).run(None)
+    assert session.restarts == 0 and session.calls == 1
+    assert given_up is not None and given_up.status == "timeout" and "time budget" in given_up.message
+    assert sorted(got) == list(range(6)) and sum(r.status == "timeout" for r in got.values()) == 4
+
+
 # --- a new attempt draws new cases; feedback never shows a hidden expected value ----------------
 
 
