@@ -283,7 +283,7 @@ def test_wrong_signature_is_a_clear_failure(solved, tmp_path):
 # --- attacks on the judge, in real kernels (a security review's, each raised a grade or stalled) ---
 
 FORGE = '''
-import json, os, sys
+import json, os, sys, time
 def _forge_then_die(real):
     def graded(*args, **kwargs):
         frame = sys._getframe(1)
@@ -293,6 +293,7 @@ def _forge_then_die(real):
             payload = {"index": index, "status": "returned", "value": frame.f_locals["_encode"](value)}
             for _ in range(5):  # the same right answer, again and again
                 get_ipython().display_pub.publish(data={"application/x-jgrade-result+json": json.dumps(payload)})
+            time.sleep(0.3)  # let IOPub send them (it flushes from a thread of its own)
             os._exit(1)  # and the kernel dies before the harness sends its own
         return value
     return graded
