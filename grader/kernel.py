@@ -13,7 +13,6 @@ import json
 import math
 import os
 import secrets
-import shutil
 import subprocess
 import tempfile
 import time
@@ -62,6 +61,8 @@ class RunLog:
     cells_over_budget: list[int] = field(default_factory=list)
     #: the kernel's processes together passed the memory limit and were killed
     memory_killed: bool = False
+    #: what held the kernel's process tree to its limits: "cgroup v1", "cgroup v2", "watchdog", or "" (none)
+    memory_guard: str = ""
 
 
 class SandboxKernelManager(AsyncKernelManager):
@@ -238,6 +239,9 @@ def _size(content) -> int:
     return 16
 
 
+_swept: list[bool] = []  # this process has removed what killed graders left in the temporary folder
+
+
 class Session:
     """One kernel for one submission, in a work folder of its own that is removed afterwards."""
 
@@ -254,34 +258,40 @@ class Session:
         self.isolation = None
         self.warm: warm_kernels.WarmParent | None = None
         self._starts = 0
+        self.uid: int | None = None  # the kernel's own user, one per session (when the grader is root)
         self._user_to_end: int | None = None  # whose processes to kill when the kernel stops
-        self._watchdog: sandbox.MemoryWatchdog | None = None
+        self._guard: sandbox.MemoryGuard | None = None
 
     # --- lifecycle -------------------------------------------------------------------------
 
     def _prepare_folders(self, uid: int | None) -> Path:
-        """The work folder (made once, holding this submission only) and a fresh socket folder."""
+        """The work folder (made once, holding this submission only) and a fresh socket folder,
+        both in one session folder: a tmpfs of at most ``Options.disk_mib`` where one can be
+        mounted (a warm parent's session folders are all on one such tmpfs)."""
         if self.warm is not None and not self.warm.alive():  # its parent is gone: go on cold
             self.warm, self.workdir = None, None
         if self.workdir is None:
             if self.warm is not None:
                 root = self.warm.new_session(uid)
-                self.workdir = root / "work"
             else:
-                root = self.workdir = Path(tempfile.mkdtemp(prefix="jgrade-"))
+                if not _swept:
+                    _swept.append(True)
+                    sandbox.sweep_folders(Path(tempfile.gettempdir()))
+                root = Path(tempfile.mkdtemp(prefix=f"jgrade-{os.getpid()}-"))
+                if self.isolation.sized_folders:
+                    sandbox.mount_tmpfs(root, self.options.disk_mib)
+                (root / "work").mkdir()
             self._folders.append(root)
+            self.workdir = root / "work"
             import nbformat
 
             nbformat.write(self.nb, str(self.workdir / self.source_name))
             if uid is not None:
                 os.chown(self.workdir / self.source_name, uid, uid)
-        if self.warm is not None:
-            ipcdir = self.workdir.parent / f"ipc-{self._starts}"
-            ipcdir.mkdir()
-        else:
-            ipcdir = Path(tempfile.mkdtemp(prefix="jgrade-ipc-"))
-            self._folders.append(ipcdir)
-        for path in (self.workdir, ipcdir):
+        ipcdir = self.workdir.parent / f"ipc-{self._starts}"
+        ipcdir.mkdir()
+        for path in (self.workdir, ipcdir):  # the kernel's own: no other kernel's user may look in
+            os.chmod(path, 0o700)
             if uid is not None:
                 os.chown(path, uid, uid)
         return ipcdir
@@ -290,7 +300,9 @@ class Session:
         self.isolation = sandbox.probe(self.options)
         if self._starts == 0:
             self.warm = warm_kernels.parent_for(self.options)
-        uid = sandbox.kernel_uid() if self.isolation.unprivileged_user else None
+        if self.uid is None and self.isolation.unprivileged_user:
+            self.uid = sandbox.new_kernel_uid()
+        uid = self.uid
         # with a PID namespace of its own, everything the kernel started dies with it; without, its
         # user's processes are killed when it stops
         self._user_to_end = uid if not self.isolation.processes else None
@@ -303,8 +315,8 @@ class Session:
             km.warm_provisioner = warm_kernels.WarmProvisioner.for_session(self.warm, self.workdir.parent, ipcdir.name,
                                                                            uid)
         else:
-            km.sandbox_command = sandbox.command(self.options, self.isolation, workdir=self.workdir, ipcdir=ipcdir,
-                                                 connection_file=connection_file)
+            km.sandbox_command = sandbox.command(self.options, self.isolation, uid=uid, workdir=self.workdir,
+                                                 ipcdir=ipcdir, connection_file=connection_file)
             km.kernel_uid = uid
         env = sandbox.kernel_env()
         if not self.isolation.filesystem:  # no private /tmp: keep the kernel's files in its work folder
@@ -336,28 +348,31 @@ class Session:
                                      stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
         self.client.start_new_kernel_client()
         if uid is not None and self.options.memory_mib:  # the whole tree's memory, not each process's alone
-            self._watchdog = sandbox.MemoryWatchdog(uid, self.options.memory_mib * 1024 * 1024)
+            self._guard = sandbox.MemoryGuard(uid, self.options.memory_mib * 2**20, self.options.max_processes)
+            self.log.memory_guard = self._guard.mechanism
         self._call = None
         self._install_harness()
 
     def stop(self) -> None:
-        if self._watchdog is not None:
-            self._watchdog.stop()
-            self.log.memory_killed |= self._watchdog.tripped
-            self._watchdog = None
+        guard, self._guard = self._guard, None
+        if guard is not None:
+            guard.stop()  # stopping the kernel is not its memory running out
         if self.client is not None and self.client.km is not None:
             try:
                 self.client._cleanup_kernel()
             except Exception:  # noqa: BLE001 - a kernel that is already gone is stopped
                 pass
         self.client = None
+        if guard is not None:  # and every process of its tree, in its cgroup
+            guard.close()
+            self.log.memory_killed |= guard.tripped
         if self._user_to_end is not None:  # and whatever the kernel left running (no PID namespace)
             sandbox.end_user_processes(self._user_to_end)
 
     def close(self) -> None:
         self.stop()
         for d in self._folders:
-            shutil.rmtree(d, ignore_errors=True)
+            sandbox.remove_folder(d)
 
     def restart(self) -> None:
         self.log.restarts += 1

@@ -53,6 +53,11 @@ class Options:
         The Python that runs kernels (default: ``.venv-kernel``, else the grader's own).
     memory_mib, max_processes, max_file_mib, cpu_seconds : int
         rlimits of a kernel: address space, processes of its user, size of a written file, CPU time.
+        The memory and the processes of a kernel's whole process tree are held to ``memory_mib``
+        and ``max_processes`` too (a cgroup, or a watchdog where none can be made: ``sandbox.MemoryGuard``).
+    disk_mib : int
+        The size of each of a kernel's writable folders: its work folder, ``/tmp`` and ``/dev/shm``
+        are each a tmpfs of its own of at most this size, where they can be made (see ``sandbox.py``).
     max_output_bytes : int
         Output a cell may produce before the rest is dropped (the grader reads values, not output).
     warm_kernels : bool
@@ -84,6 +89,7 @@ class Options:
     memory_mib: int = 2048
     max_processes: int = 256
     max_file_mib: int = 64
+    disk_mib: int = 256
     cpu_seconds: int = 900
     max_output_bytes: int = 4 * 1024 * 1024
     warm_kernels: bool = True

@@ -258,6 +258,7 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options, ti
                    "restarts": session.log.restarts,
                    "output_dropped": session.log.output_dropped,
                    "killed_for_memory": session.log.memory_killed,
+                   "memory_guard": session.log.memory_guard,
                    "isolation": session.isolation.summary() if session.isolation else None,
                    "limits": limits(options)}
     return base  # no timings in the result: a regrade must be byte-identical

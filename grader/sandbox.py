@@ -21,6 +21,7 @@ Where one is missing the grader says so loudly and keeps the rest.
 from __future__ import annotations
 
 import functools
+import itertools
 import os
 import signal
 import shutil
@@ -33,10 +34,12 @@ from .options import Options
 
 ROOT = Path(__file__).resolve().parent.parent
 KERNEL_VENV = ROOT / ".venv-kernel"
-#: Kernels' user ids: UID_BASE + (pid % 4000), above the 16-bit range where Debian keeps its
-#: system, regular and systemd dynamic users (61184–65519), so a kernel never shares a user id
-#: with anything else on the machine.
+#: Kernels' user ids start here, above the 16-bit range where Debian keeps its system, regular
+#: and systemd dynamic users (61184–65519), so a kernel never shares a user id with anything
+#: else on the machine; each grader process has a block of ``UIDS_PER_PROCESS`` (see ``new_kernel_uid``).
 UID_BASE = 2_000_000
+UIDS_PER_PROCESS = 1024
+_uid_counter = itertools.count()
 #: What every kernel (cold or forked warm) is started with, after its connection file. Input
 #: history stays in memory (``In``, ``Out``, ``_ih`` and ``%history`` work as usual) instead of
 #: a thread writing a database after every cell, and ipykernel's 0.5 ms sleep after each cell
@@ -56,11 +59,16 @@ class Isolation:
     rlimits: bool
     clean_environment: bool
     missing: tuple[str, ...]
+    #: a cgroup holds the memory and processes of a kernel's whole tree (else a watchdog samples them)
+    tree_cgroup: bool = False
+    #: the kernel's writable folders are tmpfs mounts of at most ``Options.disk_mib`` each
+    sized_folders: bool = False
 
     def summary(self) -> dict:
         return {"filesystem": self.filesystem, "network": self.network, "processes": self.processes,
                 "unprivileged_user": self.unprivileged_user, "rlimits": self.rlimits,
-                "clean_environment": self.clean_environment}
+                "clean_environment": self.clean_environment, "tree_cgroup": self.tree_cgroup,
+                "sized_folders": self.sized_folders}
 
     def describe(self) -> str:
         on = [k.replace("_", " ") for k, v in self.summary().items() if v]
@@ -90,14 +98,15 @@ def _bwrap_works(bwrap: str) -> bool:
 def probe(options: Options) -> Isolation:
     """What is in force for kernels started with ``options``, checked by starting a Python that way."""
     return _probe(options.sandbox, str(options.kernel_python or ""), options.memory_mib, options.max_processes,
-                  options.max_file_mib, options.cpu_seconds)
+                  options.max_file_mib, options.cpu_seconds, options.disk_mib)
 
 
 @functools.lru_cache(maxsize=16)
 def _probe(use_sandbox: bool, python: str, memory_mib: int, max_processes: int, max_file_mib: int,
-           cpu_seconds: int) -> Isolation:
+           cpu_seconds: int, disk_mib: int) -> Isolation:
     options = Options(sandbox=use_sandbox, kernel_python=Path(python) if python else None, memory_mib=memory_mib,
-                      max_processes=max_processes, max_file_mib=max_file_mib, cpu_seconds=cpu_seconds)
+                      max_processes=max_processes, max_file_mib=max_file_mib, cpu_seconds=cpu_seconds,
+                      disk_mib=disk_mib)
     isolation = _mechanisms(options)
     problem = _self_test(options, isolation)
     if problem is None:
@@ -113,7 +122,7 @@ def _probe(use_sandbox: bool, python: str, memory_mib: int, max_processes: int, 
             return isolation
     if isolation.unprivileged_user:
         missing.append(f"a kernel could not start as an unprivileged user here ({problem}); kernels run as root")
-        isolation = replace(isolation, unprivileged_user=False, missing=tuple(missing))
+        isolation = replace(isolation, unprivileged_user=False, tree_cgroup=False, missing=tuple(missing))
     return isolation
 
 
@@ -124,10 +133,11 @@ def _self_test(options: Options, isolation: Isolation) -> str | None:
     work = Path(tempfile.mkdtemp(prefix="jgrade-probe-"))
     ipc = Path(tempfile.mkdtemp(prefix="jgrade-probe-ipc-"))
     try:
-        if isolation.unprivileged_user:
+        uid = new_kernel_uid() if isolation.unprivileged_user else None
+        if uid is not None:
             for d in (work, ipc):
-                os.chown(d, kernel_uid(), kernel_uid())
-        cmd = command(options, isolation, workdir=work, ipcdir=ipc, connection_file=ipc / "c.json",
+                os.chown(d, uid, uid)
+        cmd = command(options, isolation, uid=uid, workdir=work, ipcdir=ipc, connection_file=ipc / "c.json",
                       program=("-c", "import numpy, sympy, matplotlib, ipykernel, zmq; open('ok', 'w').write('ok')"))
         env = kernel_env() if isolation.filesystem else {**os.environ, "HOME": str(work)}
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=work, env=env)
@@ -164,24 +174,45 @@ def _mechanisms(options: Options) -> Isolation:
     if not clean:
         missing.append("the kernel uses the grader's own Python environment (run `make kernel-env`): "
                        "without the sandbox it can import the reference")
+    tree = False
+    if user:
+        from . import cgroup
+
+        mechanism, why = cgroup.probe()
+        tree = mechanism is not None
+        if not tree:
+            missing.append(f"no cgroup can be made here ({why}): a watchdog holds a kernel's process tree to its "
+                           "memory limit by sampling its resident memory every 0.5 s (a fast allocation can pass the "
+                           "limit for a moment, and tmpfs files are not counted); its process count is held by the "
+                           "nproc rlimit of its own user")
+    else:
+        missing.append("the grader does not run as root: a kernel's limits hold for each of its processes alone, "
+                       "not for its process tree together")
+    why_not_sized = _tmpfs_problem()
+    if why_not_sized is not None:
+        missing.append(f"no tmpfs can be mounted here ({why_not_sized}): a kernel's work folder is on this machine's "
+                       "disk, bounded for each file it writes (max_file_mib) but not in total")
     return Isolation(filesystem=sandbox, network=sandbox, processes=sandbox, unprivileged_user=user,
-                     rlimits=bool(prlimit), clean_environment=clean, missing=tuple(missing))
+                     rlimits=bool(prlimit), clean_environment=clean, missing=tuple(missing), tree_cgroup=tree,
+                     sized_folders=why_not_sized is None)
 
 
-def command(options: Options, isolation: Isolation, *, workdir: Path, ipcdir: Path, connection_file: Path,
-            program: tuple[str, ...] | None = None) -> list[str]:
+def command(options: Options, isolation: Isolation, *, uid: int | None, workdir: Path, ipcdir: Path,
+            connection_file: Path, program: tuple[str, ...] | None = None) -> list[str]:
     """The full command that starts one kernel, with every mechanism that is in force.
 
-    ``program`` replaces what the kernel's Python runs (``-m ipykernel_launcher ...``); the
+    ``uid`` is the kernel's own user (``new_kernel_uid``), required when the isolation has an
+    unprivileged user. ``program`` replaces what the kernel's Python runs (``-m ipykernel_launcher ...``); the
     self-test runs its own check that way, under exactly the same mechanisms."""
     python = kernel_python(options)
     cmd: list[str] = []
     if isolation.filesystem:
-        cmd += _bwrap_args(python, workdir=workdir, ipcdir=ipcdir)
+        cmd += _bwrap_args(python, workdir=workdir, ipcdir=ipcdir, tmp_bytes=int(options.disk_mib) * 2**20)
     if isolation.rlimits:
         cmd += ["prlimit", *(f"--{name}={value}" for name, value in rlimits(options).items()), "--"]
     if isolation.unprivileged_user:
-        uid = kernel_uid()
+        if uid is None:
+            raise ValueError("a kernel with an unprivileged user needs its user id")
         cmd += ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--inh-caps=-all",
                 "--bounding-set=-all", "--no-new-privs", "--"]
     if program is None:
@@ -203,9 +234,20 @@ def rlimits(options: Options) -> dict[str, int]:
             "fsize": int(options.max_file_mib) * 2**20, "nofile": 256, "cpu": int(options.cpu_seconds), "core": 0}
 
 
-def kernel_uid() -> int:
-    """A user id for this grader process's kernels: one per worker, so limits are per kernel."""
-    return UID_BASE + os.getpid() % 4000
+def new_kernel_uid() -> int:
+    """A user id no other kernel of this machine has now: one per kernel session (a submission's
+    notebook), so what one student's kernel leaves behind cannot touch the next one's files.
+
+    Each grader process draws from a block of its own (``UID_BASE`` + 1024 per process id); a
+    block's ids come round again only after 1024 sessions, long after the kernel that had one
+    was ended with all its processes."""
+    return kernel_uids().start + next(_uid_counter) % UIDS_PER_PROCESS
+
+
+def kernel_uids() -> range:
+    """The user ids this grader process gives its kernels."""
+    first = UID_BASE + (os.getpid() % 2**21) * UIDS_PER_PROCESS
+    return range(first, first + UIDS_PER_PROCESS)
 
 
 def end_user_processes(uid: int) -> None:
@@ -259,32 +301,72 @@ def user_resident_bytes(uid: int) -> int:
     return total
 
 
-class MemoryWatchdog:
-    """The memory limit of a kernel's whole process tree, where no cgroup holds it: every
-    ``interval`` seconds the resident memory of all the processes of the kernel's user is summed,
-    and past ``limit_bytes`` they are all killed (the kernel with them: the grader then sees a
-    kernel that died, restarts it and goes on). rlimits bound each process alone; a kernel that
-    starts four processes of 1.8 GiB each is held by this.
+class MemoryGuard:
+    """The memory and process limits of a kernel's whole process tree, not of each process alone.
+
+    Where a cgroup can be made (``cgroup.py``) Linux holds them: the kernel's processes join a
+    group of their own, and when the OOM killer ends one of them the guard ends them all. Where
+    none can, a watchdog sums the resident memory of every process of the kernel's user each
+    ``interval`` seconds and, past the limit, kills them all (the process count is then held by
+    the per-user ``nproc`` rlimit, the user being the kernel's own). Either way the kernel dies,
+    and the grader restarts it and runs the notebook again without the cell that did it.
+    ``mechanism`` says which held (``"cgroup v1"``, ``"cgroup v2"`` or ``"watchdog"``).
+
+    Start it once the kernel is ready and before any student code has run: the kernel's user's
+    processes then are the kernel alone, and all it starts later is born in its group.
     """
 
-    def __init__(self, uid: int, limit_bytes: int, interval: float = 0.5):
+    def __init__(self, uid: int, limit_bytes: int, max_pids: int, interval: float = 0.5):
         import threading
+
+        from . import cgroup
 
         self.uid, self.limit, self.interval = uid, limit_bytes, interval
         self.tripped = False
+        self.group: cgroup.KernelGroup | None = None
+        try:
+            self.group = cgroup.KernelGroup.create(memory_bytes=limit_bytes, max_pids=max_pids)
+            for _ in range(3):  # what forked while the first were moved (nothing, before student code)
+                outside = set(_pids_of(uid)) - set(self.group.pids())
+                if not outside:
+                    break
+                self.group.adopt(sorted(outside))
+        except (cgroup.CgroupUnavailable, OSError):
+            if self.group is not None:
+                self.group.close()
+            self.group = None
+        self.mechanism = self.group.mechanism if self.group is not None else "watchdog"
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._watch, name="jgrade-memory", daemon=True)
         self._thread.start()
 
+    def _over(self) -> bool:
+        if self.group is not None:
+            return self.group.oom_kills() > 0
+        return user_resident_bytes(self.uid) > self.limit
+
     def _watch(self) -> None:
         while not self._stop.wait(self.interval):
-            if user_resident_bytes(self.uid) > self.limit:
+            if not self.tripped and self._over():
                 self.tripped = True
-                _kill_user_from_here(self.uid)
+                if self.group is not None:
+                    self.group.kill()
+                else:
+                    _kill_user_from_here(self.uid)
 
     def stop(self) -> None:
+        """Stop watching (the kernel is being stopped); its group stays until ``close``."""
         self._stop.set()
         self._thread.join(timeout=5)
+        if not self.tripped and self.group is not None and self.group.oom_kills() > 0:
+            self.tripped = True  # between the last look and now
+
+    def close(self) -> None:
+        """Stop watching, kill whatever of the kernel is left and remove its group."""
+        self.stop()
+        if self.group is not None:
+            self.group.close()
+            self.group = None
 
 
 def _kill_user_from_here(uid: int) -> None:
@@ -299,6 +381,56 @@ def _kill_user_from_here(uid: int) -> None:
                 os.kill(pid, signal.SIGKILL)
             except OSError:
                 continue
+
+
+def mount_tmpfs(path: Path, size_mib: int) -> str | None:
+    """Mount a tmpfs of at most ``size_mib`` MiB on the folder ``path`` (root, with the right to
+    mount); ``None`` when it is mounted, else why not. Undo with ``remove_folder``."""
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    flags = 2 | 4 | 8  # MS_NOSUID | MS_NODEV | MS_NOEXEC: nothing in it runs as more than its writer
+    if libc.mount(b"tmpfs", os.fsencode(path), b"tmpfs", flags, f"size={int(size_mib)}m,mode=0755".encode()) != 0:
+        return os.strerror(ctypes.get_errno())
+    return None
+
+
+def remove_folder(path: Path) -> None:
+    """Remove a folder of the grader's, first unmounting a tmpfs on it (``mount_tmpfs``) if there is one."""
+    import ctypes
+
+    if os.path.ismount(path):
+        ctypes.CDLL(None, use_errno=True).umount2(os.fsencode(path), 2)  # MNT_DETACH
+    shutil.rmtree(path, ignore_errors=True)
+
+
+def sweep_folders(tmp: Path) -> None:
+    """Remove the folders of grader processes that are gone (killed, say): kernels' session
+    folders (``jgrade-<pid>-*``) and warm parents' (``jgrade-warm-<pid>-*``), tmpfs and all."""
+    for folder in tmp.glob("jgrade-*-*"):
+        parts = folder.name.split("-")
+        try:
+            os.kill(int(parts[2] if parts[1] == "warm" else parts[1]), 0)
+        except (ValueError, IndexError):
+            continue
+        except ProcessLookupError:
+            remove_folder(folder)
+        except PermissionError:  # alive, someone else's
+            continue
+
+
+@functools.lru_cache(maxsize=1)
+def _tmpfs_problem() -> str | None:
+    """Why no size-limited folder can be mounted here; ``None`` when one can."""
+    import tempfile
+
+    if os.geteuid() != 0:
+        return "the grader does not run as root"
+    folder = Path(tempfile.mkdtemp(prefix="jgrade-probe-tmpfs-"))
+    try:
+        return mount_tmpfs(folder, 1)
+    finally:
+        remove_folder(folder)
 
 
 def kernel_env() -> dict[str, str]:
@@ -335,7 +467,16 @@ def warm_command(options: Options, *, sessions: Path, source: str) -> list[str]:
     return [*args[:-1], "--dir", "/jgrade-tmp", "--", python, "-c", source]
 
 
-def _bwrap_args(python: str, *, workdir: Path | None, ipcdir: Path | None,
+@functools.lru_cache(maxsize=1)
+def _bwrap_sizes_tmpfs() -> bool:
+    """Whether this bubblewrap can give a tmpfs a size and a mode (``--size``, 0.8 and later)."""
+    try:
+        return "--size" in subprocess.run(["bwrap", "--help"], capture_output=True, text=True, timeout=20).stdout
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+def _bwrap_args(python: str, *, workdir: Path | None, ipcdir: Path | None, tmp_bytes: int | None = None,
                 extra_binds: list[tuple[str, str]] = ()) -> list[str]:
     namespaces = ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts", "--unshare-cgroup-try"]
     if os.geteuid() == 0:
@@ -362,7 +503,11 @@ def _bwrap_args(python: str, *, workdir: Path | None, ipcdir: Path | None,
     for path in system:
         args += [*parents(path), "--ro-bind", path, path]
     # the private /tmp comes before the binds that may live under it (a checkout in /tmp, say)
-    args += ["--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", "--perms", "0777", "--dir", "/tmp/home"]
+    # /tmp and /dev/shm of their own, writable by all as usual, of at most ``tmp_bytes`` each
+    # where this bubblewrap can say so (0.8 and later)
+    sized = ["--perms", "1777", "--size", str(int(tmp_bytes))] if tmp_bytes and _bwrap_sizes_tmpfs() else []
+    args += ["--proc", "/proc", "--dev", "/dev", *sized, "--tmpfs", "/dev/shm", *sized, "--tmpfs", "/tmp",
+             "--perms", "0777", "--dir", "/tmp/home"]
     made.add("/tmp")
     for path in _python_roots(python):
         args += [*parents(path), "--ro-bind", path, path]

@@ -56,8 +56,11 @@ class WarmParent:
 
     def __init__(self, options: Options):
         self.options = options
-        _sweep(Path(tempfile.gettempdir()))
+        sandbox.sweep_folders(Path(tempfile.gettempdir()))
         self.sessions = Path(tempfile.mkdtemp(prefix=f"jgrade-warm-{os.getpid()}-"))
+        # one kernel at a time has a session here: a tmpfs of Options.disk_mib bounds what it can write
+        if sandbox.probe(options).sized_folders:
+            sandbox.mount_tmpfs(self.sessions, options.disk_mib)
         os.chmod(self.sessions, 0o755)
         # closed at exit, also in a process pool's worker (which skips atexit)
         multiprocessing.util.Finalize(None, self.close, exitpriority=10)
@@ -120,7 +123,7 @@ class WarmParent:
         o = self.options
         limits = sandbox.rlimits(o) if sandbox.probe(o).rlimits else {}
         return int(self.request(op="spawn", session=session.name, ipc=ipc, connection=connection, uid=uid,
-                                limits=limits, tmp_mib=o.memory_mib, keep_in_tmp=sandbox.bound_under_tmp(o),
+                                limits=limits, tmp_mib=o.disk_mib, keep_in_tmp=sandbox.bound_under_tmp(o),
                                 mode=mode, arguments=list(sandbox.KERNEL_ARGUMENTS))["pid"])
 
     def poll(self, pid: int) -> int | None:
@@ -148,11 +151,11 @@ class WarmParent:
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
-        shutil.rmtree(self.sessions, ignore_errors=True)
+        sandbox.remove_folder(self.sessions)
 
     def self_test(self) -> str | None:
         """Fork one child the way a kernel is forked, without starting the kernel; ``None`` when it works."""
-        uid = sandbox.kernel_uid()
+        uid = sandbox.new_kernel_uid()
         root = self.new_session(uid)
         try:
             (root / "ipc-0").mkdir()
@@ -183,26 +186,12 @@ class WarmParent:
             shutil.rmtree(root, ignore_errors=True)
 
 
-def _sweep(tmp: Path) -> None:
-    """Remove the session folders of warm parents whose grader process is gone (killed, say)."""
-    for folder in tmp.glob("jgrade-warm-*-*"):
-        try:
-            pid = int(folder.name.split("-")[2])
-            os.kill(pid, 0)
-        except ValueError:
-            continue
-        except ProcessLookupError:
-            shutil.rmtree(folder, ignore_errors=True)
-        except PermissionError:  # alive, someone else's
-            continue
-
-
 _parents: dict[tuple, WarmParent | None] = {}
 _warned: set[str] = set()
 
 
 def _key(options: Options) -> tuple:
-    return (os.getpid(), sandbox.kernel_python(options), options.memory_mib)
+    return (os.getpid(), sandbox.kernel_python(options), options.memory_mib, options.disk_mib)
 
 
 def available(options: Options) -> str | None:

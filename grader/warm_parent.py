@@ -12,7 +12,7 @@ For each kernel it forks three processes::
 
 * the **monitor** stays in the parent's namespaces, forwards signals to init, and exits with the
   kernel's status, so that the warm parent can report it;
-* **init** mounts a fresh ``/proc`` and ``/tmp``, binds the session's work and socket folders
+* **init** mounts a fresh ``/proc``, ``/tmp`` and ``/dev/shm`` (tmpfs of ``tmp_mib`` each), binds the session's work and socket folders
   into ``/tmp``, detaches ``/jgrade`` (other sessions' folders are then out of reach), brings up
   the loopback interface, forwards signals to the kernel and exits when it does, which kills
   every process the kernel left behind;
@@ -160,6 +160,8 @@ def _init(req):
         _mount("none", path, None, MS_REMOUNT | MS_BIND | MS_RDONLY)
     if keep:
         _check(libc.umount2(OLD_TMP.encode(), MNT_DETACH), "detach the parent's /tmp")
+    # a /dev/shm of its own too, as small as /tmp (the parent's is shared by every kernel it forks)
+    _mount("tmpfs", "/dev/shm", "tmpfs", MS_NOSUID | MS_NODEV, f"mode=1777,size={int(req['tmp_mib'])}m")
     for path in (WORK, IPC, HOME):
         os.mkdir(path)
     os.chmod(HOME, 0o777)

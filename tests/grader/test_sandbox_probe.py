@@ -54,7 +54,9 @@ def test_when_no_user_can_run_the_kernel_it_runs_as_root_and_says_so(machine):
 def test_a_kernel_without_bubblewrap_is_started_through_setpriv():
     iso = sandbox.Isolation(filesystem=False, network=False, processes=False, unprivileged_user=True, rlimits=True,
                             clean_environment=True, missing=())
-    cmd = sandbox.command(Options(), iso, workdir=sandbox.ROOT, ipcdir=sandbox.ROOT, connection_file=sandbox.ROOT / "c")
+    uid = sandbox.new_kernel_uid()
+    cmd = sandbox.command(Options(), iso, uid=uid, workdir=sandbox.ROOT, ipcdir=sandbox.ROOT,
+                          connection_file=sandbox.ROOT / "c")
     assert "bwrap" not in cmd and cmd[0] == "prlimit"
     i = cmd.index("setpriv")
-    assert f"--reuid={sandbox.kernel_uid()}" in cmd[i:] and "--no-new-privs" in cmd[i:]
+    assert f"--reuid={uid}" in cmd[i:] and "--no-new-privs" in cmd[i:]

@@ -72,13 +72,19 @@ def grade(path, options=FAST):
         assert os.listdir(parent.sessions) == [], "session folders left behind"
     if r.get("run", {}).get("isolation", {}).get("unprivileged_user"):
         for _ in range(50):  # a killed kernel's last process may take a moment to be reaped
-            left = subprocess.run(["ps", "-o", "pid=,stat=,cmd=", "-u", str(sandbox.kernel_uid())],
-                                  capture_output=True, text=True).stdout.strip()
+            left = kernel_processes()
             if not left:
                 break
             time.sleep(0.1)
-        assert left == "", f"processes left running: {left}"
+        assert left == [], f"processes left running: {left}"
     return r
+
+
+def kernel_processes() -> list[str]:
+    """The processes of any user this grader process gives its kernels (``ps`` lines)."""
+    ours = sandbox.kernel_uids()
+    lines = subprocess.run(["ps", "-e", "-o", "uid=,pid=,stat=,cmd="], capture_output=True, text=True).stdout
+    return [line.strip() for line in lines.splitlines() if int(line.split()[0]) in ours]
 
 
 def scores(r):

@@ -105,13 +105,14 @@ def test_a_warm_kernel_is_shut_in_like_a_cold_one():
              "                  'fds': fds, 'cwd': os.getcwd(), 'nnp': [l for l in status.splitlines() if 'NoNewPrivs' in l]}))")
     printed, session = run(probe)
     seen = json.loads(printed[0])
-    uid = sandbox.kernel_uid()
-    assert seen["uid"] == uid and seen["gid"] == uid and seen["groups"] == []
+    uid = session.uid
+    assert uid in sandbox.kernel_uids() and seen["uid"] == uid and seen["gid"] == uid and seen["groups"] == []
     assert all(int(c, 16) == 0 for c in seen["caps"]), seen["caps"]
     assert seen["nnp"] == ["NoNewPrivs:\t1"]
     assert seen["pid"] == 2 and seen["net"] is False and not seen["sessions"]
     assert seen["cwd"] == warm.WORK
-    assert seen["writable"] == [], "a kernel can write where the next one would read"
+    # /dev/shm is a tmpfs of the kernel's own (multiprocessing needs it), gone with the kernel
+    assert seen["writable"] == ["/dev/shm"], "a kernel can write where the next one would read"
     # what it holds open is its own: its sockets, its output pipes, /dev/null; never the parent's requests
     parent = warm.parent_for(OPTIONS)
     assert not any(str(parent.sessions) in f for f in seen["fds"]), seen["fds"]
@@ -173,7 +174,9 @@ def test_session_folders_of_a_killed_grader_are_swept(tmp_path):
     dead = tmp_path / f"jgrade-warm-{gone.pid}-abc"
     alive = tmp_path / f"jgrade-warm-{os.getpid()}-def"
     other = tmp_path / "jgrade-warm-notapid-ghi"
-    for folder in (dead, alive, other):
+    dead_cold, alive_cold = tmp_path / f"jgrade-{gone.pid}-xyz", tmp_path / f"jgrade-{os.getpid()}-uvw"
+    for folder in (dead, alive, other, dead_cold, alive_cold):
         (folder / "s-1" / "work").mkdir(parents=True)
-    warm._sweep(tmp_path)
+    sandbox.sweep_folders(tmp_path)
     assert not dead.exists() and alive.exists() and other.exists()
+    assert not dead_cold.exists() and alive_cold.exists()
