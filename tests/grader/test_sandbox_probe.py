@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from grader import sandbox
@@ -60,3 +62,26 @@ def test_a_kernel_without_bubblewrap_is_started_through_setpriv():
     assert "bwrap" not in cmd and cmd[0] == "prlimit"
     i = cmd.index("setpriv")
     assert f"--reuid={uid}" in cmd[i:] and "--no-new-privs" in cmd[i:]
+
+
+def test_the_graders_own_cgroup_is_found_in_either_hierarchy():
+    from grader.cgroup import hierarchies
+
+    v2 = "30 23 0:26 / /sys/fs/cgroup rw,nosuid - cgroup2 cgroup2 rw,nsdelegate\n"
+    assert hierarchies(v2, "0::/user.slice/grader.service\n") == {"v2": Path("/sys/fs/cgroup/user.slice/grader.service")}
+    # a container sees its own group as the root of a mount of the host's hierarchy
+    v1 = ("36 32 0:33 /docker/abc /sys/fs/cgroup/memory ro - cgroup cgroup rw,memory\n"
+          "40 32 0:37 /docker/abc /sys/fs/cgroup/pids ro - cgroup cgroup rw,pids\n"
+          "41 32 0:38 / /sys/fs/cgroup/cpu ro - cgroup cgroup rw,cpu,cpuacct\n")
+    assert hierarchies(v1, "4:memory:/docker/abc\n8:pids:/docker/abc/job\n2:cpu,cpuacct:/docker/abc\n") == {
+        "memory": Path("/sys/fs/cgroup/memory"), "pids": Path("/sys/fs/cgroup/pids/job")}
+    # a group outside what is mounted cannot be reached
+    assert hierarchies(v1, "4:memory:/elsewhere\n") == {}
+
+
+def test_without_root_no_cgroup_is_made_and_the_reason_is_given(monkeypatch):
+    from grader import cgroup
+
+    monkeypatch.setattr(cgroup.os, "geteuid", lambda: 1000)
+    with pytest.raises(cgroup.CgroupUnavailable, match="root"):
+        cgroup.KernelGroup.create(memory_bytes=2**30, max_pids=16)
