@@ -16,9 +16,11 @@ limit the grader runs under still holds. Where neither can be made (an unprivile
 a container with a read-only ``/sys/fs/cgroup``, which is Gradescope's usual case)
 ``probe`` says why, and ``sandbox.MemoryGuard`` samples the tree's memory instead.
 
-A kernel joins its group once it is ready and before any of the student's code has run
-(``KernelGroup.adopt``): what it starts afterwards is born in the group, and a process cannot
-leave it (the group's files are root's, and not even mounted inside the sandbox).
+A cold kernel's command joins its group before it starts the kernel (``KernelGroup.join_command``);
+a warm kernel, forked by a parent outside the group, is moved in as soon as it is forked, before
+any of the student's code has run (``KernelGroup.adopt``). What the kernel starts is born in the
+group, and a process cannot leave it (the group's files are root's, and not even mounted inside
+the sandbox); the guard kills any process of the kernel's user it finds outside.
 """
 
 from __future__ import annotations
@@ -178,6 +180,20 @@ class KernelGroup:
                 _remove(folder)
             raise
         return group
+
+    def join_command(self, cmd: list[str]) -> list[str]:
+        """``cmd`` behind a shell that moves itself into the group first, then becomes ``cmd``:
+        everything ``cmd`` starts is born in the group (and if the move fails, nothing starts).
+
+        Examples
+        --------
+        >>> KernelGroup("v2", (Path("/sys/fs/cgroup/g"),)).join_command(["python3", "-V"])[:3]
+        ['/bin/sh', '-c', 'echo $$ > /sys/fs/cgroup/g/cgroup.procs && exec "$@"']
+        """
+        import shlex
+
+        joins = " && ".join(f"echo $$ > {shlex.quote(str(folder / 'cgroup.procs'))}" for folder in self.folders)
+        return ["/bin/sh", "-c", f'{joins} && exec "$@"', "jgrade-join", *cmd]
 
     def adopt(self, pids) -> None:
         """Move processes (each with all its threads) into the group; one gone meanwhile is skipped."""

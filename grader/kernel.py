@@ -13,6 +13,7 @@ import json
 import math
 import os
 import secrets
+import shutil
 import subprocess
 import tempfile
 import time
@@ -264,10 +265,11 @@ class Session:
 
     # --- lifecycle -------------------------------------------------------------------------
 
-    def _prepare_folders(self, uid: int | None) -> Path:
-        """The work folder (made once, holding this submission only) and a fresh socket folder,
-        both in one session folder: a tmpfs of at most ``Options.disk_mib`` where one can be
-        mounted (a warm parent's session folders are all on one such tmpfs)."""
+    def _prepare_folders(self, uid: int | None) -> tuple[Path, Path]:
+        """The work folder and a fresh socket folder and home, all in one session folder: a tmpfs
+        of at most ``Options.disk_mib`` where one can be mounted (a warm parent's session folders
+        are all on one such tmpfs). Each start finds the work folder as the first did, holding
+        the notebook alone: nothing a run wrote there is seen by the next kernel."""
         if self.warm is not None and not self.warm.alive():  # its parent is gone: go on cold
             self.warm, self.workdir = None, None
         if self.workdir is None:
@@ -283,18 +285,26 @@ class Session:
                 (root / "work").mkdir()
             self._folders.append(root)
             self.workdir = root / "work"
-            import nbformat
+        else:  # a restart: empty it, as root, without following anything the kernel made
+            for entry in os.scandir(self.workdir):
+                if entry.is_dir(follow_symlinks=False):
+                    shutil.rmtree(entry.path, ignore_errors=True)
+                else:
+                    os.unlink(entry.path)
+        import nbformat
 
-            nbformat.write(self.nb, str(self.workdir / self.source_name))
-            if uid is not None:
-                os.chown(self.workdir / self.source_name, uid, uid)
+        nbformat.write(self.nb, str(self.workdir / self.source_name))
+        if uid is not None:
+            os.chown(self.workdir / self.source_name, uid, uid)
         ipcdir = self.workdir.parent / f"ipc-{self._starts}"
-        ipcdir.mkdir()
-        for path in (self.workdir, ipcdir):  # the kernel's own: no other kernel's user may look in
+        home = self.workdir.parent / f"home-{self._starts}"  # used where the kernel has no /tmp of its own
+        for path in (ipcdir, home):
+            path.mkdir()
+        for path in (self.workdir, ipcdir, home):  # the kernel's own: no other kernel's user may look in
             os.chmod(path, 0o700)
             if uid is not None:
                 os.chown(path, uid, uid)
-        return ipcdir
+        return ipcdir, home
 
     def start(self) -> None:
         self.isolation = sandbox.probe(self.options)
@@ -306,8 +316,11 @@ class Session:
         # with a PID namespace of its own, everything the kernel started dies with it; without, its
         # user's processes are killed when it stops
         self._user_to_end = uid if not self.isolation.processes else None
-        ipcdir = self._prepare_folders(uid)
+        ipcdir, home = self._prepare_folders(uid)
         self._starts += 1
+        if uid is not None and self.options.memory_mib:  # the whole tree's memory, not each process's alone
+            self._guard = sandbox.MemoryGuard(uid, self.options.memory_mib * 2**20, self.options.max_processes)
+            self.log.memory_guard = self._guard.mechanism
         connection_file = ipcdir / "connection.json"
         km = SandboxKernelManager(kernel_name=self.options.kernel_name, transport="ipc", ip=str(ipcdir / "kernel"),
                                   connection_file=str(connection_file), client_factory=ReadyClient)
@@ -315,12 +328,12 @@ class Session:
             km.warm_provisioner = warm_kernels.WarmProvisioner.for_session(self.warm, self.workdir.parent, ipcdir.name,
                                                                            uid)
         else:
-            km.sandbox_command = sandbox.command(self.options, self.isolation, uid=uid, workdir=self.workdir,
-                                                 ipcdir=ipcdir, connection_file=connection_file)
+            cmd = sandbox.command(self.options, self.isolation, uid=uid, workdir=self.workdir, ipcdir=ipcdir,
+                                  connection_file=connection_file)
+            km.sandbox_command = self._guard.wrap(cmd) if self._guard is not None else cmd
             km.kernel_uid = uid
         env = sandbox.kernel_env()
-        if not self.isolation.filesystem:  # no private /tmp: keep the kernel's files in its work folder
-            home = self.workdir / ".home"
+        if not self.isolation.filesystem:  # no private /tmp: a fresh home in the session folder
             env.update(HOME=str(home), MPLCONFIGDIR=str(home / ".matplotlib"), IPYTHONDIR=str(home / ".ipython"),
                        JUPYTER_CONFIG_DIR=str(home / ".jupyter"), JUPYTER_RUNTIME_DIR=str(home / ".jupyter" / "runtime"))
         # the grader connects before the kernel has bound its sockets: retry every 10 ms, not 100.
@@ -347,9 +360,8 @@ class Session:
         self.client.start_new_kernel(cwd=str(self.workdir), env=env, stdout=subprocess.DEVNULL,
                                      stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
         self.client.start_new_kernel_client()
-        if uid is not None and self.options.memory_mib:  # the whole tree's memory, not each process's alone
-            self._guard = sandbox.MemoryGuard(uid, self.options.memory_mib * 2**20, self.options.max_processes)
-            self.log.memory_guard = self._guard.mechanism
+        if self._guard is not None:
+            self._guard.watch()
         self._call = None
         self._install_harness()
 
@@ -368,6 +380,8 @@ class Session:
             self.log.memory_killed |= guard.tripped
         if self._user_to_end is not None:  # and whatever the kernel left running (no PID namespace)
             sandbox.end_user_processes(self._user_to_end)
+            if not self.isolation.filesystem:  # and what it left in the machine's shared places
+                sandbox.remove_user_leftovers(self._user_to_end)
 
     def close(self) -> None:
         self.stop()

@@ -38,8 +38,11 @@ KERNEL_VENV = ROOT / ".venv-kernel"
 #: and systemd dynamic users (61184–65519), so a kernel never shares a user id with anything
 #: else on the machine; each grader process has a block of ``UIDS_PER_PROCESS`` (see ``new_kernel_uid``).
 UID_BASE = 2_000_000
-UIDS_PER_PROCESS = 1024
+UIDS_PER_PROCESS = 256
 _uid_counter = itertools.count()
+#: Files and folders a kernel's tmpfs may hold: enough for any notebook, and few enough that
+#: removing a full one takes a moment (a tmpfs's size bounds bytes, not inodes)
+TMPFS_INODES = 65536
 #: What every kernel (cold or forked warm) is started with, after its connection file. Input
 #: history stays in memory (``In``, ``Out``, ``_ih`` and ``%history`` work as usual) instead of
 #: a thread writing a database after every cell, and ipykernel's 0.5 ms sleep after each cell
@@ -130,8 +133,8 @@ def _self_test(options: Options, isolation: Isolation) -> str | None:
     """Start the kernel's Python exactly as a kernel would be started; ``None`` when it works."""
     import tempfile
 
-    work = Path(tempfile.mkdtemp(prefix="jgrade-probe-"))
-    ipc = Path(tempfile.mkdtemp(prefix="jgrade-probe-ipc-"))
+    work = Path(tempfile.mkdtemp(prefix=f"jgrade-{os.getpid()}-probe-"))
+    ipc = Path(tempfile.mkdtemp(prefix=f"jgrade-{os.getpid()}-probe-ipc-"))
     try:
         uid = new_kernel_uid() if isolation.unprivileged_user else None
         if uid is not None:
@@ -238,15 +241,16 @@ def new_kernel_uid() -> int:
     """A user id no other kernel of this machine has now: one per kernel session (a submission's
     notebook), so what one student's kernel leaves behind cannot touch the next one's files.
 
-    Each grader process draws from a block of its own (``UID_BASE`` + 1024 per process id); a
-    block's ids come round again only after 1024 sessions, long after the kernel that had one
-    was ended with all its processes."""
+    Each grader process draws from a block of its own (``UIDS_PER_PROCESS`` ids for each process
+    id: Linux's process ids stay below 2**22, so no two live graders share a block); a block's
+    ids come round again only after that many sessions, long after the kernel that had one was
+    ended with all its processes."""
     return kernel_uids().start + next(_uid_counter) % UIDS_PER_PROCESS
 
 
 def kernel_uids() -> range:
     """The user ids this grader process gives its kernels."""
-    first = UID_BASE + (os.getpid() % 2**21) * UIDS_PER_PROCESS
+    first = UID_BASE + os.getpid() * UIDS_PER_PROCESS  # at most 2e6 + 2**22 * 256, about 1.08e9
     return range(first, first + UIDS_PER_PROCESS)
 
 
@@ -289,31 +293,100 @@ def _pids_of(uid: int):
                 continue
 
 
-def user_resident_bytes(uid: int) -> int:
-    """Resident memory of every process of ``uid`` together (0 where it cannot be read)."""
+def user_memory_bytes(uid: int) -> int:
+    """The memory every process of ``uid`` holds together (what the watchdog compares with the limit).
+
+    Resident memory, plus the files only memory holds that the processes keep open (``memfd``,
+    deleted tmpfs files: each counted once, by its blocks), plus System V shared memory the user
+    created. Pages shared between processes are counted in each (an overestimate)."""
     total, page = 0, os.sysconf("SC_PAGE_SIZE")
+    seen: set[tuple[int, int]] = set()
     for pid in _pids_of(uid):
         try:
             with open(f"/proc/{pid}/statm") as f:
                 total += int(f.read().split()[1]) * page
+            fds = os.listdir(f"/proc/{pid}/fd")
         except (OSError, ValueError, IndexError):
             continue  # gone meanwhile
+        for fd in fds:
+            try:
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
+                if not (target.startswith("/memfd:") or target.endswith(" (deleted)")):
+                    continue
+                st = os.stat(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if (st.st_dev, st.st_ino) not in seen:
+                seen.add((st.st_dev, st.st_ino))
+                total += st.st_blocks * 512
+    for row in _sysv("shm"):
+        if row.get("uid") == str(uid):
+            total += int(row.get("rss", 0) or 0)
     return total
+
+
+def _sysv(kind: str) -> list[dict[str, str]]:
+    """The System V IPC objects of a kind (``shm``, ``sem``, ``msg``) as ``/proc/sysvipc`` lists them."""
+    try:
+        lines = Path(f"/proc/sysvipc/{kind}").read_text().splitlines()
+    except OSError:
+        return []
+    if not lines:
+        return []
+    names = lines[0].split()
+    return [dict(zip(names, line.split())) for line in lines[1:]]
+
+
+def remove_user_leftovers(uid: int) -> None:
+    """Remove what a kernel without a file-system and IPC namespace of its own left behind, once its
+    processes are gone: its user's System V IPC objects, and its files and folders at the top of
+    the machine's shared temporary folders (``/tmp``, ``/var/tmp``, ``/dev/shm``)."""
+    import ctypes
+
+    if os.geteuid() != 0 or uid == 0:
+        return
+    libc = ctypes.CDLL(None, use_errno=True)
+    IPC_RMID = 0
+    removers = {"shm": lambda i: libc.shmctl(i, IPC_RMID, None), "sem": lambda i: libc.semctl(i, 0, IPC_RMID),
+                "msg": lambda i: libc.msgctl(i, IPC_RMID, None)}
+    for kind, remove in removers.items():
+        id_key = {"shm": "shmid", "sem": "semid", "msg": "msqid"}[kind]
+        for row in _sysv(kind):
+            if row.get("uid") == str(uid) or row.get("cuid") == str(uid):
+                try:
+                    remove(int(row[id_key]))
+                except (KeyError, ValueError):
+                    continue
+    for shared in ("/tmp", "/var/tmp", "/dev/shm"):
+        try:
+            entries = list(os.scandir(shared))
+        except OSError:
+            continue
+        for entry in entries:
+            try:
+                if entry.stat(follow_symlinks=False).st_uid != uid:
+                    continue
+                if entry.is_dir(follow_symlinks=False):
+                    shutil.rmtree(entry.path, ignore_errors=True)
+                else:
+                    os.unlink(entry.path)
+            except OSError:
+                continue
 
 
 class MemoryGuard:
     """The memory and process limits of a kernel's whole process tree, not of each process alone.
 
-    Where a cgroup can be made (``cgroup.py``) Linux holds them: the kernel's processes join a
-    group of their own, and when the OOM killer ends one of them the guard ends them all. Where
-    none can, a watchdog sums the resident memory of every process of the kernel's user each
-    ``interval`` seconds and, past the limit, kills them all (the process count is then held by
-    the per-user ``nproc`` rlimit, the user being the kernel's own). Either way the kernel dies,
-    and the grader restarts it and runs the notebook again without the cell that did it.
-    ``mechanism`` says which held (``"cgroup v1"``, ``"cgroup v2"`` or ``"watchdog"``).
-
-    Start it once the kernel is ready and before any student code has run: the kernel's user's
-    processes then are the kernel alone, and all it starts later is born in its group.
+    Where a cgroup can be made (``cgroup.py``) Linux holds them: a cold kernel's command joins
+    the kernel's group before it starts the kernel (``wrap``), a warm kernel is moved into it as
+    soon as it is forked and before any student code runs (``watch``), and when the OOM killer
+    ends one of its processes the guard ends them all; a process of the kernel's user found
+    outside the group is killed. Where no group can be made, a watchdog sums the memory of every
+    process of the kernel's user each ``interval`` seconds (``user_memory_bytes``) and, past the
+    limit, kills them all (the process count is then held by the per-user ``nproc`` rlimit, the
+    user being the kernel's own). Either way the kernel dies, and the grader restarts it and runs
+    the notebook again without the cell that did it. ``mechanism`` says which held
+    (``"cgroup v1"``, ``"cgroup v2"`` or ``"watchdog"``).
     """
 
     def __init__(self, uid: int, limit_bytes: int, max_pids: int, interval: float = 0.5):
@@ -326,38 +399,51 @@ class MemoryGuard:
         self.group: cgroup.KernelGroup | None = None
         try:
             self.group = cgroup.KernelGroup.create(memory_bytes=limit_bytes, max_pids=max_pids)
-            for _ in range(3):  # what forked while the first were moved (nothing, before student code)
-                outside = set(_pids_of(uid)) - set(self.group.pids())
-                if not outside:
-                    break
-                self.group.adopt(sorted(outside))
         except (cgroup.CgroupUnavailable, OSError):
-            if self.group is not None:
-                self.group.close()
             self.group = None
         self.mechanism = self.group.mechanism if self.group is not None else "watchdog"
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._watch, name="jgrade-memory", daemon=True)
-        self._thread.start()
 
-    def _over(self) -> bool:
+    def wrap(self, cmd: list[str]) -> list[str]:
+        """``cmd``, run so that its process joins the kernel's group before it starts anything."""
+        return self.group.join_command(cmd) if self.group is not None else cmd
+
+    def watch(self) -> None:
+        """Move what the kernel's user runs into its group (a warm kernel, just forked), then watch."""
         if self.group is not None:
-            return self.group.oom_kills() > 0
-        return user_resident_bytes(self.uid) > self.limit
+            for _ in range(3):
+                outside = set(_pids_of(self.uid)) - set(self.group.pids())
+                if not outside:
+                    break
+                self.group.adopt(sorted(outside))
+        self._thread.start()
 
     def _watch(self) -> None:
         while not self._stop.wait(self.interval):
-            if not self.tripped and self._over():
-                self.tripped = True
-                if self.group is not None:
-                    self.group.kill()
-                else:
+            if self.tripped:
+                continue
+            if self.group is None:
+                if user_memory_bytes(self.uid) > self.limit:
+                    self.tripped = True
                     _kill_user_from_here(self.uid)
+                continue
+            if self.group.oom_kills() > 0:
+                self.tripped = True
+                self.group.kill()
+                continue
+            inside = set(self.group.pids())
+            for pid in set(_pids_of(self.uid)) - inside:  # nothing of the kernel's may run outside it
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except OSError:
+                    continue
 
     def stop(self) -> None:
         """Stop watching (the kernel is being stopped); its group stays until ``close``."""
         self._stop.set()
-        self._thread.join(timeout=5)
+        if self._thread.is_alive():
+            self._thread.join(timeout=5)
         if not self.tripped and self.group is not None and self.group.oom_kills() > 0:
             self.tripped = True  # between the last look and now
 
@@ -390,7 +476,8 @@ def mount_tmpfs(path: Path, size_mib: int) -> str | None:
 
     libc = ctypes.CDLL(None, use_errno=True)
     flags = 2 | 4 | 8  # MS_NOSUID | MS_NODEV | MS_NOEXEC: nothing in it runs as more than its writer
-    if libc.mount(b"tmpfs", os.fsencode(path), b"tmpfs", flags, f"size={int(size_mib)}m,mode=0755".encode()) != 0:
+    options = f"size={int(size_mib)}m,nr_inodes={TMPFS_INODES},mode=0755"
+    if libc.mount(b"tmpfs", os.fsencode(path), b"tmpfs", flags, options.encode()) != 0:
         return os.strerror(ctypes.get_errno())
     return None
 
@@ -426,7 +513,7 @@ def _tmpfs_problem() -> str | None:
 
     if os.geteuid() != 0:
         return "the grader does not run as root"
-    folder = Path(tempfile.mkdtemp(prefix="jgrade-probe-tmpfs-"))
+    folder = Path(tempfile.mkdtemp(prefix=f"jgrade-{os.getpid()}-probe-tmpfs-"))
     try:
         return mount_tmpfs(folder, 1)
     finally:
@@ -445,6 +532,9 @@ def kernel_env() -> dict[str, str]:
         "JUPYTER_CONFIG_DIR": "/tmp/home/.jupyter",
         "JUPYTER_RUNTIME_DIR": "/tmp/home/.jupyter/runtime",
         "PYTHONDONTWRITEBYTECODE": "1",
+        # the work folder is not put first on the module path: a file the notebook wrote there
+        # (an ipykernel_launcher.py, say) is not what starts the next kernel
+        "PYTHONSAFEPATH": "1",
         "PYTHONNOUSERSITE": "1",
         "OPENBLAS_NUM_THREADS": "1",
         "OMP_NUM_THREADS": "1",

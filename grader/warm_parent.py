@@ -153,7 +153,7 @@ def _init(req):
     keep = [p for p in req.get("keep_in_tmp", ()) if os.path.isdir(p)]
     if keep:
         _mount("/tmp", OLD_TMP, None, MS_BIND | MS_REC)
-    _mount("tmpfs", "/tmp", "tmpfs", MS_NOSUID | MS_NODEV, f"mode=1777,size={int(req['tmp_mib'])}m")
+    _mount("tmpfs", "/tmp", "tmpfs", MS_NOSUID | MS_NODEV, f"mode=1777,size={int(req['tmp_mib'])}m,nr_inodes=65536")
     for path in keep:
         os.makedirs(path, mode=0o755, exist_ok=True)
         _mount(OLD_TMP + path[len("/tmp"):], path, None, MS_BIND | MS_REC)
@@ -161,7 +161,7 @@ def _init(req):
     if keep:
         _check(libc.umount2(OLD_TMP.encode(), MNT_DETACH), "detach the parent's /tmp")
     # a /dev/shm of its own too, as small as /tmp (the parent's is shared by every kernel it forks)
-    _mount("tmpfs", "/dev/shm", "tmpfs", MS_NOSUID | MS_NODEV, f"mode=1777,size={int(req['tmp_mib'])}m")
+    _mount("tmpfs", "/dev/shm", "tmpfs", MS_NOSUID | MS_NODEV, f"mode=1777,size={int(req['tmp_mib'])}m,nr_inodes=65536")
     for path in (WORK, IPC, HOME):
         os.mkdir(path)
     os.chmod(HOME, 0o777)

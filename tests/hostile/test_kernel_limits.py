@@ -11,37 +11,13 @@ from __future__ import annotations
 import json
 import os
 
-import nbformat
 import pytest
 
 from grader import cgroup, sandbox
-from grader.kernel import Session
-from grader.options import Options
+from kernelrun import BASE, CGROUP, execute, kernels, needs_cgroup, needs_root, started
 
 pytestmark = pytest.mark.kernel
-ROOT = os.geteuid() == 0
-CGROUP, NO_CGROUP = cgroup.probe()
-BASE = Options(cell_timeout=30, disk_mib=48)
-KERNELS = pytest.mark.parametrize("options", [BASE, BASE.with_(warm_kernels=False),
-                                              BASE.with_(warm_kernels=False, sandbox=False)],
-                                  ids=["warm", "cold", "no-sandbox"])
-needs_root = pytest.mark.skipif(not ROOT, reason="a kernel's own user needs a grader running as root")
-
-
-def started(options: Options, *sources: str) -> Session:
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in sources])
-    session = Session(nb, options)
-    session.start()
-    return session
-
-
-def execute(session: Session, index: int = 0) -> str:
-    """Run the notebook's cell ``index`` in the session's kernel; what it printed (an error is a failure)."""
-    cell = session.nb.cells[index]
-    session.client.execute_cell(cell, index)
-    errors = [o for o in cell.outputs if o.get("output_type") == "error"]
-    assert not errors, f"raised {errors[0]['ename']}: {errors[0]['evalue']}"
-    return "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")
+KERNELS = kernels()
 
 
 #: six processes of 450 MB each, every one under its own address-space limit
@@ -96,7 +72,7 @@ def test_a_kernel_cannot_fill_the_disk(options):
 
 
 @needs_root
-@pytest.mark.skipif(CGROUP is None, reason=f"no cgroup here: {NO_CGROUP}")
+@needs_cgroup
 @KERNELS
 def test_processes_that_together_pass_the_memory_limit_are_held_by_a_cgroup(options):
     """Six processes of 450 MB each, each under its own address-space limit: Linux stops them
@@ -131,7 +107,7 @@ def test_without_a_cgroup_the_watchdog_holds_the_tree(options, monkeypatch):
 
 
 @needs_root
-@pytest.mark.skipif(CGROUP is None, reason=f"no cgroup here: {NO_CGROUP}")
+@needs_cgroup
 def test_a_kernel_cannot_leave_its_cgroup():
     leave = ("import os\n"
              "mine = [l for l in open('/proc/self/cgroup') if ':memory:' in l or l.startswith('0::')]\n"
