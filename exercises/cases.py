@@ -42,6 +42,7 @@ __all__ = [
     "random_position_coordinates",
     "random_rotation_coordinates",
     "random_matrix_of_rank",
+    "rotation_zyx",
 ]
 
 N_MIN, N_MAX = 2, 7
@@ -270,6 +271,22 @@ def random_rotation_coordinates(rng: np.random.Generator, kind: str, *, singular
     if kind == "direction_cosines":
         return random_rotation(rng).ravel(order="F")
     raise ValueError(f"kind: expected 'euler_zyz', 'euler_zyx', 'quaternion' or 'direction_cosines', got {kind!r}")
+
+
+def rotation_zyx(alpha: float, beta: float, gamma: float) -> np.ndarray:
+    """``Rz(alpha) Ry(beta) Rx(gamma)``: a fixed rotation for the public cases, about no coordinate
+    axis when the three angles are general (the hidden cases draw theirs at random).
+
+    Examples
+    --------
+    >>> bool(np.allclose(rotation_zyx(0.0, 0.0, math.pi / 2) @ [0, 1, 0], [0, 0, 1]))
+    True
+    """
+    ca, sa, cb, sb, cg, sg = (f(x) for x in (alpha, beta, gamma) for f in (math.cos, math.sin))
+    Rz = np.array([[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]])
+    Ry = np.array([[cb, 0.0, sb], [0.0, 1.0, 0.0], [-sb, 0.0, cb]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cg, -sg], [0.0, sg, cg]])
+    return Rz @ Ry @ Rx
 
 
 def random_matrix_of_rank(rng: np.random.Generator, m: int, n: int, rank: int) -> np.ndarray:

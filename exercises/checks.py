@@ -24,6 +24,14 @@ accepts the two keywords the grader passes to all of them:
 
 ``matches_mistake(kind, expected, wrong, got, seed=..., reveal=..., **knobs)`` takes them too.
 
+What is wrong is named for a task as a whole, from all its cases, by ``name_mistake``: a known
+mistake, or a generic diagnosis of a numeric answer (``generic_hypotheses``: transposed, negated,
+halves swapped, in the other frame...; ``findings``: only one half right, scaled...), and only
+when it fits every case. The grader and the public checks both use it.
+
+Messages show numbers below ``TINY`` as 0, enough digits to tell the expected and the returned
+number apart, indices in words (``row 1, column 2``), and never a line break of the student's.
+
 Kinds: ``allclose`` (arrays and tuples of arrays; shapes compared after dropping axes of length
 1), ``allclose_up_to_sign`` (``u`` or ``-u``), ``bool``, ``unit_left_null``, ``sympy_equal``
 (any equal form) and ``zero_sets`` (lists of expressions judged by where they vanish).
@@ -46,7 +54,9 @@ determinant may still hold ``q1``), and when it does the message names it.
 >>> compare("sympy_equal", sp.sin(q2), sp.cos(q2), seed=7, reveal=False)
 (False, 'your expression is not equal to the right answer: they differ at test points')
 >>> compare("allclose", [0.25, 0.5], [0.25, 0.75], reveal=False)
-(False, '1 of 2 entries differ: [1]: yours 0.75')
+(False, '1 of 2 entries differ: entry 1: yours 0.75')
+>>> compare("allclose", [[1.0, 3e-34], [0.0, 1.0]], [[1.0, 0.0], [0.1, 1.0]])
+(False, '1 of 4 entries differ: row 1, column 0: expected 0, got 0.1')
 """
 
 import math
@@ -73,6 +83,9 @@ ZERO_REL = 1e-7
 #: ``zero_sets`` evaluates in double precision where that is provably accurate enough and in
 #: mpmath where not; this many mpmath node evaluations at most, then the answer is refused.
 MP_BUDGET = 150_000
+
+#: Numbers below this size are shown as 0 in messages.
+TINY = 1e-12
 
 _MAG_BITS = 1024  # a value beyond 2**1024 (about 1e308) is not a finite number here
 _SAFETY = 4.0  # on the double-precision error bounds
@@ -108,24 +121,26 @@ def allclose(expected, got, rtol=1e-6, atol=1e-8, *, seed=SEED, reveal=True):
         if arr_s.ndim == 0:
             if not reveal:
                 return False, f"your answer {float(arr_s)} is not a finite number"
-            return False, f"expected {float(want_s):.6g}, got {float(arr_s)} (not a finite number)"
-        bad = [_index(i) for i in zip(*np.nonzero(~np.isfinite(arr_s)))][:4]
-        return False, f"non-finite entries (NaN or inf) at {', '.join(bad)}"
+            return False, f"expected {_num(want_s)}, got {float(arr_s)} (not a finite number)"
+        bad = [_where(i) for i in zip(*np.nonzero(~np.isfinite(arr_s)))]
+        more = f" (and {len(bad) - 4} more)" if len(bad) > 4 else ""
+        return False, f"non-finite entries (NaN or inf) at {'; '.join(bad[:4])}{more}"
     close = np.isclose(arr_s, want_s, rtol=rtol, atol=atol)
     if np.all(close):
         return True, "ok"
     if arr_s.ndim == 0:
         if not reveal:
-            return False, f"your answer {float(arr_s):.6g} is wrong for this case"
-        return False, f"expected {float(want_s):.6g}, got {float(arr_s):.6g}"
+            return False, f"your answer {_num(arr_s)} is wrong for this case"
+        d = _digits_to_tell(want_s, arr_s)
+        return False, f"expected {_num(want_s, d)}, got {_num(arr_s, d)}"
     wrong = list(zip(*np.nonzero(~close)))
     if reveal:
-        shown = "; ".join(f"{_index(i)}: expected {want_s[i]:.6g}, got {arr_s[i]:.6g}" for i in wrong[:4])
+        shown = "; ".join(f"{_where(i)}: expected {_num(want_s[i], _digits_to_tell(want_s[i], arr_s[i]))}, "
+                          f"got {_num(arr_s[i], _digits_to_tell(want_s[i], arr_s[i]))}" for i in wrong[:4])
     else:
-        shown = "; ".join(f"{_index(i)}: yours {arr_s[i]:.6g}" for i in wrong[:4])
+        shown = "; ".join(f"{_where(i)}: yours {_num(arr_s[i])}" for i in wrong[:4])
     more = f" (and {len(wrong) - 4} more)" if len(wrong) > 4 else ""
-    where = " (row, column)" if arr_s.ndim == 2 and not reveal else ""
-    return False, f"{len(wrong)} of {max(arr_s.size, 1)} entries differ{where}: {shown}{more}"
+    return False, f"{len(wrong)} of {max(arr_s.size, 1)} entries differ: {shown}{more}"
 
 
 def allclose_up_to_sign(expected, got, rtol=1e-6, atol=1e-8, *, seed=SEED, reveal=True):
@@ -220,7 +235,7 @@ def sympy_equal(expected, got, *, seed=SEED, reveal=True, rtol=RTOL, atol=ATOL, 
     count = f"{len(entries)} of {len(labels)} entries differ"
     if reveal:
         shown = f"expected {_short(want[first], 400)}, got {_short(have[first], 400)}"
-        return False, f"{count}; entry [{r}, {c}]: {shown}{note}"
+        return False, f"{count}; the entry at row {r}, column {c}: {shown}{note}"
     listed = ", ".join(f"[{labels[k][0]}, {labels[k][1]}]" for k in entries[:8]) + (" ..." if len(entries) > 8 else "")
     infinite = [f"[{labels[todo[j]][0]}, {labels[todo[j]][1]}]" for j in bad if wrong.get(j) == "not finite"][:4]
     how = f"; yours is not a finite number at test points at {', '.join(infinite)}" if infinite else ""
@@ -473,6 +488,300 @@ def _vanishing_pattern(expected, exprs, rel=ZERO_REL):
     except _Refused:
         return None
     return tuple(any(f[k] is True for f in flags) for k in range(len(points)))
+
+
+# --- naming what is wrong: known mistakes and generic diagnoses ------------------------------
+#
+# A name is given for a task as a whole, never from one case: a known mistake (or a generic
+# diagnosis, such as "transposed") is named only when the answer matches it on every case it
+# fails, and passes every case where that mistake would give the right answer too (for a bool
+# answer: it fails exactly where the mistake differs from the right answer). Two known mistakes
+# that fit equally well are both left unnamed: a wrong name is worse than none.
+
+
+def generic_hypotheses(kind, expected, args=(), names=None, **knobs):
+    """Wrong answers built from the right one that a student often returns, for a numeric task.
+
+    Parameters
+    ----------
+    kind : str
+        The task's comparison: ``"allclose"`` answers get the hypotheses below, ``"bool"`` ones
+        "always False" and "always True", the others none.
+    expected : array_like or tuple of array_like
+        The right answer of one case.
+    args : sequence
+        The case's arguments: a rotation among them (a ``(3, 3)`` orthonormal matrix with
+        determinant 1) gives the hypotheses "the right answer in the other frame".
+    names : sequence of str, optional
+        The arguments' names, for the words (``R_ab``); ``argument 1`` and so on without them.
+    **knobs
+        The comparison's knobs (``rtol``, ``atol``).
+
+    Returns
+    -------
+    list of (name, hint, value)
+        Only the hypotheses whose value differs from ``expected`` on this case.
+
+    Examples
+    --------
+    >>> [name for name, _, _ in generic_hypotheses("allclose", [[1.0, 2.0], [3.0, 4.0]])]
+    ['negated', 'transposed', 'columns reversed']
+    """
+    if kind == "bool":
+        return [(f"always {v}", f"your function answers {v} on every case, also where the right answer is {not v}", v)
+                for v in (False, True) if isinstance(expected, (bool, np.bool_)) and bool(expected) != v]
+    if kind != "allclose":
+        return []
+    try:
+        return _generic_hypotheses(expected, args, names, knobs)
+    except (TypeError, ValueError, IndexError):
+        return []
+
+
+def _generic_hypotheses(expected, args, names, knobs):
+    tol = {k: knobs[k] for k in ("rtol", "atol") if k in knobs}
+    out = []
+    if _several(expected):
+        items = [np.asarray(v, dtype=float) for v in expected]
+        out.append(("negated", "every sign of your answer is flipped: it is the negative of the right one",
+                    tuple(-v for v in items)))
+        if len(items) == 2 and _squeeze(items[0]).shape == _squeeze(items[1]).shape:
+            out.append(("results swapped", "you return the two results in the opposite order",
+                        (items[1], items[0])))
+    else:
+        e = _squeeze(np.asarray(expected, dtype=float))
+        out.append(("negated", "every sign of your answer is flipped: it is the negative of the right one", -e))
+        if e.ndim == 2:
+            out.append(("transposed", "your matrix is the transpose of the right one (rows and columns swapped)",
+                        e.T))
+            if e.shape[1] > 1:
+                out.append(("columns reversed", "your columns are in reverse order: column i belongs to joint i "
+                            "(or to the i-th variable)", e[:, ::-1]))
+        elif e.ndim == 1 and e.size > 1:
+            out.append(("entries reversed", "your entries are in reverse order", e[::-1]))
+        if e.ndim in (1, 2) and e.shape[0] == 6:
+            out.append(("halves swapped", "your two halves are swapped: the first three rows must be the linear "
+                        "part v and the last three the angular part w ([v; w])", np.concatenate([e[3:], e[:3]])))
+        for k, a in enumerate(args):
+            R = _rotation(a)
+            if R is None:
+                continue
+            label = str(names[k]) if names is not None and k < len(names) else f"argument {k + 1}"
+            label = _one_line(label, 30)
+            for M, mark in ((R, ""), (R.T, "^T")):
+                other = f"as if in the other frame; check which frame each vector is in, and which way {label} maps"
+                if e.shape == (3, 3):
+                    value = M @ e @ M.T
+                    hint = f"your matrix is {label}{mark} M {label}{mark}^T, with M the right one, {other}"
+                    hint = hint.replace("^T^T", "")
+                elif e.ndim in (1, 2) and e.shape[0] in (3, 6):
+                    B = M if e.shape[0] == 3 else np.block([[M, np.zeros((3, 3))], [np.zeros((3, 3)), M]])
+                    value = B @ e
+                    hint = f"your answer is {label}{mark} times the right one, {other}"
+                else:
+                    continue
+                out.append((f"rotated by {label}{mark}", hint, value))
+    seen, kept = set(), []
+    for name, hint, value in out:
+        if name in seen or compare("allclose", expected, value, **tol)[0]:
+            continue
+        seen.add(name)
+        kept.append((name, hint, value))
+    return kept
+
+
+def _rotation(a):
+    """``a`` as a rotation matrix, or ``None`` when it is not one (within 1e-9)."""
+    if isinstance(a, (str, bytes, bool)) or a is None:
+        return None
+    try:
+        R = np.asarray(a, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
+        return None
+    if not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or abs(np.linalg.det(R) - 1.0) > 1e-9:
+        return None
+    return R
+
+
+def findings(kind, expected, got, args=(), **knobs):
+    """What a wrong numeric answer shows on one case, beyond a changed whole: ``[(name, hint)]``.
+
+    Only the top or bottom half of a ``(6, ...)`` answer right; only the first or the second of
+    two returned arrays right; only the columns of one kind of joint wrong (when a string of
+    joint types is among ``args``); the right answer scaled by a constant; all zeros.
+
+    Examples
+    --------
+    >>> findings("allclose", [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], [1.0, 2.0, 3.0, 0.0, 5.0, 6.0])
+    [('angular part wrong', 'the first three rows (the linear part v) are right; the last three (the angular part w) are wrong')]
+    >>> findings("allclose", [1.0, 2.0], [2.0, 4.0])
+    [('scaled by 2', 'your answer is the right one times 2')]
+    """
+    if kind != "allclose":
+        return []
+    try:
+        return _findings(expected, got, args, {k: knobs[k] for k in ("rtol", "atol") if k in knobs})
+    except (TypeError, ValueError, IndexError):
+        return []
+
+
+def _several(expected):
+    """Whether ``expected`` is several results (a tuple of arrays), not one array."""
+    return isinstance(expected, tuple) or isinstance(expected, list) and not _is_numeric_array_like(expected)
+
+
+def _findings(expected, got, args, tol):
+    if _several(expected):
+        if len(expected) != 2 or not isinstance(got, (tuple, list)) or len(got) != 2:
+            return []
+        first, second = (allclose(e, g, **tol)[0] for e, g in zip(expected, got))
+        if first and not second:
+            return [("second result wrong", "the first array you return is right; the second is wrong")]
+        if second and not first:
+            return [("first result wrong", "the second array you return is right; the first is wrong")]
+        return []
+    e = _squeeze(np.asarray(expected, dtype=float))
+    g, problem = _as_float_array(got)
+    if problem:
+        return []
+    g = _squeeze(g)
+    if g.shape != e.shape or not np.all(np.isfinite(g)) or not np.all(np.isfinite(e)) or e.size == 0:
+        return []
+    rtol, atol = tol.get("rtol", 1e-6), tol.get("atol", 1e-8)
+    close = np.isclose(g, e, rtol=rtol, atol=atol)
+    out = []
+    if e.ndim in (1, 2) and e.shape[0] == 6:
+        top, bottom = bool(close[:3].all()), bool(close[3:].all())
+        if top and not bottom:
+            out.append(("angular part wrong", "the first three rows (the linear part v) are right; the last three "
+                        "(the angular part w) are wrong"))
+        elif bottom and not top:
+            out.append(("linear part wrong", "the last three rows (the angular part w) are right; the first three "
+                        "(the linear part v) are wrong"))
+    types = _joint_types(args)
+    if types is not None and e.ndim == 2:
+        axis = 1 if e.shape[1] == len(types) and e.shape[0] != len(types) or e.shape[0] == 6 else 0
+        if e.shape[axis] == len(types):
+            bad = {j for j in range(len(types)) if not np.take(close, j, axis=axis).all()}
+            for joint, word, other in (("P", "prismatic", "revolute"), ("R", "revolute", "prismatic")):
+                mine = {j for j, t in enumerate(types) if t == joint}
+                if mine and bad == mine:
+                    side = "columns" if axis == 1 else "rows"
+                    out.append((f"{word} joints' {side} wrong", f"the {side} of the {word} joints are wrong; those "
+                                f"of the {other} joints are right"))
+    norm_e = float(np.vdot(e, e))
+    if np.allclose(g, 0.0, atol=atol):
+        out.append(("all zeros", "your answer is all zeros"))
+    elif norm_e > 0:
+        c = float(np.vdot(g, e)) / norm_e
+        if abs(c - 1) > 1e-6 and abs(c + 1) > 1e-6 and np.allclose(g, c * e, rtol=rtol, atol=atol):
+            words = {"57.2958": " (180/pi: the right answer in degrees, not radians)",
+                     "0.0174533": " (pi/180: an angle converted to radians once too often?)"}
+            out.append((f"scaled by {c:.6g}", f"your answer is the right one times {c:.6g}{words.get(f'{c:.6g}', '')}"))
+    return out
+
+
+def _joint_types(args):
+    for a in args:
+        if isinstance(a, str) and a and set(a) <= {"R", "P"}:
+            return a
+    return None
+
+
+def ruled_out(kind, expected, args=()):
+    """The findings (their names, or the start of them) that a passed case contradicts: a right
+    answer on a case that would show them. A pass on a case with a prismatic joint rules out
+    "the prismatic joints' columns wrong"; one whose right answer is not zero, "scaled" and
+    "all zeros"."""
+    if kind != "allclose":
+        return []
+    out = []
+    try:
+        e = np.asarray(expected, dtype=float)
+        if np.any(np.abs(e) > TINY):
+            out += ["scaled by", "all zeros"]
+    except (TypeError, ValueError):
+        pass
+    types = _joint_types(args)
+    if types:
+        out += [f"{word} joints'" for joint, word in (("P", "prismatic"), ("R", "revolute")) if joint in types]
+    return out
+
+
+#: Generic hypotheses that win over a known mistake with the same values: an answer that is
+#: always False is no evidence of the reason a known mistake gives for being False.
+PLAIN = ("always False", "always True")
+
+
+def case_record(status, declared=(), generic=(), matched=(), found=(), ruled=()):
+    """One case for ``name_mistake``: its status; the names of the known mistakes (``declared``)
+    and of the generic hypotheses (``generic``) whose value is wrong on it; which of them the
+    answer equals (``matched``); the answer's ``findings`` (``found``, names) and, for a passed
+    case, what it rules out (``ruled``). A generic hypothesis named like a known mistake is left
+    out: the known one speaks for it."""
+    declared = list(declared)
+    generic = [g for g in generic if g not in declared]
+    return {"status": status, "differs": declared + generic, "declared": declared, "matched": list(matched),
+            "found": list(found), "ruled_out": list(ruled)}
+
+
+def name_mistake(cases):
+    """The name of the mistake an answer makes on a task, from all its cases; ``None`` when unsure.
+
+    Parameters
+    ----------
+    cases : list of dict
+        One per case, with the keys ``status`` (``"passed"``, ``"wrong"``, or another status:
+        an answer that raised cannot be named); ``differs``, the names of the hypotheses (known
+        mistakes, then generic ones) whose value is wrong on this case; ``declared``, which of
+        those names are the task's known mistakes; ``matched``, the names in ``differs`` that a
+        wrong answer equals; ``found``, the names of a wrong answer's ``findings``; and
+        ``ruled_out``, what a passed case rules out (see ``ruled_out``).
+
+    Returns
+    -------
+    list of str or None
+        One known mistake's name; or the generic hypotheses (or, failing those, the findings)
+        that fit every case, all of them true of the answer; or ``None``.
+
+    Examples
+    --------
+    >>> right = {"status": "passed", "differs": [], "declared": [], "matched": [], "found": [], "ruled_out": []}
+    >>> off = {"status": "wrong", "differs": ["sign"], "declared": ["sign"], "matched": ["sign"], "found": [],
+    ...        "ruled_out": []}
+    >>> name_mistake([right, off])
+    ['sign']
+    >>> name_mistake([{**right, "differs": ["sign"]}, off]) is None  # right where the mistake is not
+    True
+    """
+    failed = [c for c in cases if c.get("status") != "passed"]
+    if not failed or any(c.get("status") != "wrong" for c in failed):
+        return None
+    declared, universe = set(), []
+    for c in cases:
+        declared.update(c.get("declared", ()))
+        universe += [h for h in c.get("differs", ()) if h not in universe]
+
+    def fits(h, c):
+        if c.get("status") == "passed":
+            return h not in c.get("differs", ())
+        return h in c.get("matched", ())
+
+    fitting = [h for h in universe if all(fits(h, c) for c in cases)]
+    plain = [h for h in fitting if h in PLAIN]
+    if plain:  # the simplest account of the answer: a known mistake that says the same says too much
+        return plain[:1]
+    known = [h for h in fitting if h in declared]
+    if known:
+        return known if len(known) == 1 else None
+    if fitting:
+        return fitting[:3]
+    passed = [c for c in cases if c.get("status") == "passed"]
+    found = [f for f in failed[0].get("found", ()) if all(f in c.get("found", ()) for c in failed)]
+    found = [f for f in found if not any(f == r or f.startswith(r + " ") for c in passed for r in c.get("ruled_out", ()))]
+    return found[:2] or None
 
 
 _KINDS = {
@@ -1088,6 +1397,46 @@ def _index(i):
     return "[" + ", ".join(str(int(k)) for k in i) + "]"
 
 
+def _where(i):
+    """An entry's index in words: ``entry 3`` of a vector, ``row 1, column 2`` of a matrix,
+    ``item 0, row 1, column 2`` of a stack of matrices (all counted from 0)."""
+    i = [int(k) for k in i]
+    if len(i) == 1:
+        return f"entry {i[0]}"
+    if len(i) == 2:
+        return f"row {i[0]}, column {i[1]}"
+    if len(i) == 3:
+        return f"item {i[0]}, row {i[1]}, column {i[2]}"
+    return f"index {_index(i)}"
+
+
+def _num(x, digits=6):
+    """A number for a message: ``0`` below ``TINY`` in size (never ``3.05429e-34``), else
+    ``digits`` significant digits."""
+    x = float(x)
+    if x != x or x in (math.inf, -math.inf):
+        return str(x)
+    if abs(x) < TINY:
+        return "0"
+    return f"{x:.{digits}g}"
+
+
+def _digits_to_tell(a, b):
+    """The fewest significant digits (6 at least) at which ``a`` and ``b`` print differently."""
+    for d in (6, 8, 10, 12, 14, 17):
+        if _num(a, d) != _num(b, d):
+            return d
+    return 17
+
+
+def _one_line(text, limit=None):
+    """``text`` on one line: line breaks and other control characters as spaces."""
+    text = "".join(" " if (ord(c) < 32 or 0x7f <= ord(c) < 0xa0 or c in "\u2028\u2029") else c for c in str(text))
+    if limit is not None and len(text) > limit:
+        text = text[:limit - 3] + "..."
+    return text
+
+
 def _short(expr, limit=120, nodes=300):
     """``expr`` printed for a message, cut at ``limit`` characters; not printed at all (SymPy's
     printer sorts terms, slow on a long answer) past ``nodes`` nodes."""
@@ -1098,8 +1447,7 @@ def _short(expr, limit=120, nodes=300):
         for count, _ in enumerate(sp.preorder_traversal(expr)):
             if count >= nodes:
                 return f"(an expression of more than {nodes} nodes)"
-    text = str(expr)
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+    return _one_line(str(expr), limit)
 
 
 def _describe(x):
@@ -1107,5 +1455,4 @@ def _describe(x):
         return f"an array of shape {x.shape}"
     if isinstance(x, (list, tuple)):
         return f"a {type(x).__name__} of length {len(x)}"
-    text = repr(x)
-    return f"{type(x).__name__} {text[:60]}"
+    return f"{_one_line(type(x).__name__, 40)} {_one_line(repr(x), 60)}"

@@ -13,6 +13,9 @@ from .symbolic import symbolic_robot_position
 
 PLANAR_2R = [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]
 SCARA = [[0.0, 0.0, 0.4, 0.0], [0.0, 0.35, 0.0, 0.0], [np.pi, 0.3, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+#: A 3-D arm for the public cases: mixed joints, a twist that is not a multiple of pi/2, non-zero
+#: a, d and offsets on every row (fixed numbers; the hidden robots are drawn at random).
+ARM_RPRR = [[0.0, 0.0, 0.3, 0.4], [-np.pi / 2, 0.2, 0.1, 0.0], [0.6, 0.5, -0.15, -0.3], [np.pi / 2, 0.1, 0.25, 0.2]]
 
 
 #: The kinds of case of ``jacobian_by_differentiation``, the first ones first when k is short: a
@@ -58,11 +61,16 @@ def _shuffled(rng, q):
 
 
 def _public_differentiation():
-    q1, q2 = sp.symbols("q1 q2")
+    q1, q2, q3 = sp.symbols("q1 q2 q3")
+    l1, l2 = sp.symbols("l1 l2", positive=True)
     x = sp.Matrix([sp.cos(q1) + sp.Rational(4, 5) * sp.cos(q1 + q2), sp.sin(q1) + sp.Rational(4, 5) * sp.sin(q1 + q2)])
+    x_lengths = sp.Matrix([l1 * sp.cos(q1) + l2 * sp.cos(q1 + q2), l1 * sp.sin(q1) + l2 * sp.sin(q1 + q2)])
+    polar = sp.Matrix([q3 * sp.cos(q1) * sp.cos(q2), q3 * sp.sin(q1) * sp.cos(q2), sp.Rational(1, 2) + q3 * sp.sin(q2)])
     return [
         Case("planar 2R tip (l1 = 1, l2 = 0.8)", (x, [q1, q2])),
         Case("x = [q1**2 * q2]", (sp.Matrix([q1**2 * q2]), [q1, q2])),
+        Case("planar 2R tip with the link lengths l1, l2 as symbols (constants, not joints)", (x_lengths, [q1, q2])),
+        Case("a polar R-R-P arm's tip, q given in the order [q3, q1, q2] (not sorted)", (polar, [q3, q1, q2])),
     ]
 
 
@@ -71,6 +79,8 @@ def _public_robot(with_tool=False):
         Case("planar 2R at q = 0", (PLANAR_2R, "RR", [0.0, 0.0])),
         Case("planar 2R at q = [0.3, 0.5]", (PLANAR_2R, "RR", [0.3, 0.5])),
         Case("SCARA (RRPR)", (SCARA, "RRPR", [0.2, -0.4, 0.1, 0.3])),
+        Case("a 3-D RPRR arm with twisted links and offsets, dh and q as ndarrays",
+             (np.array(ARM_RPRR), "RPRR", np.array([0.5, 0.2, -0.7, 1.1]))),
     ]
     return cases
 
@@ -125,8 +135,8 @@ EXERCISE = Exercise(
                     lambda *a: _p_in_wrong(*a, kind="p_0i")),
             Mistake("p_in reversed", "p_in points from joint i to the tip: x_p - p_0i, not p_0i - x_p",
                     lambda *a: _p_in_wrong(*a, kind="reversed")),
-            Mistake("z_{i-1} for z_i", "in the modified convention joint i sits at frame i's origin p_0i, not at "
-                    "frame i-1's", lambda *a: _p_in_wrong(*a, kind="prev")),
+            Mistake("p_in from frame i-1's origin", "p_in starts at joint i, which in the modified convention sits "
+                    "at frame i's origin p_0i, not at frame i-1's", lambda *a: _p_in_wrong(*a, kind="prev")),
         )),
         Task("basic_jacobian", 2, ref.basic_jacobian, lambda rng, k: robot_task_cases(rng, k), _public_robot, mistakes=(
             Mistake("[w; v] order", "rows are [v; w]: the linear velocity comes first", lambda *a: _jacobian_wrong(*a, kind="omega_first")),

@@ -6,13 +6,50 @@ import numpy as np
 
 import reference as ref
 
-from .cases import random_rotation
+from .cases import random_rotation, rotation_zyx
 from .common import as_form, pick_form, robot_task_cases
 from .spec import Case, Exercise, Mistake, Task
 
 ROTATIONS = ("uniform", "uniform", "half_turn", "uniform", "identity")
 PLANAR_2R = [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]
 R_Z90 = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+#: For the public cases: a rotation about no coordinate axis, and a 3-D arm with mixed joints, a
+#: twist that is not a multiple of pi/2 and non-zero a, d and offsets (fixed numbers; the hidden
+#: cases draw theirs at random).
+R_GENERAL = rotation_zyx(0.5, -0.7, 0.3)
+ARM_RPRR = [[0.0, 0.0, 0.3, 0.4], [-np.pi / 2, 0.2, 0.1, 0.0], [0.6, 0.5, -0.15, -0.3], [np.pi / 2, 0.1, 0.25, 0.2]]
+Q_RPRR = [0.5, 0.2, -0.7, 1.1]
+
+
+def _arm_jacobian():
+    return ref.basic_jacobian(ARM_RPRR, "RPRR", Q_RPRR)
+
+
+def _public_change():
+    return [Case("90 degrees about z", ([[1.0], [0.0], [0.0], [0.0], [0.0], [1.0]], R_Z90)),
+            Case("planar 2R Jacobian, 90 degrees about z",
+                 (ref.basic_jacobian(PLANAR_2R, "RR", [0.3, 0.5]).tolist(), R_Z90)),
+            Case("a 3-D arm's 6x4 Jacobian, R_ab = Rz(0.5) Ry(-0.7) Rx(0.3)", (_arm_jacobian(), R_GENERAL))]
+
+
+def _public_skew_in_frame():
+    return [Case("skew([1, 0, 0]) turned 90 degrees about z", (R_Z90, ref.skew([1, 0, 0]).tolist())),
+            Case("skew([0.3, -1.2, 0.8]), R_ab = Rz(0.5) Ry(-0.7) Rx(0.3)",
+                 (R_GENERAL.tolist(), ref.skew([0.3, -1.2, 0.8])))]
+
+
+def _public_end_effector():
+    return [Case("spin about z, point 1 m along x", ([[0.0], [0.0], [0.0], [0.0], [0.0], [1.0]], [1.0, 0.0, 0.0])),
+            Case("planar 2R Jacobian, point 0.8 m further",
+                 (ref.basic_jacobian(PLANAR_2R, "RR", [0.3, 0.5]).tolist(), [0.8 * np.cos(0.8), 0.8 * np.sin(0.8), 0.0])),
+            Case("a 3-D arm's 6x4 Jacobian, p_ne = [0.2, -0.3, 0.15]", (_arm_jacobian(), np.array([0.2, -0.3, 0.15])))]
+
+
+def _public_tool():
+    return [Case("planar 2R at q = [0.3, 0.5], tool 0.8 m along x2", (PLANAR_2R, "RR", [0.3, 0.5], [0.8, 0.0, 0.0])),
+            Case("one revolute joint, tool 1 m along x1", ([[0.0, 0.0, 0.0, 0.0]], "R", [0.0], [1.0, 0.0, 0.0])),
+            Case("a 3-D RPRR arm with twisted links and offsets, tool at [0.1, 0.05, 0.2] in frame 4",
+                 (ARM_RPRR, "RPRR", Q_RPRR, [0.1, 0.05, 0.2]))]
 
 
 def _jacobians(rng, k):
@@ -62,9 +99,7 @@ EXERCISE = Exercise(
     title="Jacobians in other frames, and at the end-effector",
     tasks=(
         Task("change_jacobian_frame", 1, ref.change_jacobian_frame, _change_hidden,
-             lambda: [Case("90 degrees about z", ([[1.0], [0.0], [0.0], [0.0], [0.0], [1.0]], R_Z90)),
-                      Case("planar 2R Jacobian, 90 degrees about z",
-                           (ref.basic_jacobian(PLANAR_2R, "RR", [0.3, 0.5]).tolist(), R_Z90))],
+             _public_change,
              mistakes=(
             Mistake("R for R^T", "R_ab maps b-coordinates to a: multiply by R_ab, not its transpose",
                     lambda J, R: ref.change_jacobian_frame(J, np.asarray(R, float).T)),
@@ -72,7 +107,7 @@ EXERCISE = Exercise(
                     lambda J, R: np.vstack([np.asarray(R, float) @ _rows(J)[:3], _rows(J)[3:]])),
         )),
         Task("skew_in_frame", 1, ref.skew_in_frame, _skew_hidden,
-             lambda: [Case("skew([1, 0, 0]) turned 90 degrees about z", (R_Z90, ref.skew([1, 0, 0]).tolist()))],
+             _public_skew_in_frame,
              mistakes=(
             Mistake("R for R^T", "the operator moves as R_ab S_b R_ab^T; yours is R_ab^T S_b R_ab",
                     lambda R, S: np.asarray(R, float).T @ np.asarray(S, float) @ np.asarray(R, float)),
@@ -80,18 +115,15 @@ EXERCISE = Exercise(
                     lambda R, S: ref.skew_in_frame(R, S).T),
         )),
         Task("end_effector_jacobian", 1, ref.end_effector_jacobian, _ee_hidden,
-             lambda: [Case("spin about z, point 1 m along x", ([[0.0], [0.0], [0.0], [0.0], [0.0], [1.0]], [1.0, 0.0, 0.0])),
-                      Case("planar 2R Jacobian, point 0.8 m further",
-                           (ref.basic_jacobian(PLANAR_2R, "RR", [0.3, 0.5]).tolist(), [0.8 * np.cos(0.8), 0.8 * np.sin(0.8), 0.0]))],
+             _public_end_effector,
              mistakes=(
             Mistake("+p^ for -p^", "v_e = v_n + w x p_ne = v_n - skew(p_ne) w: the sign of the skew block is minus",
                     lambda J, p: np.vstack([_rows(J)[:3] + ref.skew(_p(p)) @ _rows(J)[3:], _rows(J)[3:]])),
         )),
         Task("tool_jacobian", 2, ref.tool_jacobian, lambda rng, k: robot_task_cases(rng, k, with_tool=True),
-             lambda: [Case("planar 2R at q = [0.3, 0.5], tool 0.8 m along x2", (PLANAR_2R, "RR", [0.3, 0.5], [0.8, 0.0, 0.0])),
-                      Case("one revolute joint, tool 1 m along x1", ([[0.0, 0.0, 0.0, 0.0]], "R", [0.0], [1.0, 0.0, 0.0]))],
+             _public_tool,
              mistakes=(
-            Mistake("result left in the wrong frame", "p_tool is given in frame n: rotate it into frame 0 with R_0n "
+            Mistake("p_tool not rotated into frame 0", "p_tool is given in frame n: rotate it into frame 0 with R_0n "
                     "before moving the reference point",
                     lambda dh, jt, q, p: ref.end_effector_jacobian(ref.basic_jacobian(dh, jt, q), _p(p))),
             Mistake("+p^ for -p^", "v_e = v_n + w x p_ne: the sign of the skew block is minus",

@@ -9,7 +9,13 @@ import numpy as np
 import reference as ref
 from reference.representations import POSITION_KINDS, ROTATION_KINDS
 
-from .cases import random_position_coordinates, random_robot_case, random_rotation_coordinates, random_unit_vector
+from .cases import (
+    random_position_coordinates,
+    random_robot_case,
+    random_rotation_coordinates,
+    random_unit_vector,
+    rotation_zyx,
+)
 from .common import as_form, dealt, pick_form
 from .spec import Case, Exercise, Mistake, Task
 
@@ -50,9 +56,11 @@ def _analytic_hidden(rng, k):
 #: ``== 0`` misses), 4e-9 to 9e-9 off (``close``: regular, which any tolerance of 1e-8 or more,
 #: ``np.isclose``'s among them, calls singular) and 1e-6 to 1e-4 off (``near``: regular, which a
 #: tolerance like 1e-3 calls singular); and a quaternion whose scalar part is exactly 0 (a half
-#: turn: no singularity of the quaternion representation, which has none).
+#: turn: no singularity of the quaternion representation, which has none); and each Euler family
+#: at the other family's singular beta (``crossed``: regular, where swapping ZYZ and ZYX says
+#: singular).
 SINGULAR_KINDS = ("zyz-exact", "zyx-exact", "zyz-hair", "zyx-hair")
-REGULAR_KINDS = ("quaternion-eta0", "zyz-near", "zyx-near", "zyz-close", "zyx-close", "quaternion",
+REGULAR_KINDS = ("quaternion-eta0", "zyz-crossed", "zyx-crossed", "zyz-near", "zyx-near", "zyz-close", "zyx-close", "quaternion",
                  "direction_cosines", "zyz-regular", "zyx-regular")
 #: How far from the singular value beta is put, as a range of log10 of the distance.
 _OFFSETS = {"hair": (-9.7, -9.3), "close": (-8.4, -8.05), "near": (-6.0, -4.0)}
@@ -66,7 +74,8 @@ def _singular_hidden(rng, k):
     plan = [plan[i] for i in rng.permutation(k)]
     # each family's singular values in turn (ZYZ: 0, pi; ZYX: pi/2, -pi/2) for the cases at or near
     # one, so that both branches come up
-    count = {f: sum(kd.startswith(f + "-") and not kd.endswith("-regular") for kd in plan) for f in _BRANCHES}
+    count = {f: sum(kd.startswith(f + "-") and not kd.endswith(("-regular", "-crossed")) for kd in plan)
+             for f in _BRANCHES}
     branches = {f: iter(dealt(rng, (0, 1), count[f])) for f in _BRANCHES}
     return [_singular_case(rng, kind, branches) for kind in plan]
 
@@ -81,6 +90,10 @@ def _singular_case(rng, plan_kind: str, branches: dict) -> Case:
     if kind == "quaternion" and how == "eta0":
         x = np.concatenate([[0.0], random_unit_vector(rng)])
         label = "quaternion with eta = 0 (a half turn)"
+    elif how == "crossed":
+        x = random_rotation_coordinates(rng, kind)
+        x[1] = _BRANCHES["zyx" if family == "zyz" else "zyz"][int(rng.integers(2))]
+        label = kind
     elif kind in ("quaternion", "direction_cosines") or how == "regular":
         x = random_rotation_coordinates(rng, kind)
         label = kind
@@ -134,24 +147,63 @@ def _singular_swapped(kind, x_r):
     return ref.representation_singular(swap.get(kind, kind), x_r)
 
 
+#: For the public cases (fixed numbers; the hidden cases draw theirs at random): a rotation about
+#: no coordinate axis, a 3-D arm with mixed joints, twisted links and offsets.
+R_GENERAL = rotation_zyx(0.5, -0.7, 0.3)
+ARM_RPRR = [[0.0, 0.0, 0.3, 0.4], [-np.pi / 2, 0.2, 0.1, 0.0], [0.6, 0.5, -0.15, -0.3], [np.pi / 2, 0.1, 0.25, 0.2]]
+
+
+def _public_position():
+    return [Case("cylindrical at (2, pi/2, 0.5), the worked example", ("cylindrical", [2.0, np.pi / 2, 0.5])),
+            Case("cylindrical at (1.5, 0.7, -0.3)", ("cylindrical", np.array([1.5, 0.7, -0.3]))),
+            Case("spherical at (1.5, 1.0, 0.6)", ("spherical", [1.5, 1.0, 0.6])),
+            Case("cartesian", ("cartesian", [0.1, 0.2, 0.3]))]
+
+
+def _public_rotation():
+    axis = np.array([2.0, -1.0, 2.0]) / 3.0
+    return [Case("ZYX at (0.3, 0.2, 0.1)", ("euler_zyx", [0.3, 0.2, 0.1])),
+            Case("ZYZ at (0.3, 1.0, -0.4)", ("euler_zyz", [0.3, 1.0, -0.4])),
+            Case("quaternion of 1.2 rad about (2, -1, 2)/3",
+                 ("quaternion", np.concatenate([[np.cos(0.6)], np.sin(0.6) * axis]))),
+            Case("quaternion with eta = 0: a half turn about (1, 2, -2)/3",
+                 ("quaternion", [0.0, 1.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0])),
+            Case("direction cosines of R = Rz(0.5) Ry(-0.7) Rx(0.3), its columns stacked",
+                 ("direction_cosines", R_GENERAL.ravel(order="F").tolist()))]
+
+
+def _public_analytic():
+    J0 = ref.basic_jacobian(ARM_RPRR, "RPRR", [0.5, 0.2, -0.7, 1.1])
+    return [Case("one revolute joint about z, cylindrical and quaternion",
+                 ([[0.0], [1.0], [0.0], [0.0], [0.0], [1.0]], ref.E_position("cylindrical", [1.0, 0.0, 0.0]).tolist(),
+                  ref.E_rotation("quaternion", [1.0, 0.0, 0.0, 0.0]).tolist())),
+            Case("a 3-D arm's 6x4 J0, spherical E_p and ZYX E_r",
+                 (J0, ref.E_position("spherical", [1.5, 1.0, 0.6]), ref.E_rotation("euler_zyx", [0.3, 0.2, 0.1]))),
+            Case("a 3-D arm's 6x4 J0, cylindrical E_p and direction-cosine E_r (9 x 3)",
+                 (J0.tolist(), ref.E_position("cylindrical", [1.5, 0.7, -0.3]).tolist(),
+                  ref.E_rotation("direction_cosines", R_GENERAL.ravel(order="F")).tolist()))]
+
+
+def _public_singular():
+    return [Case("ZYZ at beta = pi", ("euler_zyz", [0.3, np.pi, -0.8])),
+            Case("ZYX at beta = -pi/2", ("euler_zyx", [0.3, -np.pi / 2, 0.5])),
+            Case("ZYX with beta 5e-9 from pi/2: |cos beta| = 5e-9, not below 1e-9, so not singular",
+                 ("euler_zyx", [-0.6, np.pi / 2 + 5e-9, 0.2])),
+            Case("ZYZ at beta = 4e-10: |sin beta| is below 1e-9, so singular", ("euler_zyz", [1.1, 4e-10, 0.4])),
+            Case("a quaternion with eta = 0 (a half turn)", ("quaternion", [0.0, 1.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0]))]
+
+
 EXERCISE = Exercise(
     name="05_representations",
     title="Representations: E_p, E_r and the analytic Jacobian",
     tasks=(
-        Task("E_position", 1, ref.E_position, _position_hidden,
-             lambda: [Case("cylindrical at (2, 0, 0)", ("cylindrical", [2.0, 0.0, 0.0])),
-                      Case("spherical at (1, pi/2, 0)", ("spherical", [1.0, np.pi / 2, 0.0])),
-                      Case("cartesian", ("cartesian", [0.1, 0.2, 0.3]))],
+        Task("E_position", 1, ref.E_position, _position_hidden, _public_position,
              mistakes=(
             Mistake("inverse", "E_p maps v to the coordinate rates: it is the inverse of d(x, y, z)/d(x_p)",
                     lambda kind, x: _dp_dx(kind, x)),
             Mistake("transposed", "your matrix is the transpose of E_p", lambda kind, x: ref.E_position(kind, x).T),
         )),
-        Task("E_rotation", 2, ref.E_rotation, _rotation_hidden,
-             lambda: [Case("ZYX at (0.3, 0.2, 0.1)", ("euler_zyx", [0.3, 0.2, 0.1])),
-                      Case("ZYZ at (0.3, 1.0, -0.4)", ("euler_zyz", [0.3, 1.0, -0.4])),
-                      Case("quaternion of 90 degrees about z", ("quaternion", [np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])),
-                      Case("direction cosines of the identity", ("direction_cosines", np.eye(3).ravel().tolist()))],
+        Task("E_rotation", 2, ref.E_rotation, _rotation_hidden, _public_rotation,
              mistakes=(
             Mistake("inverse", "E_r maps w to the angle rates; yours maps the rates to w (it is the inverse)",
                     lambda kind, x: _E_r_wrong(kind, x, mistake="inverse")),
@@ -161,20 +213,13 @@ EXERCISE = Exercise(
                     lambda kind, x: _E_r_wrong(kind, x, mistake="rows")),
             Mistake("transposed", "your matrix is the transpose of E_r", lambda kind, x: _E_r_wrong(kind, x, mistake="transposed")),
         )),
-        Task("analytic_jacobian", 1, ref.analytic_jacobian, _analytic_hidden,
-             lambda: [Case("one revolute joint about z, cylindrical and quaternion",
-                           ([[0.0], [1.0], [0.0], [0.0], [0.0], [1.0]], ref.E_position("cylindrical", [1.0, 0.0, 0.0]).tolist(),
-                            ref.E_rotation("quaternion", [1.0, 0.0, 0.0, 0.0]).tolist()))],
+        Task("analytic_jacobian", 1, ref.analytic_jacobian, _analytic_hidden, _public_analytic,
              mistakes=(
             Mistake("[w; v] order", "J0's rows are [v; w]: E_p multiplies the first three rows, E_r the last three",
                     lambda J, E_p, E_r: np.vstack([np.asarray(E_p, float) @ np.asarray(J, float).reshape(6, -1)[3:],
                                                    np.asarray(E_r, float) @ np.asarray(J, float).reshape(6, -1)[:3]])),
         )),
-        Task("representation_singular", 1, ref.representation_singular, _singular_hidden,
-             lambda: [Case("ZYZ at beta = 0", ("euler_zyz", [0.3, 0.0, 0.5])),
-                      Case("ZYX at beta = 0", ("euler_zyx", [0.3, 0.0, 0.5])),
-                      Case("ZYX at beta = pi/2", ("euler_zyx", [0.3, np.pi / 2, 0.5])),
-                      Case("a quaternion", ("quaternion", [1.0, 0.0, 0.0, 0.0]))],
+        Task("representation_singular", 1, ref.representation_singular, _singular_hidden, _public_singular,
              compare="bool", mistakes=(
             Mistake("ZYZ and ZYX swapped", "ZYZ loses a degree of freedom where sin(beta) = 0, ZYX where cos(beta) = 0",
                     _singular_swapped),

@@ -6,7 +6,7 @@ import numpy as np
 
 import reference as ref
 
-from .cases import random_rotation
+from .cases import random_rotation, rotation_zyx
 from .common import as_form, pick_form
 from .spec import Case, Exercise, Mistake, Task
 
@@ -72,26 +72,38 @@ def _point_velocity_in_base_hidden(rng, k):
 
 
 def _public_skew():
-    return [Case("w = [1, 2, 3]", ([1.0, 2.0, 3.0],)), Case("w = z axis", ((0.0, 0.0, 1.0),))]
+    return [Case("w = [1, 2, 3]", ([1.0, 2.0, 3.0],)),
+            Case("w = z axis", ((0.0, 0.0, 1.0),)),
+            Case("w = [-0.5, 0.25, 2] as an ndarray", (np.array([-0.5, 0.25, 2.0]),))]
 
 
 def _public_unskew():
-    return [Case("S = skew([1, 2, 3])", ([[0.0, -3.0, 2.0], [3.0, 0.0, -1.0], [-2.0, 1.0, 0.0]],))]
+    return [Case("S = skew([1, 2, 3])", ([[0.0, -3.0, 2.0], [3.0, 0.0, -1.0], [-2.0, 1.0, 0.0]],)),
+            Case("S = skew([-0.4, 1.5, 0.7]) as an ndarray", (ref.skew([-0.4, 1.5, 0.7]),))]
 
 
 def _public_point_velocity():
     return [
         Case("spin about z, P on the x axis", ([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])),
-        Case("moving, spinning frame with v_rel", ([0.5, 0.0, 0.0], [0.0, 0.0, 2.0], [1.0, 1.0, 0.0], [0.0, 0.0, 0.3])),
+        Case("the worked example: moving, spinning frame with v_rel",
+             ([0.5, 0.0, 0.0], [0.0, 0.0, 2.0], [1.0, 1.0, 0.0], [0.0, 0.0, 0.3])),
+        Case("a general 3-D motion, v_rel = None", ([0.5, -0.2, 0.1], [0.3, -1.0, 2.0], [1.0, 0.5, -0.4])),
+        Case("a general 3-D motion, every input an ndarray (v_rel too)",
+             (np.array([-0.3, 0.4, 0.2]), np.array([1.2, 0.5, -0.7]), np.array([0.2, -0.6, 0.9]),
+              np.array([0.1, 0.3, -0.2]))),
     ]
 
 
 def _public_point_velocity_in_base():
     R_ba = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]  # A turned 90 degrees about z
+    R_general = rotation_zyx(0.5, -0.7, 0.3)
     return [
         Case("A turned 90 degrees about z", (R_ba, [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])),
-        Case("A turned 90 degrees about z, with v_rel_a",
-             (R_ba, [0.2, 0.0, 0.0], [0.0, 0.5, 0.0], [1.0, 2.0, 0.0], [1.0, 0.0, 0.0])),
+        Case("A turned by Rz(0.5) Ry(-0.7) Rx(0.3), a general 3-D motion, v_rel_a = None",
+             (R_general.tolist(), [0.2, -0.1, 0.3], [0.4, 0.9, -0.6], [1.0, 2.0, 0.5])),
+        Case("A turned by Rz(0.5) Ry(-0.7) Rx(0.3), every input an ndarray (v_rel_a too)",
+             (R_general, np.array([-0.3, 0.0, 0.4]), np.array([-0.8, 0.3, 1.1]), np.array([0.5, -1.0, 0.7]),
+              np.array([0.6, 0.2, -0.4]))),
     ]
 
 
@@ -112,8 +124,8 @@ EXERCISE = Exercise(
                     "(check the signs above the diagonal: row 0 is [0, -w3, w2])", lambda w: ref.skew(w).T),
         )),
         Task("unskew", 1, ref.unskew, _unskew_hidden, _public_unskew, mistakes=(
-            Mistake("skew transposed", "read w from the lower triangle: w = (S[2,1], S[0,2], S[1,0]); yours has the "
-                    "opposite sign, as if S were transposed", lambda S: -ref.unskew(S)),
+            Mistake("sign of w flipped", "w = (S[2,1], S[0,2], S[1,0]); yours has the opposite sign, as if read "
+                    "from S transposed: (S[1,2], S[2,0], S[0,1])", lambda S: -ref.unskew(S)),
         )),
         Task("point_velocity", 1, ref.point_velocity, _point_velocity_hidden, _public_point_velocity, mistakes=(
             Mistake("cross product reversed", "the rotation adds omega x p, not p x omega",
@@ -125,15 +137,15 @@ EXERCISE = Exercise(
         )),
         Task("point_velocity_in_base", 1, ref.point_velocity_in_base, _point_velocity_in_base_hidden,
              _public_point_velocity_in_base, mistakes=(
-            Mistake("result left in the wrong frame", "p_a is in A's coordinates: rotate it into B with R_ba before "
-                    "the cross product", lambda R, v_a, w, p_a, v_rel_a=None:
+            Mistake("p_a not rotated into B", "p_a is in A's coordinates: rotate it into B with R_ba before "
+                    "the cross product (omega is in B already)", lambda R, v_a, w, p_a, v_rel_a=None:
                     _v(v_a) + np.asarray(R, float) @ _rel(v_rel_a) + np.cross(_v(w), _v(p_a))),
             Mistake("R for R^T", "R_ba maps A-coordinates to B; you used its transpose, which maps B to A",
                     lambda R, v_a, w, p_a, v_rel_a=None: ref.point_velocity_in_base(np.asarray(R, float).T, v_a, w, p_a, v_rel_a)),
             Mistake("cross product reversed", "the rotation adds omega x (R_ba p_a), not (R_ba p_a) x omega",
                     lambda R, v_a, w, p_a, v_rel_a=None: _v(v_a) + np.asarray(R, float) @ _rel(v_rel_a)
                     + np.cross(np.asarray(R, float) @ _v(p_a), _v(w))),
-            Mistake("v_rel left in the wrong frame", "v_rel_a is in A's coordinates: rotate it with R_ba too",
+            Mistake("v_rel_a not rotated into B", "v_rel_a is in A's coordinates: rotate it into B with R_ba too",
                     lambda R, v_a, w, p_a, v_rel_a=None: _v(v_a) + _rel(v_rel_a) + np.cross(_v(w), np.asarray(R, float) @ _v(p_a))),
         )),
     ),

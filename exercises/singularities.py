@@ -178,6 +178,9 @@ def _numeric_jacobian(rng, source: str, singular: bool, families) -> tuple[np.nd
 #:   ``np.linalg.matrix_rank``'s own tolerance (about 1e-15 here).
 #: * ``above-default``: the smallest singular value 2e-9 to 1e-7 (regular), where det(J J^T) and
 #:   the eigenvalues of J J^T (its square) are below 1e-9.
+#: * ``matrix`` (singular): a built matrix with a zero row, where even ``det(J J^T) == 0`` holds
+#:   (so that an answer judged by that test is right somewhere, and can be told from one that
+#:   always says False).
 #: * ``large-det``: square, the smallest singular value 1e-11 to 1e-10 and the others large,
 #:   ``|det J|`` 10 to 1000 times the tolerance; ``small-det``: square, uniformly small, ``|det J|``
 #:   1e-3 to 1e-1 times the tolerance with every singular value far above it.
@@ -204,6 +207,10 @@ def _is_singular_hidden(rng, k):
         kwargs: dict = {}
         if kind in ("family", "robot", "matrix"):
             J, label = _numeric_jacobian(rng, kind, singular, families)
+            if kind == "matrix" and singular:  # a zero row: det(J J^T) is exactly 0, as a test of == 0 wants
+                J = np.array(J, dtype=float)
+                J[int(rng.integers(J.shape[0]))] = 0.0
+                label += " (a zero row)"
         else:
             J, label, tol, more = _boundary_jacobian(rng, kind)
             tags += more
@@ -287,26 +294,112 @@ def _q(n):
     return list(sp.symbols(f"q1:{n + 1}", real=True))
 
 
-def _planar_2r_symbolic(l1=1, l2=sp.Rational(4, 5)):
+#: The public cases' link lengths: exact rationals that are not tenths, so that no hidden case
+#: (whose lengths are k/10) has the same symbolic Jacobian.
+L1, L2 = sp.Rational(5, 4), sp.Rational(3, 4)
+
+
+def _planar_2r_symbolic(l1=L1, l2=L2):
     q1, q2 = _q(2)
     return sp.Matrix([[-l1 * sp.sin(q1) - l2 * sp.sin(q1 + q2), -l2 * sp.sin(q1 + q2)],
                       [l1 * sp.cos(q1) + l2 * sp.cos(q1 + q2), l2 * sp.cos(q1 + q2)]]), [q1, q2]
 
 
+def _elbow_symbolic(l1=sp.Rational(1, 2), l2=L1, l3=L2):
+    """The elbow 3R arm's (vx, vy, vz) rows: det J = -l2 l3 sin q3 (l2 cos q2 + l3 cos(q2 + q3))."""
+    q1, q2, q3 = q = _q(3)
+    reach = l2 * sp.cos(q2) + l3 * sp.cos(q2 + q3)
+    p = sp.Matrix([sp.cos(q1) * reach, sp.sin(q1) * reach, l1 + l2 * sp.sin(q2) + l3 * sp.sin(q2 + q3)])
+    return p.jacobian(q), q
+
+
+def _elbow_wrist_on_axis(q1: float, q3: float, branch: int) -> list[float]:
+    """A configuration of the public elbow arm with its wrist centre on joint 1's axis."""
+    l2, l3 = float(L1), float(L2)
+    q2 = math.pi / 2 - math.atan2(l3 * math.sin(q3), l2 + l3 * math.cos(q3)) + branch * math.pi
+    return [q1, q2, q3]
+
+
+def _fixed_conditions_case(label, J, q, singular, regular, tags=()) -> Case:
+    return Case(label, (J, list(q)), shown={"J": str(J.tolist())}, tags=tags,
+                extra={"symbols": [s.name for s in q], "singular_points": singular, "regular_points": regular})
+
+
 def _public_conditions():
-    rng = np.random.default_rng(6)
-    return [_conditions_case(make_family("planar_2r", rng), rng, "planar 2R"),
-            _conditions_case(make_family("elbow_3r", rng), rng, "elbow 3R arm (vx, vy, vz)")]
+    J2, q2 = _planar_2r_symbolic()
+    elbow, q3 = _elbow_symbolic()
+    a1, a2, a3 = _q(3)
+    l1, l3 = L1, L2
+    planar_3r_l2_zero = sp.Matrix([[-l1 * sp.sin(a1) - l3 * sp.sin(a1 + a2 + a3), -l3 * sp.sin(a1 + a2 + a3),
+                                    -l3 * sp.sin(a1 + a2 + a3)],
+                                   [l1 * sp.cos(a1) + l3 * sp.cos(a1 + a2 + a3), l3 * sp.cos(a1 + a2 + a3),
+                                    l3 * sp.cos(a1 + a2 + a3)], [1, 1, 1]])
+    ppr = sp.Matrix([[1, 0, -L2 * sp.sin(a3)], [0, 1, L2 * sp.cos(a3)], [0, 0, 1]])
+    anywhere = [[0.3, -1.2, 2.0], [-2.5, 0.7, -0.4], [1.4, 2.9, 0.1], [0.0, 0.0, 0.0]]
+    return [
+        _fixed_conditions_case("planar 2R (l1 = 5/4, l2 = 3/4)", J2, q2,
+                               [[0.4, 0.0], [-1.3, math.pi], [2.2, 0.0]], [[0.4, 1.1], [-1.3, -2.0], [2.2, 0.6]]),
+        _fixed_conditions_case("elbow 3R arm (vx, vy, vz) with l2 = 5/4, l3 = 3/4: two singular sets", elbow, q3,
+                               [[0.7, 0.4, 0.0], [-1.0, 1.2, math.pi], _elbow_wrist_on_axis(0.7, 0.8, 0),
+                                _elbow_wrist_on_axis(-2.2, 2.0, 1)],
+                               [[0.5, 0.3, 1.2], [-1.4, -0.6, -2.0], [2.3, 2.1, 0.9]]),
+        _fixed_conditions_case("planar 3R (vx, vy, wz) with l1 = 5/4, l2 = 0, l3 = 3/4: joints 2 and 3 on one axis, "
+                               "so det J = 0 everywhere", planar_3r_l2_zero, [a1, a2, a3], anywhere, [],
+                               tags=("det-identically-zero",)),
+        _fixed_conditions_case("planar PPR (vx, vy, wz): an x-y table carrying an arm of length 3/4, so det J is a "
+                               "non-zero constant", ppr, [a1, a2, a3], [], anywhere, tags=("det-constant",)),
+    ]
 
 
-def _public_numeric(singular_only=False):
-    stretched = ref.tool_jacobian([[0, 0, 0, 0], [0, 1, 0, 0]], "RR", [0.3, 0.0], [0.8, 0, 0])[:2]
-    bent = ref.tool_jacobian([[0, 0, 0, 0], [0, 1, 0, 0]], "RR", [0.3, 1.2], [0.8, 0, 0])[:2]
-    cases = [Case("planar 2R stretched out (q2 = 0)", (stretched.tolist(),)),
-             Case("2x3 matrix with a repeated row", ([[1.0, 2.0, 0.5], [1.0, 2.0, 0.5]],))]
-    if not singular_only:
-        cases.insert(1, Case("planar 2R bent (q2 = 1.2)", (bent.tolist(),)))
-    return cases
+def _two_link(l1, l2, q):
+    """The (vx, vy) rows of a planar 2R arm's tip Jacobian."""
+    return ref.tool_jacobian([[0, 0, 0, 0], [0, l1, 0, 0]], "RR", q, [l2, 0, 0])[:2]
+
+
+#: The planar 2R arm of notebook 06 (l1 = 0.8, l2 = 0.6) stretched out at q = (0.5, 0), as the
+#: text says: det J comes out as about 7e-17 in floating point, not 0, and det(J J^T) slightly
+#: negative (a literal square root is NaN).
+STRETCHED = _two_link(0.8, 0.6, [0.5, 0.0])
+
+
+def _planar_3r_xy(q):
+    """The (vx, vy) rows of a planar 3R arm's tip Jacobian: 2 x 3, wide."""
+    return ref.tool_jacobian([[0, 0, 0, 0], [0, 0.8, 0, 0], [0, 0.6, 0, 0]], "RRR", q, [0.4, 0, 0])[:2]
+
+
+def _public_is_singular():
+    return [
+        Case("planar 2R (l1 = 0.8, l2 = 0.6) stretched out at q = (0.5, 0): det J is about 7e-17, not 0",
+             (STRETCHED.tolist(),)),
+        Case("the same arm nearly stretched, q2 = 1e-5: the smallest singular value is about 3e-6, not below 1e-9",
+             (_two_link(0.8, 0.6, [0.5, 1e-5]).tolist(),)),
+        Case("a planar 3R's (vx, vy) rows: a 2x3 Jacobian of full rank", (_planar_3r_xy([0.4, -0.9, 1.3]),)),
+        Case("a 2R micro-arm (links of 2 mm and 1.5 mm) at q2 = 0.3, tol = 1e-3 passed as tol=: its smallest "
+             "singular value, about 2.4e-4, is below tol", (_two_link(0.002, 0.0015, [0.5, 0.3]).tolist(),),
+             kwargs={"tol": 1e-3}),
+    ]
+
+
+def _public_lost_direction():
+    elbow = ref.tool_jacobian([[0, 0, 0.5, 0], [np.pi / 2, 0, 0, 0], [0, 0.8, 0, 0]], "RRR", [0.7, 0.4, 0.0],
+                              [0.6, 0, 0])[:3]
+    scara = ref.basic_jacobian([[0, 0, 0, 0], [0, 0.7, 0, 0], [0, 0.5, 0, 0], [0, 0, 0, 0]], "RRPR",
+                               [0.3, 0.0, 0.1, 0.5])[:3]
+    return [
+        Case("planar 2R (l1 = 0.8, l2 = 0.6) stretched out at q = (0.5, 0)", (STRETCHED.tolist(),)),
+        Case("elbow 3R arm (vx, vy, vz) with its elbow stretched out (q3 = 0): 3x3", (elbow,)),
+        Case("a SCARA's (vx, vy, vz) rows with its elbow stretched out (q2 = 0): 3x4, wide", (scara.tolist(),)),
+    ]
+
+
+def _public_manipulability():
+    return [
+        Case("planar 2R (l1 = 0.8, l2 = 0.6) stretched out at q = (0.5, 0): manipulability 0", (STRETCHED.tolist(),)),
+        Case("the same arm bent the other way, q2 = -1.2 (det J < 0)", (_two_link(0.8, 0.6, [0.5, -1.2]).tolist(),)),
+        Case("a planar 3R's (vx, vy) rows: a 2x3 Jacobian of full rank", (_planar_3r_xy([0.4, -0.9, 1.3]).tolist(),)),
+        Case("a large planar 2R (links of 3 m and 2 m) stretched out at q = (2.3, 0): manipulability 0, though "
+             "det(J J^T) comes out near 3e-14", (_two_link(3.0, 2.0, [2.3, 0.0]).tolist(),)),
+    ]
 
 
 def _diag_product(J):
@@ -346,7 +439,7 @@ def _literal_manipulability(J):
         return float(np.sqrt(np.linalg.det(J @ J.T)))
 
 
-def _det_exact(J):
+def _det_exact(J, tol=SINGULAR_TOL):
     J = np.asarray(J, dtype=float)
     return bool(np.linalg.det(J @ J.T) == 0.0)
 
@@ -361,7 +454,8 @@ EXERCISE = Exercise(
     title="Singularities",
     tasks=(
         Task("jacobian_determinant", 1, ref.jacobian_determinant, _determinant_hidden,
-             lambda: [Case("planar 2R (l1 = 1, l2 = 0.8)", (_planar_2r_symbolic()[0],))],
+             lambda: [Case("planar 2R (l1 = 5/4, l2 = 3/4)", (_planar_2r_symbolic()[0],)),
+                      Case("elbow 3R arm (vx, vy, vz) with l2 = 5/4, l3 = 3/4: a 3x3 determinant", (_elbow_symbolic()[0],))],
              compare="sympy_equal", k=10, mistakes=(
             Mistake("product of the diagonal", "the determinant of a full matrix is not the product of its diagonal",
                     _diag_product),
@@ -375,17 +469,17 @@ EXERCISE = Exercise(
             Mistake("constant determinant", "a non-zero constant det J never vanishes: no configuration is "
                     "singular, so return an empty list, not [0]", _constant_det_everywhere),
         )),
-        Task("is_singular", 1, ref.is_singular, _is_singular_hidden, _public_numeric, compare="bool", mistakes=(
+        Task("is_singular", 1, ref.is_singular, _is_singular_hidden, _public_is_singular, compare="bool", mistakes=(
             Mistake("determinant judged exactly", "det(J J^T) of a singular J comes out near 1e-17, not 0: judge by "
                     "the smallest singular value against tol", _det_exact),
         )),
         Task("lost_direction", 1, ref.lost_direction, lambda rng, k: _numeric_hidden(rng, k, singular_only=True),
-             lambda: _public_numeric(singular_only=True), compare="unit_left_null", expect=_left_null_expected,
+             _public_lost_direction, compare="unit_left_null", expect=_left_null_expected,
              mistakes=(
             Mistake("right singular vector", "the lost direction lives in task space: the last column of U, not of V",
                     _right_vector),
         )),
-        Task("manipulability", 1, ref.manipulability, _numeric_hidden, _public_numeric, mistakes=(
+        Task("manipulability", 1, ref.manipulability, _numeric_hidden, _public_manipulability, mistakes=(
             Mistake("literal square root of det(J J^T)", "at a singularity det(J J^T) can come out slightly negative "
                     "and its square root NaN: multiply the singular values instead", _literal_manipulability),
         )),

@@ -8,6 +8,9 @@ known-wrong answers of its common mistakes. How cases are drawn lives in ``cases
 
 from __future__ import annotations
 
+import functools
+import inspect
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -19,6 +22,8 @@ STATUSES: tuple[str, ...] = ("passed", "wrong", "raised", "missing", "timeout", 
 
 #: Hidden cases per task unless the task says otherwise.
 DEFAULT_K = 20
+#: Arguments in radians: a numeric task with one gets the known mistake of converting it again.
+ANGLE_ARGUMENTS = ("q",)
 
 
 @dataclass(frozen=True)
@@ -42,11 +47,26 @@ class Case:
 
 @dataclass(frozen=True)
 class Mistake:
-    """A known-wrong answer: a function with the task's signature that makes one common mistake."""
+    """A known-wrong answer: a function with the task's signature that makes one common mistake.
+
+    ``name`` is what a student is told the mistake is, ``hint`` how to put it right. A name is
+    given for a task as a whole: only when the answer equals this mistake's value on every case
+    it fails, is right on every case where this mistake is right too, and no other known mistake
+    fits as well (``checks.name_mistake``). Two mistakes with the same values on every case can
+    then never be named, so each must differ from every other on some case.
+    """
 
     name: str
     hint: str
     wrong: Callable[..., Any]
+
+
+def _with_scaled_argument(reference, k, factor, *args, **kwargs):
+    """``reference`` called with its ``k``-th argument multiplied by ``factor``."""
+    args = list(args)
+    if k < len(args):
+        args[k] = (np.asarray(args[k], dtype=float) * factor).tolist()
+    return reference(*args, **kwargs)
 
 
 @dataclass(frozen=True)
@@ -72,15 +92,36 @@ class Task:
             return self.expect(case)
         return self.reference(*case.args, **dict(case.kwargs))
 
+    @functools.cached_property
+    def derived_mistakes(self) -> tuple[Mistake, ...]:
+        """Known mistakes every task of its kind has, built from the reference: an argument in
+        radians (``ANGLE_ARGUMENTS``) converted to radians once more."""
+        if self.compare != "allclose":
+            return ()
+        try:
+            names = list(inspect.signature(self.reference).parameters)
+        except (TypeError, ValueError):
+            return ()
+        declared = {m.name for m in self.mistakes}
+        out = []
+        for k, n in enumerate(names):
+            name = f"{n} converted to radians"
+            if n in ANGLE_ARGUMENTS and name not in declared:
+                out.append(Mistake(name, f"{n} is in radians already: converting it again (np.radians, "
+                                   "np.deg2rad) makes every joint value 57 times too small",
+                                   functools.partial(_with_scaled_argument, self.reference, k, math.pi / 180)))
+        return tuple(out)
+
     def known_wrong(self, case: Case, expected: Any) -> list[tuple[Mistake, Any]]:
-        """Each mistake's value on ``case``, where it runs and differs from ``expected``.
+        """Each known mistake's value on ``case`` (the declared ones, then ``derived_mistakes``),
+        where it runs and differs from ``expected``.
 
         A mistake that gives the right answer on a case cannot be named from that case.
         """
         from .checks import compare
 
         out = []
-        for m in self.mistakes:
+        for m in (*self.mistakes, *self.derived_mistakes):
             try:
                 value = m.wrong(*case.args, **dict(case.kwargs))
             except Exception:  # noqa: BLE001 - a mistake that cannot run on this case names nothing here

@@ -12,6 +12,9 @@ from .spec import Case, Exercise, Mistake, Task
 
 PLANAR_2R = [[0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]
 RPR = [[0.0, 0.0, 0.3, 0.0], [-np.pi / 2, 0.2, 0.0, 0.0], [np.pi / 2, 0.0, 0.1, 0.5]]
+#: A 3-D arm for the public cases: mixed joints, a twist that is not a multiple of pi/2, non-zero
+#: a, d and offsets on every row (fixed numbers; the hidden robots are drawn at random).
+ARM_RPRR = [[0.0, 0.0, 0.3, 0.4], [-np.pi / 2, 0.2, 0.1, 0.0], [0.6, 0.5, -0.15, -0.3], [np.pi / 2, 0.1, 0.25, 0.2]]
 
 
 def _propagate(dh, joint_types, q, qd, *, transpose=True, z_prev=False, prismatic=True, revolute=True):
@@ -54,6 +57,8 @@ def _public_propagate():
         Case("planar 2R at q = 0, qd = [1, 0]", (PLANAR_2R, "RR", [0.0, 0.0], [1.0, 0.0])),
         Case("planar 2R at q = [0.3, 0.5], qd = [0.2, -0.4]", (PLANAR_2R, "RR", [0.3, 0.5], [0.2, -0.4])),
         Case("RPR arm", (RPR, "RPR", [0.4, 0.25, -0.7], [0.5, 0.3, 1.0])),
+        Case("a 3-D RPRR arm with twisted links and offsets, q and qd as ndarrays",
+             (np.array(ARM_RPRR), "RPRR", np.array([0.5, 0.2, -0.7, 1.1]), np.array([0.4, -0.3, 0.8, 0.6]))),
     ]
 
 
@@ -61,6 +66,8 @@ def _public_tip():
     return [
         Case("planar 2R at q = 0, qd = [1, 0]", (PLANAR_2R, "RR", [0.0, 0.0], [1.0, 0.0])),
         Case("RPR arm", (RPR, "RPR", [0.4, 0.25, -0.7], [0.5, 0.3, 1.0])),
+        Case("a 3-D RPRR arm with twisted links and offsets",
+             (ARM_RPRR, "RPRR", [0.5, 0.2, -0.7, 1.1], [0.4, -0.3, 0.8, 0.6])),
     ]
 
 
@@ -81,7 +88,7 @@ EXERCISE = Exercise(
         )),
         Task("tip_twist", 1, ref.tip_twist, lambda rng, k: robot_task_cases(rng, k, with_qd=True), _public_tip,
              mistakes=(
-            Mistake("result left in the wrong frame", "propagate_velocities gives frame n's coordinates; rotate "
+            Mistake("twist left in frame n", "propagate_velocities gives frame n's coordinates; rotate "
                     "both parts into frame 0 with R_0n", lambda *a: _tip_wrong(*a, frame_n=True)),
             Mistake("[w; v] order", "the twist is [v; w]: linear velocity first, then angular",
                     lambda *a: _tip_wrong(*a, omega_first=True)),

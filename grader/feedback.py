@@ -1,7 +1,9 @@
 """Feedback written for the student: per task what passed, and the first failing case explained.
 
 It never shows the secret or the seed; it shows the inputs of the first failing case so the
-student can reproduce it, what was wrong, and the name of a recognised mistake with its hint.
+student can reproduce it, what was wrong, and the name of a recognised mistake with its hint (or,
+for a generic diagnosis such as a transposed matrix, what the answer looks like). A name is given
+only when it fits every case of the task (``grader.pipeline.name_task``).
 """
 
 from __future__ import annotations
@@ -60,7 +62,9 @@ def markdown(student: str, results: list[dict]) -> str:
                       f"{STATUS_WORDS.get(first['status'], first['status'])}."]
             if first.get("message"):
                 lines += ["", f"> {code_span(first['message'])}"]
-            if first.get("mistake"):
+            if first.get("mistake") and first.get("diagnosis"):
+                lines += ["", f"**What it looks like:** {_sentence(first.get('hint', ''))}"]
+            elif first.get("mistake"):
                 lines += ["", f"**This looks like a known mistake: {first['mistake']}.** {first.get('hint', '')}"]
             if first.get("inputs"):
                 lines += ["", "Inputs, to try it yourself:", "", "```python"]
@@ -145,6 +149,15 @@ _CODE_SPAN = re.compile(r"(?<!`)(`+)(?!`)(.+?)(?<!`)\1(?!`)")
 def _strong(text: str) -> str:
     parts = text.split("**")
     return "".join(f"<strong>{p}</strong>" if i % 2 else p for i, p in enumerate(parts))
+
+
+def _sentence(text: str) -> str:
+    """A hint as a sentence: a capital first letter and a full stop."""
+    text = str(text).strip()
+    if not text:
+        return ""
+    text = text[0].upper() + text[1:]
+    return text if text.endswith((".", "!", "?")) else text + "."
 
 
 def _num(x: float) -> str:

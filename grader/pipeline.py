@@ -13,14 +13,15 @@ from __future__ import annotations
 import concurrent.futures as cf
 import hashlib
 import time
-from dataclasses import asdict, dataclass
+import inspect
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import nbformat
 
 from exercises.catalog import EXERCISES
-from exercises.checks import compare, matches_mistake
+from exercises.checks import case_record, compare, findings, generic_hypotheses, matches_mistake, name_mistake, ruled_out
 from exercises.encode import encode
 from exercises.spec import Case, Exercise, Task
 
@@ -34,11 +35,14 @@ from .seeds import rng_for, seed_label
 class PlannedCase:
     case: Case
     expected: Any
-    mistakes: list[tuple[str, str, Any]]  # (name, hint, wrong value)
+    mistakes: list[tuple[str, str, Any]]  # (name, hint, wrong value) of the known mistakes wrong here
     wire: dict  # what is sent into the kernel
     #: Where a comparison draws its own test points (SymPy answers): from the student's seed,
     #: so that no one can know them in advance.
     seed: int = 0
+    #: The generic wrong answers (transposed, negated, in the other frame...) wrong here, as
+    #: ``(name, hint, value)``; none named like a known mistake.
+    generic: list[tuple[str, str, Any]] = field(default_factory=list)
 
 
 @dataclass
@@ -48,6 +52,12 @@ class CaseResult:
     message: str
     mistake: str | None = None
     hint: str | None = None
+    #: The names of the hypotheses (known mistakes, then generic ones) the wrong answer equals.
+    matched: list[str] = field(default_factory=list)
+    #: What else the wrong answer shows (``checks.findings``), as ``[name, hint]`` pairs.
+    found: list[list[str]] = field(default_factory=list)
+    #: Whether the name (set for the task as a whole, ``name_task``) is a generic diagnosis.
+    generic: bool = False
 
 
 class SubmissionError(Exception):
@@ -135,7 +145,7 @@ def plan(exercise: Exercise, secret: bytes, student: str, options: Options) -> d
             expected = task.expected(case)
             wrong = [(m.name, m.hint, value) for m, value in task.known_wrong(case, expected)]
             wire = {"args": encode(list(case.args)), "kwargs": encode(dict(case.kwargs))}
-            items.append(PlannedCase(case, expected, wrong, wire, int(seed)))
+            items.append(PlannedCase(case, expected, wrong, wire, int(seed), _generic(task, case, expected)))
         planned[task.name] = items
     return planned
 
@@ -145,6 +155,9 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
 
     A hidden case's message says where and how the answer is wrong, never the expected value
     (``reveal=False``): feedback must not teach the answers of cases a student could meet again.
+    A wrong answer's result lists the known mistakes and generic hypotheses it equals
+    (``matched``) and what else it shows (``found``); no name is given here, from one case:
+    ``name_task`` names the mistake from all the task's cases.
     """
     index = raw["index"]
     status = raw.get("status")
@@ -158,7 +171,8 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
     changed = raw.get("changed")
     if changed:
         names = ", ".join(str(c)[:40] for c in changed[:6]) if isinstance(changed, list) else "?"
-        return CaseResult(index, "wrong", f"the function changed its input ({names}) in place; a graded function "
+        which = "argument" if isinstance(changed, list) and len(changed) == 1 else "arguments"
+        return CaseResult(index, "wrong", f"your function changed its {which} {names} in place; a graded function "
                           "must leave the arrays it is given as they were (work on a copy)")
     try:
         value = codec.decode(raw.get("value"))
@@ -175,14 +189,70 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
         ok, why = False, f"the returned value could not be compared ({type(exc).__name__})"
     if ok:
         return CaseResult(index, "passed", "")
-    for name, hint, wrong in planned.mistakes:
+    matched = []
+    for name, _, wrong in _hypotheses(task, planned):
         try:
             same = matches_mistake(task.compare, planned.expected, wrong, value, **knobs)
-        except Exception:  # noqa: BLE001
+        except Exception:  # noqa: BLE001 - a value the comparison chokes on matches nothing
             same = False
         if same:
-            return CaseResult(index, "wrong", why, mistake=name, hint=hint)
-    return CaseResult(index, "wrong", why)
+            matched.append(name)
+    found = [[n, h] for n, h in findings(task.compare, planned.expected, value, planned.case.args,
+                                          **task.compare_options)]
+    return CaseResult(index, "wrong", why, matched=matched, found=found)
+
+
+def _generic(task: Task, case: Case, expected: Any) -> list[tuple[str, str, Any]]:
+    """The generic wrong answers of a case that differ from ``expected``, none named like a known mistake."""
+    try:
+        names = list(inspect.signature(task.reference).parameters)
+    except (TypeError, ValueError):
+        names = None
+    declared = {m.name for m in task.mistakes}
+    return [g for g in generic_hypotheses(task.compare, expected, case.args, names, **task.compare_options)
+            if g[0] not in declared]
+
+
+def _hypotheses(task: Task, planned: PlannedCase) -> list[tuple[str, str, Any]]:
+    declared = {name for name, _, _ in planned.mistakes}
+    return list(planned.mistakes) + [g for g in planned.generic if g[0] not in declared]
+
+
+def name_task(task: Task, planned: list[PlannedCase], results: list[CaseResult]) -> list[CaseResult]:
+    """The task's results with its mistake named on every wrong case, when one name fits all its cases.
+
+    A known mistake is named when the answer equals it on every failed case and passes every case
+    where it would be right too, and no other known mistake fits as well; failing that, the
+    generic diagnoses that fit every case (``checks.name_mistake``). Nothing is named when a case
+    raised, timed out or could not be read, nor when no name fits every case.
+    """
+    by_index = {r.index: r for r in results}
+    records, hints, generic = [], {}, set()
+    for i, p in enumerate(planned):
+        r = by_index.get(i)
+        status = r.status if r is not None else "missing"
+        for name, hint, _ in p.mistakes:
+            hints.setdefault(name, hint)
+        for name, hint, _ in p.generic:
+            hints.setdefault(name, hint)
+            generic.add(name)
+        found = []
+        if r is not None:
+            for name, hint in r.found:
+                hints.setdefault(name, hint)
+                generic.add(name)
+                found.append(name)
+        ruled = ruled_out(task.compare, p.expected, p.case.args) if status == "passed" else []
+        records.append(case_record(status, [m[0] for m in p.mistakes], [g[0] for g in p.generic],
+                                   r.matched if r is not None else [], found, ruled))
+    named = name_mistake(records)
+    if not named:
+        return results
+    is_generic = not (len(named) == 1 and named[0] not in generic)
+    name = " / ".join(named)
+    hint = "; equally, ".join(hints[n] for n in named) if is_generic else hints[named[0]]
+    return [CaseResult(r.index, r.status, r.message, name, hint, r.matched, r.found, is_generic)
+            if r.status == "wrong" else r for r in results]
 
 
 def grade_notebook(path: Path, student: str, secret: bytes, options: Options, timings: dict | None = None) -> dict:
@@ -278,6 +348,11 @@ class _TaskCalls:
     A kernel lost on a case costs that case; the kernel is restarted (the notebook re-run) and
     the task goes on with its next case, at most ``max_restarts`` times per task. The task's
     remaining cases are then given up, and the next task starts in a fresh kernel.
+
+    The cases go to the kernel in one call, and a kernel that dies takes with it the results it
+    had not sent yet: which case killed it is then unknown. So the first death in a multi-case
+    call costs no case, and from then on the task's cases go one per call, where a death is
+    that case's for sure.
     """
 
     def __init__(self, session: Session, task: Task, items: list[PlannedCase], got: dict[int, CaseResult],
@@ -289,15 +364,22 @@ class _TaskCalls:
         """Call and judge until every case has a result. Returns why the submission was given up
         (``None`` while it is not) and whether the kernel was left dead or stuck."""
         restarts = 0
+        one_by_one = False  # after a death in a call of many cases: one case per call
         stopped: GivenUp | None = None  # why this task's remaining cases are not tried
         lost = None
         while given_up is None and stopped is None:
             pending = [i for i in range(len(self.items)) if i not in self.got]
             if not pending:
                 break
-            raws, lost = self._call(pending[0])
+            raws, lost = self._call(pending[0], alone=one_by_one)
+            guessed = lost is not None and lost.reason == "kernel_died" and not one_by_one
+            if guessed:  # the case blamed is only the first without a result: not judged, not counted
+                raws = [r for r in raws if r.get("status") != "kernel_died"]
+                one_by_one = True
             self._judge(raws)
             if lost is None:
+                if one_by_one:
+                    continue
                 break
             if lost.reason == "timeout":  # it defeats the per-call alarm: do not spend a restart on each case
                 stopped = GivenUp("timeout", "not run: an earlier case of this task hung and could not be stopped")
@@ -305,7 +387,7 @@ class _TaskCalls:
                 stopped = GivenUp("kernel_died", f"not run: the kernel was lost {restarts + 1} times on this "
                                   "task's cases; the rest of the task was given up")
             elif len(self.got) < len(self.items):
-                restarts += 1
+                restarts += not guessed
                 given_up = _restart(self.session, self.options, self.deadline)
                 lost = None
         for i in range(len(self.items)):
@@ -316,15 +398,20 @@ class _TaskCalls:
                 self.got[i] = CaseResult(i, why.status, why.message)
         return given_up, lost is not None
 
-    def _call(self, first: int) -> tuple[list[dict], KernelLost | None]:
+    def _call(self, first: int, alone: bool = False) -> tuple[list[dict], KernelLost | None]:
+        """The kernel's results for the cases from ``first`` on (only case ``first`` when ``alone``)."""
         start = time.perf_counter()
+        wires = [self.items[first].wire] if alone else [p.wire for p in self.items]
         try:
-            raws, lost = self.session.call(self.task.name, [p.wire for p in self.items], first), None
+            raws, lost = self.session.call(self.task.name, wires, 0 if alone else first), None
         except KernelLost as exc:
             raws, lost = getattr(exc, "results", []), exc
         except Exception:  # noqa: BLE001 - something the kernel sent broke the call: a kernel to replace
-            raws, lost = [{"index": first, "status": "bad_output",
+            raws, lost = [{"index": 0 if alone else first, "status": "bad_output",
                            "message": "the kernel sent something that cannot be read"}], KernelLost("bad_output")
+        if alone:  # its one result, under the case's own index (any other index is forged)
+            raws = [{**r, "index": first} for r in raws if isinstance(r, dict) and type(r.get("index")) is int
+                    and r["index"] == 0][:1]
         self.clock["calls"] = self.clock.get("calls", 0.0) + time.perf_counter() - start
         return raws, lost
 
@@ -424,6 +511,7 @@ def _run_with_restarts(session: Session, options: Options, deadline: float) -> G
 
 
 def _task_result(task: Task, planned: list[PlannedCase], results: list[CaseResult]) -> dict:
+    results = name_task(task, planned, results)
     total = len(planned)
     passed = sum(r.status == "passed" for r in results)
     score = round(task.points * passed / total, 6) if total else 0.0
@@ -444,6 +532,8 @@ def _task_result(task: Task, planned: list[PlannedCase], results: list[CaseResul
         if first_bad.mistake:
             feedback["first_failure"]["mistake"] = first_bad.mistake
             feedback["first_failure"]["hint"] = first_bad.hint
+            if first_bad.generic:
+                feedback["first_failure"]["diagnosis"] = True
     mistakes: dict[str, int] = {}
     for r in results:
         if r.mistake:

@@ -22,7 +22,7 @@ from exercises.catalog import EXERCISES
 from . import cells, release, solve
 from .kernel import KernelLost, Session, call_in_process
 from .options import Options
-from .pipeline import judge, plan
+from .pipeline import judge, name_task, plan
 from .seeds import seed_label
 
 SECRET = b"jgrade-validate-secret-not-for-grading"
@@ -57,7 +57,7 @@ def main(*, students: int = 20, stream=sys.stdout) -> int:
                     sent = call_in_process({task.name: mistake.wrong}, task.name, [p.wire for p in items],
                                            max_value_bytes=Options().max_value_bytes,
                                            call_timeout=Options().call_timeout)
-                    verdicts = [judge(task, items[r["index"]], r) for r in sent]
+                    verdicts = name_task(task, items, [judge(task, items[r["index"]], r) for r in sent])
                     lost = [v for v in verdicts if v.status != "passed"]
                     caught += bool(lost)
                     named += any(v.mistake == mistake.name for v in lost)

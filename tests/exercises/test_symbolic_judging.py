@@ -63,7 +63,7 @@ def test_a_relative_difference_of_1e_7_in_a_large_entry_is_caught_even_padded():
     off = sp.Matrix([[big * (1 + sp.Float(1e-7)), q1], [q2, 1]])
     assert not compare("sympy_equal", expected, off)[0]
     ok, message = compare("sympy_equal", expected, off + sp.Matrix([[pad(q1), 0], [0, 0]]))
-    assert not ok and "1 of 4 entries differ" in message and "[0, 0]" in message
+    assert not ok and "1 of 4 entries differ" in message and "row 0, column 0" in message
 
 
 def test_equal_forms_pass():
@@ -220,7 +220,7 @@ def test_hidden_messages_never_show_the_expected_value():
     hidden, shown = _revealing("allclose", 0.123456, 0.5, "0.123456")
     assert "0.123456" in shown and "0.5" in hidden
     hidden, _ = _revealing("allclose", [[0.123456, 2.0], [3.0, 4.0]], [[1.0, 2.0], [3.0, 4.0]], "0.123456")
-    assert "[0, 0]" in hidden and "yours 1" in hidden and "row, column" in hidden
+    assert "row 0, column 0: yours 1" in hidden
     _revealing("allclose", (np.array([0.123456, 1.0]), 2.0), (np.array([0.5, 1.0]), 2.0), "0.123456")
     _revealing("allclose", 0.123456, float("nan"), "0.123456")
     _revealing("allclose_up_to_sign", [0.123456, 0.99235], [1.0, 0.0], "0.123456")

@@ -85,7 +85,7 @@ def test_each_typical_mistake_loses_points_on_its_own_task_only_and_is_named(gra
             else:
                 assert t["score"] == t["max_score"], (notebook, t["name"], t["feedback"])
     feedback = (graded["out"] / "ben" / "feedback.md").read_text()
-    for name in ("skew transposed", "[w; v] order", "result left in the wrong frame", "+p^ for -p^", "right singular vector"):
+    for name in ("skew transposed", "[w; v] order", "p_a not rotated into B", "+p^ for -p^", "right singular vector"):
         assert name in feedback
 
 

@@ -14,7 +14,7 @@ from exercises.catalog import EXERCISES
 from grader import codec
 from grader.kernel import call_in_process
 from grader.options import Options
-from grader.pipeline import judge, plan
+from grader.pipeline import judge, name_task, plan
 
 TASKS = [(ex, t) for ex in EXERCISES.values() for t in ex.tasks]
 
@@ -39,7 +39,7 @@ def test_the_reference_passes_and_each_mistake_is_named(plans, ex, task):
     assert {v.status for v in verdicts} == {"passed"}, [v.message for v in verdicts if v.status != "passed"][:2]
     for mistake in task.mistakes:
         sent = run_harness({task.name: mistake.wrong}, task.name, wire)
-        verdicts = [judge(task, planned[s["index"]], s) for s in sent]
+        verdicts = name_task(task, planned, [judge(task, planned[s["index"]], s) for s in sent])
         wrong = [v for v in verdicts if v.status != "passed"]
         assert wrong, f"{task.name}: '{mistake.name}' passes every hidden case"
         assert any(v.mistake == mistake.name for v in wrong), (mistake.name, [(v.status, v.mistake, v.message) for v in wrong][:3])

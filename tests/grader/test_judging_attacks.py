@@ -74,8 +74,8 @@ class _StubSession:
     """A kernel that answers as a forger would: every call sends the same right result many times
     for the first case it is asked, then 'dies'; the grader restarts it and calls again."""
 
-    def __init__(self, right_value):
-        self.right = right_value
+    def __init__(self, right_value, items):
+        self.right, self.items = right_value, items
         self.calls = 0
         self.restarts = 0
 
@@ -83,7 +83,8 @@ class _StubSession:
         from grader.kernel import KernelLost
 
         self.calls += 1
-        forged = [{"index": first, "status": "returned", "value": self.right(first)} for _ in range(5)]
+        case = next(i for i, p in enumerate(self.items) if p.wire is wire[first])  # the case it was sent
+        forged = [{"index": first, "status": "returned", "value": self.right(case)} for _ in range(5)]
         forged += [{"index": 10_000, "status": "returned", "value": self.right(0)},
                    {"index": -1, "status": "returned", "value": self.right(0)},
                    {"index": True, "status": "returned", "value": self.right(0)}]
@@ -105,13 +106,59 @@ def test_a_case_is_judged_once_however_often_its_result_is_sent():
     items = plan(ex, SECRET, "mallory", options)["skew"]
     from exercises.encode import encode
 
-    session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)))
+    session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)), items)
     got: dict = {}
     _TaskCalls(session, task, items, got, options, time.monotonic() + 60, {}).run(None)
     assert sorted(got) == list(range(len(items)))  # one result per case, and only for cases asked
     passed = sum(r.status == "passed" for r in got.values())
     assert passed == session.calls  # one right answer per call made, however often it was sent
     assert passed < len(items)
+
+
+class _LossyKernel:
+    """A kernel whose function dies on one case, and whose last results before a death are lost
+    with it (ipykernel sends results from a thread of its own, which dies with the process)."""
+
+    def __init__(self, right_value, items, deadly):
+        self.right, self.items, self.deadly = right_value, items, deadly
+        self.restarts = 0
+
+    def call(self, name, wire, first):
+        from grader.kernel import KernelLost
+
+        sent = []
+        for k in range(first, len(wire)):
+            case = next(i for i, p in enumerate(self.items) if p.wire is wire[k])
+            if case == self.deadly:
+                sent = sent[:1]  # all but the first result die with the kernel
+                reached = first + len(sent)
+                lost = KernelLost("kernel_died")
+                lost.results = sent + [{"index": reached, "status": "kernel_died", "message": "died"}]
+                raise lost
+            sent.append({"index": k, "status": "returned", "value": self.right(case)})
+        return sent
+
+    def restart(self):
+        self.restarts += 1
+
+    def run_notebook(self):
+        pass
+
+
+def test_a_death_is_blamed_on_the_case_that_caused_it_though_the_last_results_died_with_the_kernel():
+    """The case blamed used to be the first without a result, an innocent one when the kernel's
+    last results were lost with it."""
+    ex = EXERCISES["01_rigid_motion"]
+    task = ex.task("skew")
+    options = Options(cases={"skew": 10}, max_restarts=3)
+    items = plan(ex, SECRET, "mallory", options)["skew"]
+    from exercises.encode import encode
+
+    session = _LossyKernel(lambda i: encode(task.reference(*items[i].case.args)), items, deadly=6)
+    got: dict = {}
+    _TaskCalls(session, task, items, got, options, time.monotonic() + 60, {}).run(None)
+    assert {i: r.status for i, r in got.items() if r.status != "passed"} == {6: "kernel_died"}
+    assert session.restarts == 2  # after the death that blamed no one, and after case 6's own
 
 
 def test_once_the_submissions_time_budget_is_spent_no_kernel_is_restarted():
@@ -123,12 +170,14 @@ def test_once_the_submissions_time_budget_is_spent_no_kernel_is_restarted():
     items = plan(ex, SECRET, "mallory", options)["skew"]
     from exercises.encode import encode
 
-    session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)))
+    session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)), items)
     got: dict = {}
     given_up, broken = _TaskCalls(session, task, items, got, options, time.monotonic() - 1, {}).run(None)
     assert session.restarts == 0 and session.calls == 1
     assert given_up is not None and given_up.status == "timeout" and "time budget" in given_up.message
-    assert sorted(got) == list(range(6)) and sum(r.status == "timeout" for r in got.values()) == 4
+    # one case passed (the forged result); the death blames no case (in a call of many cases, the
+    # kernel's unsent results die with it), and the five others are not tried
+    assert sorted(got) == list(range(6)) and sum(r.status == "timeout" for r in got.values()) == 5
 
 
 # --- a new attempt draws new cases; feedback never shows a hidden expected value ----------------

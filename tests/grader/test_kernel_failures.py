@@ -39,21 +39,24 @@ def _statuses(result, task):
     return t["feedback"]["statuses"], t
 
 
-def test_a_function_that_kills_the_kernel_once_costs_one_case(solved_01, tmp_path):
+def test_a_function_that_kills_the_kernel_on_a_case_costs_that_case_only(solved_01, tmp_path):
+    # (nothing survives a restart to let a function die just once: each start finds the work
+    # folder as the first did, so this one dies on an input instead: the zero vector, 2 of 20 cases)
     dying_skew = (
         "import os\n"
         "def skew(w):\n"
-        "    if NOTEBOOK_DONE and not os.path.exists('died-once'):\n"
-        "        open('died-once', 'w').close()\n"
+        "    if NOTEBOOK_DONE and not np.any(w):\n"
         "        os._exit(1)\n"
         "    w1, w2, w3 = w\n"
         "    return np.array([[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0.0]])\n"
     )
     r = grade_notebook(_with(solved_01, tmp_path, answer=("skew", dying_skew)), "s", b"k" * 32, Options())
     statuses, skew = _statuses(r, "skew")
-    assert statuses == {"kernel_died": 1, "passed": skew["total"] - 1}
-    assert skew["feedback"]["first_failure"]["case"] == 1
-    assert r["run"]["restarts"] == 1
+    assert statuses == {"kernel_died": 2, "passed": skew["total"] - 2}
+    # the first death, in a call of many cases, blames no case (the results the kernel had not sent
+    # yet died with it); then one case per call, each death that case's own
+    assert r["run"]["restarts"] == 3
+    assert skew["feedback"]["first_failure"]["inputs"]["w"] == [0.0, 0.0, 0.0]
     assert r["error"] is None
     assert all(t["passed"] == t["total"] for t in r["tasks"] if t["name"] != "skew")
 
@@ -84,7 +87,9 @@ def test_a_function_that_always_kills_the_kernel_costs_its_own_task_only(solved_
     for name in ("skew", "point_velocity", "point_velocity_in_base"):
         task = next(t for t in r["tasks"] if t["name"] == name)
         assert task["passed"] == task["total"], name
-    assert r["run"]["restarts"] == 3  # two spent inside unskew, one for a fresh kernel after it
+    # one after the first death (in a call of many cases: it blames no case), two more spent inside
+    # unskew, one for a fresh kernel after it
+    assert r["run"]["restarts"] == 4
 
 
 def test_every_socket_to_the_kernel_retries_its_connection_every_10_ms():

@@ -312,7 +312,9 @@ def test_a_result_sent_many_times_and_a_dying_kernel_count_each_case_once(solved
     r = grade(path, FAST.with_(cases={**FAST.cases, "skew": 8}, max_restarts=2))
     skew = next(t for t in r["tasks"] if t["name"] == "skew")
     assert sum(skew["feedback"]["statuses"].values()) == skew["total"] == 8
-    assert skew["passed"] == 3  # one per call: three calls, each ended by the kernel's death
+    # one per call, each ended by the kernel's death: the first call (of all 8 cases; its death blames
+    # no case) and three of one case each (2 restarts allowed, then the task is given up)
+    assert skew["passed"] == 4
     assert {k: v for k, v in scores(r).items() if k != "skew"} == {k: v for k, v in FULL.items() if k != "skew"}
 
 

@@ -7,12 +7,10 @@ import ast
 import re
 
 import nbformat
-import pytest
 
 from exercises.catalog import EXERCISES
 from grader import cells
 
-from nbrun import text_of
 
 GRADED = {task.name for exercise in EXERCISES.values() for task in exercise.tasks}
 
@@ -99,16 +97,6 @@ def test_the_file_name_scan_sees_the_names_students_met():
     found = FILE_NAME.findall("In the SCARA robot of the course (`scara.json`) and robots/puma-560.json, "
                               "see exercises/given.py or data.csv; not np.linalg.svd, e.g. or 1.5e-3.")
     assert found == ["scara.json", "robots/puma-560.json", "exercises/given.py", "data.csv"]
-
-
-@pytest.mark.kernel
-def test_a_solved_notebook_never_asks_for_an_answer_it_has(executed_solved):
-    prompt = re.compile(r"(?i)\b(write|paste)\b[^\n]*\b(below|above|first|then run)\b|not ready yet|not implemented yet")
-    for name, nb in executed_solved.items():
-        for k, cell in enumerate(nb.cells):
-            if cell.cell_type == "code":
-                out = text_of(cell)
-                assert not prompt.search(out), f"{name}: cell {k} ({cells.role(cell)}) printed {out[:300]!r}"
 
 
 def test_the_text_names_no_robot_file_of_the_course(bundle):

@@ -121,3 +121,12 @@ def test_released_notebooks_render_to_html_with_their_figures(executed_released)
         figures = sum(1 for c in nb.cells if cells.role(c) == "figure")
         assert figures >= 2, name
         assert html.count("data:image/png;base64") >= figures, name
+
+
+def test_a_solved_notebook_never_asks_for_an_answer_it_has(executed_solved):
+    prompt = re.compile(r"(?i)\b(write|paste)\b[^\n]*\b(below|above|first|then run)\b|not ready yet|not implemented yet")
+    for name, nb in executed_solved.items():
+        for k, cell in enumerate(nb.cells):
+            if cell.cell_type == "code":
+                out = text_of(cell)
+                assert not prompt.search(out), f"{name}: cell {k} ({cells.role(cell)}) printed {out[:300]!r}"

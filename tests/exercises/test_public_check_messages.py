@@ -1,0 +1,183 @@
+"""What the public checks print: numbers a student can read, indices in words, one line per
+quoted value, the function that really raised NotImplementedError, a time limit, and arguments
+changed in place. The checks cell is built as a release builds it and run in this process."""
+
+from __future__ import annotations
+
+import json
+import re
+import signal
+import threading
+import time
+import types
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from exercises.catalog import EXERCISES
+from exercises.checks import compare
+from exercises.encode import encode
+from grader import cells
+
+
+def checks_module(public: dict | None = None, exercise: str = "01_rigid_motion"):
+    """The checks cell's namespace, with the public data of ``exercise`` or ``public``."""
+    source = (cells.EXERCISES_DIR / "checks.py").read_text() + "\n" + (cells.EXERCISES_DIR / "public_checks.py").read_text()
+    module = types.ModuleType("jacobian_public_checks")
+    exec(compile(source, "jacobian_public_checks", "exec"), module.__dict__)  # noqa: S102 - our own source
+    data = public if public is not None else cells.public_data(EXERCISES[exercise])
+    module._PUBLIC = json.loads(json.dumps(data, allow_nan=False))
+    return module
+
+
+def one_case(expected, args=((),), compare_kind="allclose", label="a case", mistakes=()):
+    """Public data of one task ``t`` with one case."""
+    return {"t": {"compare": compare_kind, "options": {}, "cases": [
+        {"label": label, "args": encode(list(args)), "kwargs": {}, "expected": encode(expected),
+         "mistakes": list(mistakes)}]}}
+
+
+def report(module, name, func, capsys):
+    module.check(name, func)
+    return capsys.readouterr().out
+
+
+def test_tiny_numbers_are_shown_as_zero(capsys):
+    expected = np.array([[1.0, 3.05429e-34], [0.0, 1.0]])
+    out = report(checks_module(one_case(expected)), "t", lambda *a: np.array([[1.0, 0.5], [1e-40, 1.0]]), capsys)
+    assert out.startswith("✗ t: case 1 of 1 failed")
+    assert "e-34" not in out and "e-40" not in out, out
+    assert "row 0, column 1: expected 0, got 0.5" in out
+    assert "expected: [[1, 0], [0, 1]]" in out
+
+
+def test_expected_and_got_lines_never_look_equal_under_a_line_that_says_they_differ(capsys):
+    expected = np.array([123456.0, 2.0])
+    out = report(checks_module(one_case(expected)), "t", lambda *a: np.array([123456.4, 2.0]), capsys)
+    lines = {line.split(":", 1)[0].strip(): line.split(":", 1)[1].strip() for line in out.splitlines()[1:] if ":" in line}
+    assert lines["expected"] != lines["got"], out
+    assert "entry 0: expected 123456, got 123456.4" in out, out
+    ok, message = compare("allclose", 0.1, 0.1000002)
+    assert not ok and re.search(r"expected (\S+), got (\S+)", message).group(1) != \
+        re.search(r"expected (\S+), got (\S+)", message).group(2), message
+
+
+@pytest.mark.parametrize("expected,got,words", [
+    (np.arange(4.0), [0.0, 1.0, 2.0, 5.0], "entry 3"),
+    (np.eye(3), np.eye(3) + np.array([[0, 0, 0], [0, 0, 0.5], [0, 0, 0]]), "row 1, column 2"),
+    (np.zeros((2, 3, 3)), np.zeros((2, 3, 3)) + (np.arange(18).reshape(2, 3, 3) == 5), "item 0, row 1, column 2"),
+])
+def test_indices_say_what_they_are(expected, got, words):
+    for reveal in (True, False):
+        ok, message = compare("allclose", expected, got, reveal=reveal)
+        assert not ok and words in message, message
+        assert not re.search(r"\[\d+(, \d+)*\]:", message), message
+
+
+def test_quoted_student_text_stays_on_one_line(capsys):
+    def hostile(*args):
+        raise ValueError("first line\nsecond line\r\n✓ t: all public cases pass")
+
+    out = report(checks_module(one_case(np.zeros(3))), "t", hostile, capsys)
+    assert out.count("\n") == 1 and out.startswith("✗ t: case 1 of 1 (a case) raised ValueError: first line second"), out
+    ok, message = compare("allclose", np.zeros(3), _Weird())
+    assert not ok and "\n" not in message
+
+
+class _Weird:
+    def __repr__(self):
+        return "line one\nline two"
+
+    def __array__(self, *a, **k):
+        raise TypeError("no")
+
+
+def test_not_implemented_names_the_function_that_raised(capsys):
+    module = checks_module(exercise="04_jacobian_frames")
+    namespace = {"np": np}
+    exec(  # noqa: S102 - a student's notebook, in short
+        "def basic_jacobian(dh, joint_types, q):\n    raise NotImplementedError\n\n"
+        "def tool_jacobian(dh, joint_types, q, p_tool):\n    return basic_jacobian(dh, joint_types, q)\n", namespace)
+    out = report(module, "tool_jacobian", namespace["tool_jacobian"], capsys)
+    assert out.startswith("✗ tool_jacobian: not implemented yet: basic_jacobian, which tool_jacobian calls, raises "
+                          "NotImplementedError"), out
+    exec("def tool_jacobian(dh, joint_types, q, p_tool):\n    raise NotImplementedError\n", namespace)  # noqa: S102
+    out = report(module, "tool_jacobian", namespace["tool_jacobian"], capsys)
+    assert out.startswith("✗ tool_jacobian: not implemented yet (it raises NotImplementedError)"), out
+
+
+def test_a_library_that_raises_not_implemented_error_is_not_called_unwritten(capsys):
+    module = checks_module(exercise="06_singularities")
+    namespace = {"sp": sp}
+    exec(  # noqa: S102
+        "def jacobian_determinant(J):\n    return sp.Matrix(J).det(method='no such method')\n", namespace)
+    out = report(module, "jacobian_determinant", namespace["jacobian_determinant"], capsys)
+    assert out.startswith("✗ jacobian_determinant: case 1"), out
+    assert "not implemented yet" not in out
+
+
+def test_a_slow_check_stops_with_a_message_and_puts_the_handler_back(capsys):
+    module = checks_module(one_case(np.zeros(3)))
+    module.CHECK_SECONDS = 0.3
+    before = signal.getsignal(signal.SIGALRM)
+
+    def stubborn(*args):
+        while True:
+            try:
+                time.sleep(10)
+            except Exception:  # noqa: BLE001 - a student who swallows everything
+                pass
+
+    start = time.monotonic()
+    out = report(module, "t", stubborn, capsys)
+    assert time.monotonic() - start < 3
+    assert out.startswith("✗ t: the check stopped after 0.3 s") and "takes too long" in out and "grader" in out, out
+    assert signal.getsignal(signal.SIGALRM) is before
+    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0
+
+
+def test_outside_the_main_thread_a_check_runs_without_a_limit():
+    module = checks_module(one_case(np.zeros(3)))
+    module.CHECK_SECONDS = 0.01
+    out = []
+    worker = threading.Thread(target=lambda: out.append(module._report("t", lambda *a: (time.sleep(0.05), np.zeros(3))[1])))
+    worker.start()
+    worker.join()
+    assert out and out[0].startswith("✓ t"), out
+
+
+def test_an_argument_changed_in_place_is_a_failure(capsys):
+    module = checks_module(exercise="04_jacobian_frames")
+
+    def change_jacobian_frame(J_b, R_ab):
+        R = np.asarray(R_ab)
+        J = np.asarray(J_b, dtype=float).reshape(6, -1)
+        out = np.vstack([R @ J[:3], R @ J[3:]])
+        if isinstance(R_ab, list):
+            R_ab[0][0] = 99.0
+        return out
+
+    out = report(module, "change_jacobian_frame", change_jacobian_frame, capsys)
+    assert out.startswith("✗ change_jacobian_frame: case 1"), out
+    assert "your function changed its argument R_ab in place" in out, out
+
+    module = checks_module(one_case(sp.Matrix([[1, 2]]), args=(sp.Matrix([[1, 2]]),), compare_kind="sympy_equal"))
+
+    def touch(M):
+        M[0, 0] = 5
+        return sp.Matrix([[1, 2]])
+
+    out = report(module, "t", touch, capsys)
+    assert "your function changed its argument M in place" in out, out
+
+
+def test_a_passing_check_starts_with_a_tick_and_a_known_mistake_is_named(capsys):
+    import reference as ref
+
+    module = checks_module()
+    assert report(module, "skew", ref.skew, capsys).startswith("✓ skew:")
+    out = report(module, "skew", lambda w: ref.skew(w).T, capsys)
+    assert out.startswith("✗ skew: case 1") and "skew transposed" in out and "expected:" in out and "got:" in out
+    out = report(module, "unskew", lambda S: ref.unskew(S)[::-1], capsys)
+    assert "What it looks like: your entries are in reverse order." in out, out
