@@ -356,6 +356,9 @@ def zero_sets(expected, got, rel=ZERO_REL, *, seed=SEED, reveal=True, max_nodes=
         got = [got]
     if isinstance(got, sp.MatrixBase):
         got = list(got)
+    if isinstance(got, (list, tuple)):  # a plain number (the [0] of an identically-zero det) is SymPy's too
+        got = [sp.Integer(int(g)) if isinstance(g, (int, np.integer)) and not isinstance(g, (bool, np.bool_))
+               else sp.Float(float(g)) if isinstance(g, (float, np.floating)) else g for g in got]
     if not isinstance(got, (list, tuple)) or not all(isinstance(g, sp.Basic) for g in got):
         return False, f"expected a list of SymPy expressions, got {_describe(got)}"
     names = [str(n) for n in expected["symbols"]]

@@ -291,8 +291,8 @@ def _show(value, digits=6):
     """``value`` on one line: numbers with ``digits`` significant digits, those below 1e-12 as 0."""
     if isinstance(value, dict):
         return "(see the message above)"
-    if isinstance(value, (bool, str)) or value is None:
-        return _one_line(repr(value), 300)
+    if isinstance(value, (bool, np.bool_, str)) or value is None:
+        return _one_line(repr(bool(value) if isinstance(value, np.bool_) else value), 300)
     try:
         arr = np.asarray(value, dtype=float)
         text = _nested(arr.tolist(), digits)

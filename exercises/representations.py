@@ -187,6 +187,7 @@ def _public_analytic():
 def _public_singular():
     return [Case("ZYZ at beta = pi", ("euler_zyz", [0.3, np.pi, -0.8])),
             Case("ZYX at beta = -pi/2", ("euler_zyx", [0.3, -np.pi / 2, 0.5])),
+            Case("ZYX at beta = 3 pi/2 (cos beta = 0 there too)", ("euler_zyx", [0.2, 3 * np.pi / 2, -0.4])),
             Case("ZYX with beta 5e-9 from pi/2: |cos beta| = 5e-9, not below 1e-9, so not singular",
                  ("euler_zyx", [-0.6, np.pi / 2 + 5e-9, 0.2])),
             Case("ZYZ at beta = 4e-10: |sin beta| is below 1e-9, so singular", ("euler_zyz", [1.1, 4e-10, 0.4])),

@@ -339,6 +339,9 @@ def _public_conditions():
     return [
         _fixed_conditions_case("planar 2R (l1 = 5/4, l2 = 3/4)", J2, q2,
                                [[0.4, 0.0], [-1.3, math.pi], [2.2, 0.0]], [[0.4, 1.1], [-1.3, -2.0], [2.2, 0.6]]),
+        _fixed_conditions_case("planar 2R with l1 = 4/3, l2 = 3/4: det J is exactly sin(q2)",
+                               _planar_2r_symbolic(sp.Rational(4, 3), L2)[0], q2,
+                               [[0.4, 0.0], [-1.3, math.pi], [2.2, 0.0]], [[0.4, 1.1], [-1.3, -2.0], [2.2, 0.6]]),
         _fixed_conditions_case("elbow 3R arm (vx, vy, vz) with l2 = 5/4, l3 = 3/4: two singular sets", elbow, q3,
                                [[0.7, 0.4, 0.0], [-1.0, 1.2, math.pi], _elbow_wrist_on_axis(0.7, 0.8, 0),
                                 _elbow_wrist_on_axis(-2.2, 2.0, 1)],
@@ -374,6 +377,12 @@ def _public_is_singular():
         Case("the same arm nearly stretched, q2 = 1e-5: the smallest singular value is about 3e-6, not below 1e-9",
              (_two_link(0.8, 0.6, [0.5, 1e-5]).tolist(),)),
         Case("a planar 3R's (vx, vy) rows: a 2x3 Jacobian of full rank", (_planar_3r_xy([0.4, -0.9, 1.3]),)),
+        Case("a tiny arm's 6x6 Jacobian, diag(1e-4, 1e-4, 1e-4, 1, 1, 1): det J is 1e-12, yet its smallest singular "
+             "value, 1e-4, is far above 1e-9", (np.diag([1e-4, 1e-4, 1e-4, 1.0, 1.0, 1.0]).tolist(),)),
+        Case("a badly scaled 3x3, diag(1e3, 1e3, 1e-10): det J is 1e-4, yet its smallest singular value is below 1e-9",
+             (np.diag([1e3, 1e3, 1e-10]).tolist(),)),
+        Case("a sheared 2x2, [[1e-5, 1e5], [0, 1e-5]]: both eigenvalues are 1e-5, its smallest singular value 1e-15",
+             ([[1e-5, 1e5], [0.0, 1e-5]],)),
         Case("a 2R micro-arm (links of 2 mm and 1.5 mm) at q2 = 0.3, tol = 1e-3 passed as tol=: its smallest "
              "singular value, about 2.4e-4, is below tol", (_two_link(0.002, 0.0015, [0.5, 0.3]).tolist(),),
              kwargs={"tol": 1e-3}),

@@ -1117,6 +1117,16 @@ def rs_loose_tolerance(kind, x_r):
     return False
 
 
+def rs_listed_angles(kind, x_r):
+    """beta compared with the angles the text lists (0, pi; +-pi/2), not sin or cos: 3 pi/2 is missed."""
+    beta = _beta(x_r)
+    if kind == "euler_zyz":
+        return bool(min(abs(beta), abs(abs(beta) - math.pi)) < 1e-9)
+    if kind == "euler_zyx":
+        return bool(abs(abs(beta) - math.pi / 2) < 1e-9)
+    return False
+
+
 def rs_one_branch_only(kind, x_r):
     """beta = 0 for ZYZ and beta = +pi/2 for ZYX only."""
     if kind == "euler_zyz":
@@ -1264,6 +1274,24 @@ def sc_right_reference_style(J, q):
     return [sp.Integer(0)] if found is None else found
 
 
+def sc_factor_args(J, q):
+    """The arguments of the factored determinant, as if it were always a product with a constant
+    in front: det = sin(q2) alone gives [q2], and the set q2 = pi is lost."""
+    det = sp.factor(sp.simplify(sp.Matrix(J).det()))
+    if det == 0:
+        return [sp.Integer(0)]
+    return [a for a in det.args if a.free_symbols & set(q)]
+
+
+def sc_right_plain_zero(J, q):
+    """As the text says it, with a plain Python 0 for an identically-zero determinant."""
+    det = sp.simplify(sp.Matrix(J).det())
+    if det == 0:
+        return [0]
+    _, factors = sp.factor_list(sp.factor(det))
+    return [f for f, _ in factors if f.free_symbols & set(q)]
+
+
 def sc_right_whole_determinant(J, q):
     """The determinant itself (constant factors and all): the same zero set."""
     det = sp.expand(sp.expand_trig(sp.Matrix(J).det()))
@@ -1326,6 +1354,22 @@ def sing_JtJ(J, tol=1e-9):
 
 def sing_returns_the_number(J, tol=1e-9):
     return float(_svals(J)[-1])
+
+
+def sing_abs_det_when_square(J, tol=1e-9):
+    """|det J| < tol for a square J, the singular values only for a wide one."""
+    J = np.asarray(J, dtype=float)
+    if J.shape[0] == J.shape[1]:
+        return bool(abs(np.linalg.det(J)) < tol)
+    return bool(np.linalg.svd(J, compute_uv=False)[-1] < tol)
+
+
+def sing_smallest_eigenvalue(J, tol=1e-9):
+    """The smallest |eigenvalue| of a square J for its smallest singular value."""
+    J = np.asarray(J, dtype=float)
+    if J.shape[0] == J.shape[1]:
+        return bool(np.abs(np.linalg.eigvals(J)).min() < tol)
+    return bool(np.linalg.svd(J, compute_uv=False)[-1] < tol)
 
 
 def sing_right_svd(J, tol=1e-9):
@@ -1480,7 +1524,7 @@ WRONG = {
                             sc_hard_coded_2r, sc_leading_minor],
     "is_singular": [sing_det_exactly_zero, sing_abs_det, sing_matrix_rank, sing_tol_ignored, sing_det_JJt,
                     sing_largest_singular_value, sing_relative, sing_condition_number, sing_eigenvalues, sing_JtJ,
-                    sing_returns_the_number],
+                    sing_returns_the_number, sing_abs_det_when_square],
     "lost_direction": [ld_right_singular_vector, ld_row_of_U, ld_largest_singular_value,
                        ld_perpendicular_to_first_column, ld_svd_of_transpose, ld_column_n_of_U],
     "manipulability": [man_literal_sqrt, man_sqrt_abs, man_abs_det, man_signed_det, man_no_square_root,
@@ -1506,13 +1550,23 @@ RIGHT = {
     "analytic_jacobian": [aj_right_blocks, aj_right_blockdiag],
     "representation_singular": [rs_right, rs_right_numpy_bool],
     "jacobian_determinant": [det_right_method, det_right_laplace],
-    "singular_conditions": [sc_right_reference_style, sc_right_whole_determinant],
+    "singular_conditions": [sc_right_reference_style, sc_right_whole_determinant, sc_right_plain_zero],
     "is_singular": [sing_right_svd, sing_right_numpy_bool],
     "lost_direction": [ld_right_U, ld_right_eigh],
     "manipulability": [man_right_product, man_right_qr],
 }
 
+#: Wrong answers a student given only the bundle wrote, that the public checks now catch but the
+#: hidden cases do not yet draw inputs for: beta beyond [-pi, pi], a determinant with no constant
+#: factor, a square J that is far from normal (its eigenvalues are not its singular values).
+WRONG_PUBLIC_ONLY = {
+    "representation_singular": [rs_listed_angles],
+    "singular_conditions": [sc_factor_args],
+    "is_singular": [sing_smallest_eigenvalue],
+}
+
 WRONG_CASES = [(t, f) for t, fs in WRONG.items() for f in fs]
+PUBLIC_CASES = WRONG_CASES + [(t, f) for t, fs in WRONG_PUBLIC_ONLY.items() for f in fs]
 RIGHT_CASES = [(t, f) for t, fs in RIGHT.items() for f in fs]
 
 
@@ -1535,7 +1589,7 @@ def test_a_right_answer_in_another_style_passes_the_public_check(task_name, func
     assert report.startswith("✓"), report
 
 
-@pytest.mark.parametrize("task_name,func", WRONG_CASES, ids=[f"{t}-{f.__name__}" for t, f in WRONG_CASES])
+@pytest.mark.parametrize("task_name,func", PUBLIC_CASES, ids=[f"{t}-{f.__name__}" for t, f in PUBLIC_CASES])
 def test_a_wrong_answer_fails_the_public_check(task_name, func):
     report = public_report(task_name, func)
     assert not report.startswith("✓") and report.startswith("✗"), report
