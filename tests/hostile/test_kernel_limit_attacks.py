@@ -231,7 +231,7 @@ print('survived', len(fds) * 64, 'MiB')
 
 
 @needs_root
-@kernels(memory_mib=1024)
+@pytest.mark.parametrize("options", [MODES[1].with_(memory_mib=1024)], ids=["cold"])  # the watchdog is the same in every mode
 def test_unmapped_memfd_files_are_held_by_the_watchdog(options, monkeypatch):
     def refuse(**_):
         raise cgroup.CgroupUnavailable("refused for this test")

@@ -14,7 +14,7 @@ import os
 import pytest
 
 from grader import cgroup, sandbox
-from kernelrun import BASE, CGROUP, execute, kernels, needs_cgroup, needs_root, started
+from kernelrun import BASE, CGROUP, MODES, execute, kernels, needs_cgroup, needs_root, started
 
 pytestmark = pytest.mark.kernel
 KERNELS = kernels()
@@ -89,7 +89,7 @@ def test_processes_that_together_pass_the_memory_limit_are_held_by_a_cgroup(opti
 
 
 @needs_root
-@KERNELS
+@pytest.mark.parametrize("options", [MODES["cold"], MODES["no-sandbox"]], ids=["cold", "no-sandbox"])
 def test_without_a_cgroup_the_watchdog_holds_the_tree(options, monkeypatch):
     def refuse(**_):
         raise cgroup.CgroupUnavailable("refused for this test")

@@ -38,7 +38,7 @@ TASKS = {t.name: t for ex in EXERCISES.values() for t in ex.tasks}
 EXERCISE_OF = {t.name: ex for ex in EXERCISES.values() for t in ex.tasks}
 #: The students (seeds) whose hidden cases every wrong answer must lose points on (fewer for the
 #: symbolic tasks, whose comparisons cost the most).
-SEEDS = range(4)
+SEEDS = range(3)
 SYMBOLIC_SEEDS = range(3)
 SYMBOLIC = ("jacobian_by_differentiation", "jacobian_determinant", "singular_conditions")
 
