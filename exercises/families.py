@@ -128,8 +128,10 @@ def _sin_zero(index: int):
     return on_set
 
 
-def planar_2r(rng: np.random.Generator) -> Family:
-    l1, l2 = random_length(rng), random_length(rng)
+def planar_2r(rng: np.random.Generator, unit_product: bool = False) -> Family:
+    """The planar 2R; with ``unit_product`` its lengths multiply to 1 (``l2 = 1 / l1``)."""
+    l1 = random_length(rng)
+    l2 = 1 / l1 if unit_product else random_length(rng)
     q1, q2 = q = _symbols(2)
     J = sp.Matrix(
         [

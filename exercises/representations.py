@@ -77,6 +77,9 @@ def _singular_hidden(rng, k):
     count = {f: sum(kd.startswith(f + "-") and not kd.endswith(("-regular", "-crossed")) for kd in plan)
              for f in _BRANCHES}
     branches = {f: iter(dealt(rng, (0, 1), count[f])) for f in _BRANCHES}
+    # half the exact cases with beta a turn away (beta + 2 pi or - 2 pi): singular all the same
+    exact = sum(kd.endswith("-exact") for kd in plan)
+    branches["turns"] = iter(dealt(rng, (1, 0), exact))
     return [_singular_case(rng, kind, branches) for kind in plan]
 
 
@@ -100,6 +103,8 @@ def _singular_case(rng, plan_kind: str, branches: dict) -> Case:
     else:
         x = random_rotation_coordinates(rng, kind, singular=True)
         x[1] = _BRANCHES[family][next(branches[family])]
+        if how == "exact" and next(branches["turns"]):
+            x[1] += float(rng.choice([-2.0, 2.0])) * math.pi
         label = f"{kind} at a representation singularity"
         if how != "exact":
             lo, hi = _OFFSETS[how]

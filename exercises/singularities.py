@@ -13,7 +13,7 @@ from reference.conventions import SINGULAR_TOL
 
 from .cases import random_matrix_of_rank, random_robot_case
 from .common import as_form, dealt, pick_form
-from .families import FAMILIES, make_family, random_length
+from .families import FAMILIES, make_family, planar_2r, random_length
 from .spec import Case, Exercise, Mistake, Task
 
 FAMILY_NAMES = tuple(FAMILIES)
@@ -43,8 +43,8 @@ def _conditions_case(fam, rng, label=None) -> Case:
 #: edge cases of the contract (det J identically zero: ``[0]``; a non-zero constant: ``[]``),
 #: every family (the elbow, with two singular sets, twice), and a constant determinant that only
 #: sin^2 + cos^2 = 1 shows to be one. Beyond these, families again.
-CONDITION_KINDS = ("det-identically-zero", "det-constant", "planar_2r", "planar_3r", "elbow_3r", "scara",
-                   "spherical_wrist", "elbow_3r", "det-constant-turntable")
+CONDITION_KINDS = ("det-identically-zero", "det-constant", "planar_2r", "planar_3r", "elbow_3r", "planar_2r-unit",
+                   "scara", "spherical_wrist", "elbow_3r", "det-constant-turntable")
 
 
 def _conditions_hidden(rng, k):
@@ -52,7 +52,12 @@ def _conditions_hidden(rng, k):
     out = []
     for i in rng.permutation(k):
         kind = plan[i]
-        out.append(_edge_case(rng, kind) if kind.startswith("det-") else _conditions_case(make_family(kind, rng), rng))
+        if kind.startswith("det-"):
+            out.append(_edge_case(rng, kind))
+        elif kind == "planar_2r-unit":  # l1 l2 = 1: det J is sin(q2) itself, a product with no constant factor
+            out.append(_conditions_case(planar_2r(rng, unit_product=True), rng))
+        else:
+            out.append(_conditions_case(make_family(kind, rng), rng))
     return out
 
 
@@ -181,11 +186,14 @@ def _numeric_jacobian(rng, source: str, singular: bool, families) -> tuple[np.nd
 #: * ``matrix`` (singular): a built matrix with a zero row, where even ``det(J J^T) == 0`` holds
 #:   (so that an answer judged by that test is right somewhere, and can be told from one that
 #:   always says False).
+#: * ``sheared``: square and far from normal, every eigenvalue 1e-4 to 1e-3 and the smallest
+#:   singular value below 1e-12 (the smallest |eigenvalue| is not the smallest singular value);
 #: * ``large-det``: square, the smallest singular value 1e-11 to 1e-10 and the others large,
 #:   ``|det J|`` 10 to 1000 times the tolerance; ``small-det``: square, uniformly small, ``|det J|``
 #:   1e-3 to 1e-1 times the tolerance with every singular value far above it.
 SINGULAR_VALUE_KINDS = {
-    True: ("family", "below-tol-large-kw", "below-default", "large-det", "robot", "matrix", "below-tol-large-pos",
+    True: ("family", "below-tol-large-kw", "below-default", "sheared", "large-det", "robot", "matrix",
+           "below-tol-large-pos",
            "below-tol-small-kw", "spread-small", "below-tol-small-pos", "family"),
     False: ("family", "above-default", "small-det", "above-tol-small-kw", "above-tol-large-pos", "robot", "matrix",
             "above-tol-large-kw", "spread-large", "above-tol-small-pos", "family"),
@@ -243,6 +251,15 @@ def _boundary_jacobian(rng, kind: str):
     elif kind == "below-default":
         s[0] = 10.0 ** rng.uniform(-13.0, -10.0)
         what = "tiny but not zero"
+    elif kind == "sheared":
+        # far from normal: eigenvalues all a (1e-4 to 1e-3), a huge shear b, so the smallest
+        # singular value, about a^2 / b, is below 1e-12 (a test of eigenvalues calls it regular)
+        a, b = 10.0 ** rng.uniform(-4.0, -3.0), 10.0 ** rng.uniform(4.0, 6.0)
+        T = np.diag(np.full(m, a)) + np.diag(np.full(m - 1, b), 1)
+        Q = np.linalg.qr(rng.normal(size=(m, m)))[0]
+        J = Q @ T @ Q.T
+        return J, (f"{m}x{m} matrix far from normal: every eigenvalue about {a:.1e}, the smallest singular value "
+                   "below tol"), None, ()
     elif kind == "above-default":
         s[0] = 10.0 ** rng.uniform(math.log10(2e-9), -7.0)
         what = "small but not below tol"

@@ -1516,15 +1516,15 @@ WRONG = {
                    er_zyx_with_zyz_formula, er_current_axis_forgets_alpha, er_quaternion_eta_sign],
     "analytic_jacobian": [aj_halves_swapped, aj_E_transposed, aj_orientation_dropped, aj_inverse_of_E_p,
                           aj_assumes_3x3_blocks, aj_elementwise],
-    "representation_singular": [rs_swapped, rs_exactly_zero, rs_isclose, rs_loose_tolerance, rs_one_branch_only,
+    "representation_singular": [rs_swapped, rs_listed_angles, rs_exactly_zero, rs_isclose, rs_loose_tolerance, rs_one_branch_only,
                                 rs_quaternion_eta_zero, rs_beta_from_first_entry, rs_tight_tolerance],
     "jacobian_determinant": [det_diagonal_product, det_two_by_two_formula, det_laplace_all_plus,
                              det_constants_dropped, det_absolute_value],
     "singular_conditions": [sc_missing_set, sc_zero_det_empty, sc_constant_det_everywhere, sc_solutions_for_q,
-                            sc_hard_coded_2r, sc_leading_minor],
+                            sc_hard_coded_2r, sc_leading_minor, sc_factor_args],
     "is_singular": [sing_det_exactly_zero, sing_abs_det, sing_matrix_rank, sing_tol_ignored, sing_det_JJt,
                     sing_largest_singular_value, sing_relative, sing_condition_number, sing_eigenvalues, sing_JtJ,
-                    sing_returns_the_number, sing_abs_det_when_square],
+                    sing_returns_the_number, sing_abs_det_when_square, sing_smallest_eigenvalue],
     "lost_direction": [ld_right_singular_vector, ld_row_of_U, ld_largest_singular_value,
                        ld_perpendicular_to_first_column, ld_svd_of_transpose, ld_column_n_of_U],
     "manipulability": [man_literal_sqrt, man_sqrt_abs, man_abs_det, man_signed_det, man_no_square_root,
@@ -1556,17 +1556,7 @@ RIGHT = {
     "manipulability": [man_right_product, man_right_qr],
 }
 
-#: Wrong answers a student given only the bundle wrote, that the public checks now catch but the
-#: hidden cases do not yet draw inputs for: beta beyond [-pi, pi], a determinant with no constant
-#: factor, a square J that is far from normal (its eigenvalues are not its singular values).
-WRONG_PUBLIC_ONLY = {
-    "representation_singular": [rs_listed_angles],
-    "singular_conditions": [sc_factor_args],
-    "is_singular": [sing_smallest_eigenvalue],
-}
-
 WRONG_CASES = [(t, f) for t, fs in WRONG.items() for f in fs]
-PUBLIC_CASES = WRONG_CASES + [(t, f) for t, fs in WRONG_PUBLIC_ONLY.items() for f in fs]
 RIGHT_CASES = [(t, f) for t, fs in RIGHT.items() for f in fs]
 
 
@@ -1589,7 +1579,7 @@ def test_a_right_answer_in_another_style_passes_the_public_check(task_name, func
     assert report.startswith("✓"), report
 
 
-@pytest.mark.parametrize("task_name,func", PUBLIC_CASES, ids=[f"{t}-{f.__name__}" for t, f in PUBLIC_CASES])
+@pytest.mark.parametrize("task_name,func", WRONG_CASES, ids=[f"{t}-{f.__name__}" for t, f in WRONG_CASES])
 def test_a_wrong_answer_fails_the_public_check(task_name, func):
     report = public_report(task_name, func)
     assert not report.startswith("✓") and report.startswith("✗"), report
