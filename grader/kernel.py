@@ -287,10 +287,13 @@ class Session:
             self.workdir = root / "work"
         else:  # a restart: empty it, as root, without following anything the kernel made
             for entry in os.scandir(self.workdir):
-                if entry.is_dir(follow_symlinks=False):
-                    shutil.rmtree(entry.path, ignore_errors=True)
-                else:
-                    os.unlink(entry.path)
+                try:
+                    if entry.is_dir(follow_symlinks=False):
+                        shutil.rmtree(entry.path, ignore_errors=True)
+                    else:
+                        os.unlink(entry.path)
+                except OSError:
+                    continue  # gone already
         import nbformat
 
         nbformat.write(self.nb, str(self.workdir / self.source_name))
