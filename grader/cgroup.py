@@ -238,11 +238,7 @@ class KernelGroup:
             pids = self.pids()
             if not pids:
                 return
-            for pid in pids:
-                try:
-                    os.kill(pid, signal.SIGKILL)
-                except OSError:
-                    continue
+            sigkill(pids)
             time.sleep(0.005)
 
     def close(self) -> None:
@@ -250,6 +246,15 @@ class KernelGroup:
         self.kill()
         for folder in self.folders:
             _remove(folder)
+
+
+def sigkill(pids) -> None:
+    """SIGKILL to each of ``pids``; one gone meanwhile (or not ours to signal) is skipped."""
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            continue
 
 
 def _remove(folder: Path) -> None:

@@ -30,6 +30,7 @@ import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from . import cgroup
 from .options import Options
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -179,8 +180,6 @@ def _mechanisms(options: Options) -> Isolation:
                        "without the sandbox it can import the reference")
     tree = False
     if user:
-        from . import cgroup
-
         mechanism, why = cgroup.probe()
         tree = mechanism is not None
         if not tree:
@@ -392,8 +391,6 @@ class MemoryGuard:
     def __init__(self, uid: int, limit_bytes: int, max_pids: int, interval: float = 0.5):
         import threading
 
-        from . import cgroup
-
         self.uid, self.limit, self.interval = uid, limit_bytes, interval
         self.tripped = False
         self.group: cgroup.KernelGroup | None = None
@@ -432,12 +429,8 @@ class MemoryGuard:
                 self.tripped = True
                 self.group.kill()
                 continue
-            inside = set(self.group.pids())
-            for pid in set(_pids_of(self.uid)) - inside:  # nothing of the kernel's may run outside it
-                try:
-                    os.kill(pid, signal.SIGKILL)
-                except OSError:
-                    continue
+            # nothing of the kernel's may run outside its group
+            cgroup.sigkill(set(_pids_of(self.uid)) - set(self.group.pids()))
 
     def stop(self) -> None:
         """Stop watching (the kernel is being stopped); its group stays until ``close``."""
@@ -462,11 +455,7 @@ def _kill_user_from_here(uid: int) -> None:
         pids = list(_pids_of(uid))
         if not pids:
             return
-        for pid in pids:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except OSError:
-                continue
+        cgroup.sigkill(pids)
 
 
 def mount_tmpfs(path: Path, size_mib: int) -> str | None:
