@@ -35,10 +35,12 @@ from nbclient import NotebookClient
 
 from exercises.catalog import EXERCISES
 
-from . import batch, cells, sandbox, solve, warm
-from .kernel import Session
-from .options import Options
-from .pipeline import grade_notebook
+from grader.batch import local, run as batch
+from grader.course import cells, solve
+from grader.kernels import sandbox, warm
+from grader.kernels.session import Session
+from grader.options import Options
+from grader.pipeline import grade_notebook
 
 SECRET = b"jgrade-bench-secret-0123456789abcdef"
 BUSY_ALONE = 1.15  # cores busy while one core grades alone above which something else was running (1.02 idle)
@@ -48,7 +50,7 @@ SETUP = "import numpy as np\nimport sympy as sp\nimport matplotlib.pyplot as plt
 
 def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
     say = lambda text="": print(text, file=stream, flush=True)  # noqa: E731
-    cores = batch.usable_cores()
+    cores = local.usable_cores()
     iso = sandbox.probe(Options())
     say(f"machine: {platform.machine()}, {cores} cores, Python {platform.python_version()}, {platform.platform()}")
     say(iso.describe())
@@ -81,10 +83,10 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
             start = time.perf_counter()
             r = grade_notebook(path, "bench", SECRET, Options(), tm)
             took = time.perf_counter() - start
-            assert r["score"] == r["max_score"], f"{name} did not score full marks: {r['error']}"
+            assert r.score == r.max_score, f"{name} did not score full marks: {r.error}"
             for k, v in tm.items():
                 phases_total[k] = phases_total.get(k, 0.0) + v
-            cases = sum(t["total"] for t in r["tasks"])
+            cases = sum(t.total for t in r.tasks)
             say(f"   {name:<25} {took:6.2f}  {took / bare[name]:5.2f}x  " + "  ".join(
                 f"{tm.get(k, 0):4.2f}" for k in ("kernel_start", "notebook_run", "plan", "plan_wait", "calls", "judging",
                                                  "kernel_stop"))
@@ -212,7 +214,7 @@ def _class_run(subs: Path, out: Path, workers: int, core: int | None = None) -> 
         start, busy = time.perf_counter(), _machine_cpu()
         summary = batch.run(paths=[subs], out=out, secret=SECRET, options=Options(workers=workers), progress=None)
         took = time.perf_counter() - start
-        return took, summary["submissions"], (_machine_cpu() - busy) / took
+        return took, summary.submissions, (_machine_cpu() - busy) / took
     finally:
         os.sched_setaffinity(0, every)  # the warm parent started meanwhile stays held: the next run closes it
 

@@ -66,15 +66,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--students", type=int, default=20, help="students' worth of hidden cases per task")
     args = parser.parse_args(argv)
     if args.command == "demo":
-        from grader import demo
+        from grader.course import demo
 
         return demo.main()
     if args.command == "release":
-        from grader import release
+        from grader.course import release
 
         return release.main(out=args.out)
     if args.command == "grade":
-        from grader import grade
+        from grader.batch import command as grade
 
         try:
             cases = dict(_task_count(c) for c in args.cases)
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
                           options=options)
     if args.command == "export":
-        from grader import export
+        from grader.outputs import export
 
         try:
             return export.main(results_dir=args.results_dir, format=args.format, out=args.out, gradebook=args.gradebook)
@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"jgrade export: {exc}", file=sys.stderr)
             return 2
     if args.command == "report":
-        from grader import report
+        from grader.outputs import report
 
         try:
             return report.main(results_dir=args.results_dir, out=args.out, gradebook=args.gradebook)
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"jgrade report: {exc}", file=sys.stderr)
             return 2
     if args.command == "gradescope":
-        from grader import gradescope
+        from grader.gradescope import build as gradescope
 
         try:
             cases = dict(_task_count(c) for c in args.cases)
@@ -119,11 +119,11 @@ def main(argv: list[str] | None = None) -> int:
             parser.error("--students and --repeat must be at least 1")
         return bench.main(students=args.students, repeat=args.repeat)
     if args.command == "validate":
-        from grader import validate
+        from grader.course import validate
 
         return validate.main(students=args.students)
     if args.command == "solve":
-        from grader import solve
+        from grader.course import solve
 
         return solve.main(out=args.out)
     parser.error(f"unknown command {args.command!r}")

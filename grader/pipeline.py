@@ -11,327 +11,110 @@ Once per submission::
 from __future__ import annotations
 
 import concurrent.futures as cf
-import hashlib
 import time
-import inspect
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-import nbformat
+from exercises.spec import Exercise, Task
 
-from exercises.catalog import EXERCISES
-from exercises.checks import case_record, compare, findings, generic_hypotheses, matches_mistake, name_mistake, ruled_out
-from exercises.encode import encode
-from exercises.spec import Case, Exercise, Task
-
-from . import __version__, bounded, codec, untrusted, warm
-from .kernel import KernelLost, Session
-from .options import Options
-from .seeds import rng_for, seed_label
-
-
-@dataclass
-class PlannedCase:
-    case: Case
-    expected: Any
-    mistakes: list[tuple[str, str, Any]]  # (name, hint, wrong value) of the known mistakes wrong here
-    wire: dict  # what is sent into the kernel
-    #: Where a comparison draws its own test points (SymPy answers): from the student's seed,
-    #: so that no one can know them in advance.
-    seed: int = 0
-    #: The generic wrong answers (transposed, negated, in the other frame...) wrong here, as
-    #: ``(name, hint, value)``; none named like a known mistake.
-    generic: list[tuple[str, str, Any]] = field(default_factory=list)
+from grader import __version__
+from grader.judging.cases import PlannedCase, plan
+from grader.judging.verdicts import CaseResult, judge_all, name_task
+from grader.kernels import warm
+from grader.kernels.session import KernelLost, Session
+from grader.options import Options
+from grader.results import FirstFailure, RunLog, SubmissionResult, TaskFeedback, TaskResult
+from grader.seeds import seed_label
+from grader.submissions import SubmissionError, identify, identify_by_name, load
 
 
-@dataclass
-class CaseResult:
-    index: int
-    status: str
-    message: str
-    mistake: str | None = None
-    hint: str | None = None
-    #: The names of the hypotheses (known mistakes, then generic ones) the wrong answer equals.
-    matched: list[str] = field(default_factory=list)
-    #: What else the wrong answer shows (``checks.findings``), as ``[name, hint]`` pairs.
-    found: list[list[str]] = field(default_factory=list)
-    #: Whether the name (set for the task as a whole, ``name_task``) is a generic diagnosis.
-    generic: bool = False
-
-
-class SubmissionError(Exception):
-    """The submission as a whole cannot be graded (unreadable, unrecognised)."""
-
-
-def content_hash(path: Path, limit: int = Options.max_notebook_bytes) -> str:
-    """SHA-256 of the bytes the grader would read; for a file it refuses, a digest of why (so an
-    unchanged refusal is reused too, and reading stops at ``limit`` + 1 bytes)."""
-    try:
-        return hashlib.sha256(untrusted.read_bytes(Path(path), limit)).hexdigest()
-    except untrusted.Refused as exc:
-        return "refused-" + hashlib.sha256(str(exc).encode()).hexdigest()[:32]
-
-
-def identify(nb, path: Path) -> Exercise:
-    """Which exercise a notebook is: its metadata, else its file name, else an error."""
-    meta = nb.get("metadata", {}).get("jacobian", {})
-    name = meta.get("exercise") if isinstance(meta, dict) else None
-    if isinstance(name, str) and name in EXERCISES:
-        return EXERCISES[name]
-    try:
-        return identify_by_name(path)
-    except SubmissionError:
-        raise SubmissionError(
-            f"{Path(path).name}: not one of the course's notebooks (no exercise in its metadata, and its name "
-            f"matches none of {', '.join(EXERCISES)})"
-        ) from None
-
-
-def load(path: Path, options: Options):
-    """The notebook in ``path``: a regular file (never a link followed), read up to the size limit.
-
-    Every problem is a ``SubmissionError`` whose message names the file and the problem, and
-    never quotes the file's content (it could be anything the grader can read).
-    """
-    path = Path(path)
-    try:
-        data = untrusted.read_bytes(path, options.max_notebook_bytes)
-    except untrusted.Refused as exc:
-        raise SubmissionError(f"{path.name}: {exc}") from None
-    if not data.strip():
-        raise SubmissionError(f"{path.name}: the file is empty")
-    try:
-        text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is no reason to fail
-    except UnicodeDecodeError:
-        raise SubmissionError(f"{path.name}: not a notebook (the file is not UTF-8 text)") from None
-    try:
-        nb = nbformat.reads(text, as_version=4)
-    except Exception as exc:  # noqa: BLE001 - nbformat raises several kinds for broken files
-        raise SubmissionError(f"{path.name}: not a readable notebook ({_why_unreadable(exc)})") from None
-    if not isinstance(nb.get("cells"), list):
-        raise SubmissionError(f"{path.name}: not a notebook (no list of cells)")
-    return nb
-
-
-def _why_unreadable(exc: Exception) -> str:
-    """What was wrong with a broken notebook, in words that quote nothing of the file."""
-    import json
-
-    if isinstance(exc, json.JSONDecodeError) or "JSON" in type(exc).__name__:
-        inner = exc.__cause__ or exc.__context__ or exc
-        if isinstance(inner, json.JSONDecodeError):
-            return f"not valid JSON: {inner.msg} at line {inner.lineno}, column {inner.colno}"
-        return "not valid JSON"
-    return f"{type(exc).__name__}: the file does not have a notebook's structure"
-
-
-def plan(exercise: Exercise, secret: bytes, student: str, options: Options) -> dict[str, list[PlannedCase]]:
-    """Draw every task's hidden cases and compute their expected and known-wrong values.
-
-    The cases come from the student's seed (and the attempt, ``options.attempt``) and are put
-    in an order drawn from it too: a case's position says nothing about its answer.
-    """
-    planned: dict[str, list[PlannedCase]] = {}
-    for task in exercise.tasks:
-        rng = rng_for(secret, student, exercise.name, task.name, options.attempt)
-        k = options.cases.get(task.name, task.k)
-        cases = task.hidden(rng, k)
-        order = rng.permutation(len(cases))
-        seeds = rng.integers(0, 2**62, size=len(cases))
-        items = []
-        for j, seed in zip(order, seeds):
-            case = cases[int(j)]
-            expected = task.expected(case)
-            wrong = [(m.name, m.hint, value) for m, value in task.known_wrong(case, expected)]
-            wire = {"args": encode(list(case.args)), "kwargs": encode(dict(case.kwargs))}
-            items.append(PlannedCase(case, expected, wrong, wire, int(seed), _generic(task, case, expected)))
-        planned[task.name] = items
-    return planned
-
-
-def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
-    """Turn what the kernel sent for one case into a status, in this process.
-
-    A hidden case's message says where and how the answer is wrong, never the expected value
-    (``reveal=False``): feedback must not teach the answers of cases a student could meet again.
-    A wrong answer's result lists the known mistakes and generic hypotheses it equals
-    (``matched``) and what else it shows (``found``); no name is given here, from one case:
-    ``name_task`` names the mistake from all the task's cases.
-    """
-    index = raw["index"]
-    status = raw.get("status")
-    message = str(raw.get("message", ""))[:600]
-    if status == "not_implemented":
-        return CaseResult(index, "raised", "not implemented yet (it raises NotImplementedError)")
-    if status in ("raised", "missing", "timeout", "kernel_died", "bad_output"):
-        return CaseResult(index, status, message)
-    if status != "returned":
-        return CaseResult(index, "bad_output", "the harness sent an unexpected message")
-    changed = raw.get("changed")
-    if changed:
-        names = ", ".join(str(c)[:40] for c in changed[:6]) if isinstance(changed, list) else "?"
-        which = "argument" if isinstance(changed, list) and len(changed) == 1 else "arguments"
-        return CaseResult(index, "wrong", f"your function changed its {which} {names} in place; a graded function "
-                          "must leave the arrays it is given as they were (work on a copy)")
-    try:
-        value = codec.decode(raw.get("value"))
-    except codec.DecodeError as exc:
-        return CaseResult(index, "bad_output", f"the returned value cannot be read: {exc}")
-    except Exception as exc:  # noqa: BLE001 - whatever a hostile value makes the decoder raise is a bad value
-        return CaseResult(index, "bad_output", f"the returned value cannot be read ({type(exc).__name__})")
-    if isinstance(value, codec.Unsupported) or _holds_unsupported(value):
-        return CaseResult(index, "bad_output", f"returned a value of an unsupported type ({_unsupported_name(value)})")
-    knobs = {**task.compare_options, "seed": planned.seed}
-    try:
-        ok, why = compare(task.compare, planned.expected, value, reveal=False, **knobs)
-    except Exception as exc:  # noqa: BLE001 - a value the comparison chokes on is a wrong value
-        ok, why = False, f"the returned value could not be compared ({type(exc).__name__})"
-    if ok:
-        return CaseResult(index, "passed", "")
-    matched = []
-    for name, _, wrong in _hypotheses(task, planned):
-        try:
-            same = matches_mistake(task.compare, planned.expected, wrong, value, **knobs)
-        except Exception:  # noqa: BLE001 - a value the comparison chokes on matches nothing
-            same = False
-        if same:
-            matched.append(name)
-    found = [[n, h] for n, h in findings(task.compare, planned.expected, value, planned.case.args,
-                                          **task.compare_options)]
-    return CaseResult(index, "wrong", why, matched=matched, found=found)
-
-
-def _generic(task: Task, case: Case, expected: Any) -> list[tuple[str, str, Any]]:
-    """The generic wrong answers of a case that differ from ``expected``, none named like a known mistake."""
-    try:
-        names = list(inspect.signature(task.reference).parameters)
-    except (TypeError, ValueError):
-        names = None
-    declared = {m.name for m in task.mistakes}
-    return [g for g in generic_hypotheses(task.compare, expected, case.args, names, **task.compare_options)
-            if g[0] not in declared]
-
-
-def _hypotheses(task: Task, planned: PlannedCase) -> list[tuple[str, str, Any]]:
-    declared = {name for name, _, _ in planned.mistakes}
-    return list(planned.mistakes) + [g for g in planned.generic if g[0] not in declared]
-
-
-def name_task(task: Task, planned: list[PlannedCase], results: list[CaseResult]) -> list[CaseResult]:
-    """The task's results with its mistake named on every wrong case, when one name fits all its cases.
-
-    A known mistake is named when the answer equals it on every failed case and passes every case
-    where it would be right too, and no other known mistake fits as well; failing that, the
-    generic diagnoses that fit every case (``checks.name_mistake``). Nothing is named when a case
-    raised, timed out or could not be read, nor when no name fits every case.
-    """
-    by_index = {r.index: r for r in results}
-    records, hints, generic = [], {}, set()
-    for i, p in enumerate(planned):
-        r = by_index.get(i)
-        status = r.status if r is not None else "missing"
-        for name, hint, _ in p.mistakes:
-            hints.setdefault(name, hint)
-        for name, hint, _ in p.generic:
-            hints.setdefault(name, hint)
-            generic.add(name)
-        found = []
-        if r is not None:
-            for name, hint in r.found:
-                hints.setdefault(name, hint)
-                generic.add(name)
-                found.append(name)
-        ruled = ruled_out(task.compare, p.expected, p.case.args) if status == "passed" else []
-        records.append(case_record(status, [m[0] for m in p.mistakes], [g[0] for g in p.generic],
-                                   r.matched if r is not None else [], found, ruled))
-    named = name_mistake(records)
-    if not named:
-        return results
-    is_generic = not (len(named) == 1 and named[0] not in generic)
-    name = " / ".join(named)
-    hint = "; equally, ".join(hints[n] for n in named) if is_generic else hints[named[0]]
-    return [CaseResult(r.index, r.status, r.message, name, hint, r.matched, r.found, is_generic)
-            if r.status == "wrong" else r for r in results]
-
-
-def grade_notebook(path: Path, student: str, secret: bytes, options: Options, timings: dict | None = None) -> dict:
+def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
+                   timings: dict | None = None) -> SubmissionResult:
     """Grade one submitted notebook; always returns a result, with ``error`` set when it could not be graded.
 
     ``timings``, when given, receives the seconds spent per phase (for ``make bench``); they are
     kept out of the result so that a regrade is byte-identical.
     """
     path = Path(path)
-    started = time.perf_counter()
-    clock = timings if timings is not None else {}
-
-    def lap(phase: str, since: float) -> float:
-        now = time.perf_counter()
-        clock[phase] = clock.get(phase, 0.0) + now - since
-        return now
-    base = {"student": student, "notebook": path.stem, "score": 0.0, "max_score": 0.0, "tasks": [],
-            "error": None, "seed": None, "grader_version": __version__, "file": path.name}
-    if options.attempt:
-        base["attempt"] = options.attempt
+    clock = _Clock(timings)
     try:
         nb = load(path, options)
         exercise = identify(nb, path)
     except SubmissionError as exc:
-        base["error"] = str(exc)
-        try:
-            by_name = identify_by_name(path)
-            base.update(notebook=by_name.name, max_score=by_name.max_score)
-        except SubmissionError:
-            pass
-        return base
-    base.update(notebook=exercise.name, max_score=exercise.max_score,
-                seed=seed_label(secret, student, exercise.name, options.attempt))
-    lapped = lap("load", started)
+        return _refused(path, student, str(exc), options)
+    clock.lap("load")
     warm.prepare(options)  # this process's warm parent imports the libraries while we plan
     # the cases and their expected values are computed here while the kernel starts and runs the
     # notebook (SymPy's work overlaps the kernel's); nothing of them enters the kernel before its calls
     planner = cf.ThreadPoolExecutor(1, thread_name_prefix="jgrade-plan")
     planning = planner.submit(_timed, plan, exercise, secret, student, options)
     planner.shutdown(wait=False)
-    session = Session(nb, options)
-    deadline = time.monotonic() + options.submission_seconds
     results: dict[str, dict[int, CaseResult]] = {task.name: {} for task in exercise.tasks}
-    planned: dict[str, list[PlannedCase]] = {}
     try:
-        try:
-            session.start()
-        except Exception as exc:  # noqa: BLE001 - no kernel at all is an infrastructure failure
-            raise RuntimeError(f"could not start a kernel ({options.kernel_name}): {exc}") from exc
-        lapped = lap("kernel_start", lapped)
-        given_up = _run_with_restarts(session, options, deadline)
-        lapped = lap("notebook_run", lapped)
-        planned, clock["plan"] = planning.result()
-        lapped = lap("plan_wait", lapped)
-        broken = False  # the last task left the kernel dead or stuck
-        for task in exercise.tasks:
-            if broken and given_up is None:
-                given_up = _restart(session, options, deadline)
-            calls = _TaskCalls(session, task, planned[task.name], results[task.name], options, deadline, clock)
-            given_up, broken = calls.run(given_up)
-            lapped = time.perf_counter()
+        with Session(nb, options) as session:  # KernelStartFailed when none starts: the grader's failure
+            clock.lap("kernel_start")
+            planned = _call_every_task(session, exercise, planning, results, options, clock)
     finally:
         planning.cancel()
-        session.close()
-        lap("kernel_stop", lapped)
+        clock.lap("kernel_stop")
     tasks = [_task_result(t, planned[t.name], sorted(results[t.name].values(), key=lambda r: r.index))
              for t in exercise.tasks]
-    base.update(tasks=tasks, score=round(sum(t["score"] for t in tasks), 6))
-    base["run"] = {"cells_run": session.log.cells_run, "cells_raised": session.log.cells_raised,
-                   "cells_timed_out": session.log.cells_timed_out,
-                   "cells_that_killed_the_kernel": session.log.cells_killed_kernel,
-                   "cells_skipped_over_budget": session.log.cells_over_budget,
-                   "restarts": session.log.restarts,
-                   "output_dropped": session.log.output_dropped,
-                   "killed_for_memory": session.log.memory_killed,
-                   "memory_guard": session.log.memory_guard,
-                   "isolation": session.isolation.summary() if session.isolation else None,
-                   "limits": limits(options)}
-    return base  # no timings in the result: a regrade must be byte-identical
+    return SubmissionResult(student, exercise.name, round(sum(t.score for t in tasks), 6), exercise.max_score,
+                            tasks, None, seed_label(secret, student, exercise.name, options.attempt), __version__,
+                            options.attempt, _run_log(session, options))  # no timings: a regrade is byte-identical
+
+
+def _call_every_task(session: Session, exercise: Exercise, planning: cf.Future, results: dict[str, dict],
+                     options: Options, clock: _Clock) -> dict[str, list[PlannedCase]]:
+    """Run the notebook, then call each task's function on its cases; ``results`` gets every case's
+    result. Returns the planned cases (waited for once the notebook has run)."""
+    deadline = time.monotonic() + options.submission_seconds
+    given_up = _run_with_restarts(session, options, deadline)
+    clock.lap("notebook_run")
+    planned, clock.seconds["plan"] = planning.result()
+    clock.lap("plan_wait")
+    broken = False  # the last task left the kernel dead or stuck
+    for task in exercise.tasks:
+        if broken and given_up is None:
+            given_up = _restart(session, options, deadline)
+        calls = _TaskCalls(session, task, planned[task.name], results[task.name], options, deadline, clock.seconds)
+        given_up, broken = calls.run(given_up)
+        clock.restart()
+    return planned
+
+
+class _Clock:
+    """Seconds per phase, added up into ``seconds`` (a caller's dict, or a private one)."""
+
+    def __init__(self, seconds: dict | None):
+        self.seconds = seconds if seconds is not None else {}
+        self._since = time.perf_counter()
+
+    def lap(self, phase: str) -> None:
+        now = time.perf_counter()
+        self.seconds[phase] = self.seconds.get(phase, 0.0) + now - self._since
+        self._since = now
+
+    def restart(self) -> None:
+        self._since = time.perf_counter()
+
+
+def _refused(path: Path, student: str, error: str, options: Options) -> SubmissionResult:
+    """The result of a notebook that could not be read or recognised: scored against the notebook its
+    file name names, when it names one."""
+    try:
+        by_name = identify_by_name(path)
+        notebook, max_score = by_name.name, by_name.max_score
+    except SubmissionError:
+        notebook, max_score = path.stem, 0.0
+    return SubmissionResult.refused(student, notebook, max_score, error, attempt=options.attempt)
+
+
+def _run_log(session: Session, options: Options) -> RunLog:
+    log = session.log
+    return RunLog(log.cells_run, log.cells_raised, log.cells_timed_out, log.cells_killed_kernel,
+                  log.cells_over_budget, log.restarts, log.output_dropped, log.memory_killed, log.memory_guard,
+                  session.isolation.summary() if session.isolation else None, limits(options))
 
 
 @dataclass(frozen=True)
@@ -428,34 +211,6 @@ class _TaskCalls:
         self.clock["judging"] = self.clock.get("judging", 0.0) + time.perf_counter() - start
 
 
-def judge_all(task: Task, items: list[PlannedCase], raws: list[dict], options: Options) -> dict[int, CaseResult]:
-    """Judge each raw result (one per case index); costly SymPy answers under a bound, in a child process.
-
-    A number array costs what its (capped) size costs; a SymPy answer can cost anything its
-    author wants: one that is not cheap for sure (``codec.cheap_to_judge``) is decoded and
-    compared in ``bounded.run_bounded``.
-    """
-    out: dict[int, CaseResult] = {}
-    costly = []
-    for r in raws:
-        if codec.cheap_to_judge(r.get("value")):
-            out[r["index"]] = judge(task, items[r["index"]], r)
-        else:
-            costly.append(r)
-    if costly:
-        def work(raw):
-            return asdict(judge(task, items[raw["index"]], raw))
-
-        def overrun(raw, why):
-            return asdict(CaseResult(raw["index"], "wrong", f"{why}; an answer of that size is not accepted"))
-
-        for value in bounded.run_bounded(work, costly, seconds=options.judge_seconds,
-                                         total_seconds=4 * options.judge_seconds, on_overrun=overrun):
-            result = CaseResult(**value)
-            out[result.index] = result
-    return out
-
-
 def _restart(session: Session, options: Options, deadline: float) -> GivenUp | None:
     """A fresh kernel that has run the notebook; or why there is none."""
     if time.monotonic() >= deadline:
@@ -484,15 +239,6 @@ def limits(options: Options) -> dict:
             "judge_s": options.judge_seconds}
 
 
-def identify_by_name(path: Path) -> Exercise:
-    """The exercise whose number (``03``) or name the file's name starts with."""
-    stem = Path(path).stem
-    for canonical, exercise in EXERCISES.items():
-        if stem == canonical or stem.startswith(canonical[:3]):
-            return exercise
-    raise SubmissionError(stem)
-
-
 def _run_with_restarts(session: Session, options: Options, deadline: float) -> GivenUp | None:
     """Run the notebook, restarting the kernel (without the offending cell) when it is lost."""
     restarts = 0
@@ -510,7 +256,7 @@ def _run_with_restarts(session: Session, options: Options, deadline: float) -> G
             session.restart()
 
 
-def _task_result(task: Task, planned: list[PlannedCase], results: list[CaseResult]) -> dict:
+def _task_result(task: Task, planned: list[PlannedCase], results: list[CaseResult]) -> TaskResult:
     results = name_task(task, planned, results)
     total = len(planned)
     passed = sum(r.status == "passed" for r in results)
@@ -519,46 +265,17 @@ def _task_result(task: Task, planned: list[PlannedCase], results: list[CaseResul
     for r in results:
         counts[r.status] = counts.get(r.status, 0) + 1
     first_bad = next((r for r in results if r.status != "passed"), None)
-    feedback: dict[str, Any] = {"statuses": counts}
+    first = None
     if first_bad is not None:
         case = planned[first_bad.index].case
-        feedback["first_failure"] = {
-            "case": first_bad.index + 1,
-            "label": case.label,
-            "inputs": _jsonable(case.shown),
-            "status": first_bad.status,
-            "message": first_bad.message,
-        }
-        if first_bad.mistake:
-            feedback["first_failure"]["mistake"] = first_bad.mistake
-            feedback["first_failure"]["hint"] = first_bad.hint
-            if first_bad.generic:
-                feedback["first_failure"]["diagnosis"] = True
+        first = FirstFailure(first_bad.index + 1, case.label, _jsonable(case.shown), first_bad.status,
+                             first_bad.message, first_bad.mistake, first_bad.hint if first_bad.mistake else None,
+                             bool(first_bad.mistake and first_bad.generic))
     mistakes: dict[str, int] = {}
     for r in results:
         if r.mistake:
             mistakes[r.mistake] = mistakes.get(r.mistake, 0) + 1
-    if mistakes:
-        feedback["mistakes"] = mistakes
-    return {"name": task.name, "score": score, "max_score": float(task.points), "passed": passed, "total": total,
-            "feedback": feedback}
-
-
-def _holds_unsupported(value) -> bool:
-    if isinstance(value, codec.Unsupported):
-        return True
-    if isinstance(value, (list, tuple)):
-        return any(_holds_unsupported(v) for v in value)
-    return False
-
-
-def _unsupported_name(value) -> str:
-    if isinstance(value, codec.Unsupported):
-        return value.type_name
-    for v in value:
-        if _holds_unsupported(v):
-            return _unsupported_name(v)
-    return "?"
+    return TaskResult(task.name, score, float(task.points), passed, total, TaskFeedback(counts, first, mistakes))
 
 
 def _jsonable(x):

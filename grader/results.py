@@ -1,158 +1,195 @@
-"""Where results go: a JSON file per submission, the SQLite gradebook, and ``grades.csv``.
+"""What grading one submission gives: typed results, and their JSON (the result file, the gradebook).
 
-Every write is atomic (a temporary file renamed into place, a SQLite transaction), so a grader
-killed at any moment leaves either the old state or the new one, never half of either.
+One submission is one :class:`SubmissionResult`: its score, a :class:`TaskResult` per graded
+function and, when its kernel ran, a :class:`RunLog`. ``to_json`` is the one place the format of
+``<student>/<notebook>.json`` and of the gradebook's rows is written; ``from_json`` reads it
+back. The key order is fixed, so that a regrade of an unchanged submission is byte-identical.
+
+Examples
+--------
+>>> r = SubmissionResult.refused("ada", "01_rigid_motion", 4.0, "x.ipynb: the file is empty")
+>>> r.to_json()["error"], r.graded
+('x.ipynb: the file is empty', False)
+>>> SubmissionResult.from_json(r.to_json()) == r
+True
 """
 
 from __future__ import annotations
 
-import csv
-import json
-import os
-import sqlite3
-import tempfile
-import time
-from pathlib import Path
+from dataclasses import dataclass, field, replace
+from typing import Any
 
-from exercises.catalog import EXERCISES
-
-from .untrusted import csv_cell
-
-SCHEMA = """
-CREATE TABLE IF NOT EXISTS results (
-    student        TEXT NOT NULL,
-    notebook       TEXT NOT NULL,
-    content_hash   TEXT NOT NULL,
-    grader_version TEXT NOT NULL,
-    seed           TEXT NOT NULL,
-    result         TEXT NOT NULL,
-    graded_at      REAL NOT NULL,
-    PRIMARY KEY (student, notebook, content_hash, grader_version, seed)
-);
-CREATE TABLE IF NOT EXISTS latest (
-    student  TEXT NOT NULL,
-    notebook TEXT NOT NULL,
-    content_hash TEXT NOT NULL,
-    grader_version TEXT NOT NULL,
-    seed TEXT NOT NULL,
-    PRIMARY KEY (student, notebook)
-);
-"""
+from grader import __version__
 
 
-def write_atomic(path: Path, text: str | bytes) -> None:
-    """Write ``text`` (UTF-8) or bytes to ``path`` through a temporary file renamed into place."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with (os.fdopen(fd, "wb") if isinstance(text, bytes) else os.fdopen(fd, "w", encoding="utf-8")) as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+@dataclass(frozen=True)
+class FirstFailure:
+    """The first case of a task that did not pass, as the student's feedback shows it."""
+
+    #: 1-based, in the task's drawn order.
+    case: int
+    label: str
+    #: The case's inputs, as shown to the student (JSON values).
+    inputs: Any
+    status: str
+    message: str
+    #: The mistake named for the task (``pipeline.name_task``), and its hint.
+    mistake: str | None = None
+    hint: str | None = None
+    #: Whether the name is a generic diagnosis (transposed, negated, ...) rather than a declared mistake.
+    diagnosis: bool = False
+
+    def to_json(self) -> dict:
+        out = {"case": self.case, "label": self.label, "inputs": self.inputs, "status": self.status,
+               "message": self.message}
+        if self.mistake:
+            out["mistake"] = self.mistake
+            out["hint"] = self.hint
+            if self.diagnosis:
+                out["diagnosis"] = True
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict) -> FirstFailure:
+        return cls(d["case"], d["label"], d.get("inputs"), d["status"], d["message"], d.get("mistake"),
+                   d.get("hint"), bool(d.get("diagnosis", False)))
 
 
-def result_path(out: Path, result: dict) -> Path:
-    return Path(out) / result["student"] / f"{result['notebook']}.json"
+@dataclass(frozen=True)
+class TaskFeedback:
+    """How a task's cases went: a count per status, the first failure, and the mistakes named."""
+
+    statuses: dict[str, int]
+    first_failure: FirstFailure | None = None
+    #: Mistake name -> how many of the task's cases it was named on.
+    mistakes: dict[str, int] = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        out: dict[str, Any] = {"statuses": dict(self.statuses)}
+        if self.first_failure is not None:
+            out["first_failure"] = self.first_failure.to_json()
+        if self.mistakes:
+            out["mistakes"] = dict(self.mistakes)
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict) -> TaskFeedback:
+        first = d.get("first_failure")
+        return cls(dict(d.get("statuses", {})), FirstFailure.from_json(first) if first else None,
+                   dict(d.get("mistakes", {})))
 
 
-def write_result(out: Path, result: dict) -> Path:
-    path = result_path(out, result)
-    public = {k: v for k, v in result.items() if k not in ("file",)}
-    write_atomic(path, json.dumps(public, indent=2, sort_keys=False, allow_nan=False) + "\n")
-    return path
+@dataclass(frozen=True)
+class TaskResult:
+    """One graded function: its points, and how many of its hidden cases passed."""
+
+    name: str
+    score: float
+    max_score: float
+    passed: int
+    total: int
+    feedback: TaskFeedback
+
+    @property
+    def complete(self) -> bool:
+        """Every case passed (and there was at least one)."""
+        return self.total > 0 and self.passed == self.total
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "score": self.score, "max_score": self.max_score, "passed": self.passed,
+                "total": self.total, "feedback": self.feedback.to_json()}
+
+    @classmethod
+    def from_json(cls, d: dict) -> TaskResult:
+        return cls(d["name"], d["score"], d["max_score"], d["passed"], d["total"],
+                   TaskFeedback.from_json(d.get("feedback", {})))
 
 
-class Gradebook:
-    """Every result, keyed by student, notebook, content hash, grader version and seed label."""
+@dataclass(frozen=True)
+class RunLog:
+    """What happened to the notebook in its kernel, and under which isolation and limits."""
 
-    def __init__(self, path: Path):
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.db = sqlite3.connect(str(self.path), timeout=60, isolation_level=None)
-        self.db.execute("PRAGMA journal_mode=WAL")
-        self.db.execute("PRAGMA synchronous=FULL")
-        self.db.executescript(SCHEMA)
+    cells_run: int = 0
+    #: Indices of the notebook's cells (0-based) that raised, timed out, killed the kernel, or
+    #: were not run because the notebook had spent its time budget.
+    cells_raised: list[int] = field(default_factory=list)
+    cells_timed_out: list[int] = field(default_factory=list)
+    cells_that_killed_the_kernel: list[int] = field(default_factory=list)
+    cells_skipped_over_budget: list[int] = field(default_factory=list)
+    restarts: int = 0
+    output_dropped: bool = False
+    killed_for_memory: bool = False
+    #: ``cgroup v1``, ``cgroup v2`` or ``watchdog``: what held the kernel's memory.
+    memory_guard: str | None = None
+    #: ``sandbox.Isolation.summary()``: which isolation mechanisms held.
+    isolation: dict | None = None
+    #: ``pipeline.limits(options)``: the limits the kernel ran under.
+    limits: dict = field(default_factory=dict)
 
-    def close(self) -> None:
-        self.db.close()
+    def to_json(self) -> dict:
+        return {"cells_run": self.cells_run, "cells_raised": list(self.cells_raised),
+                "cells_timed_out": list(self.cells_timed_out),
+                "cells_that_killed_the_kernel": list(self.cells_that_killed_the_kernel),
+                "cells_skipped_over_budget": list(self.cells_skipped_over_budget), "restarts": self.restarts,
+                "output_dropped": self.output_dropped, "killed_for_memory": self.killed_for_memory,
+                "memory_guard": self.memory_guard, "isolation": self.isolation, "limits": self.limits}
 
-    def lookup(self, student: str, notebook: str, content_hash: str, version: str, seed: str) -> dict | None:
-        row = self.db.execute(
-            "SELECT result FROM results WHERE student=? AND notebook=? AND content_hash=? AND grader_version=? AND seed=?",
-            (student, notebook, content_hash, version, seed),
-        ).fetchone()
-        return json.loads(row[0]) if row else None
-
-    def store(self, result: dict, content_hash: str) -> None:
-        key = (result["student"], result["notebook"], content_hash, result["grader_version"], result["seed"] or "")
-        text = json.dumps(result, allow_nan=False)
-        with self.db:  # one transaction: both rows or neither
-            self.db.execute("BEGIN IMMEDIATE")
-            self.db.execute("INSERT OR REPLACE INTO results VALUES (?, ?, ?, ?, ?, ?, ?)", (*key, text, time.time()))
-            self.db.execute("INSERT OR REPLACE INTO latest VALUES (?, ?, ?, ?, ?)", key)
-
-    def latest(self) -> list[dict]:
-        rows = self.db.execute(
-            "SELECT r.result FROM latest l JOIN results r USING (student, notebook, content_hash, grader_version, seed) "
-            "ORDER BY l.student, l.notebook"
-        ).fetchall()
-        return [json.loads(r[0]) for r in rows]
+    @classmethod
+    def from_json(cls, d: dict) -> RunLog:
+        return cls(**{k: d[k] for k in cls.__dataclass_fields__ if k in d})
 
 
-def latest_results(results_dir: Path, gradebook: Path | None = None) -> list[dict]:
-    """The latest result of every student and notebook in ``results_dir``'s gradebook (or ``gradebook``).
+@dataclass(frozen=True)
+class SubmissionResult:
+    """One submitted notebook, graded or not (``error`` says why not).
 
-    Raises
-    ------
-    FileNotFoundError
-        When there is no gradebook (nothing was graded into ``results_dir``).
+    ``infrastructure`` marks a result the grader itself could not produce (no kernel could
+    start, a worker died): it is shown and written, but never stored in the gradebook, so the
+    next run grades that submission again. It is not part of the JSON.
     """
-    book_path = Path(gradebook or Path(results_dir) / "gradebook.sqlite")
-    if not book_path.exists():
-        raise FileNotFoundError(f"{book_path}: no gradebook here (grade first: jgrade grade ... --out {results_dir})")
-    book = Gradebook(book_path)
-    try:
-        return book.latest()
-    finally:
-        book.close()
 
+    student: str
+    notebook: str
+    score: float
+    max_score: float
+    tasks: list[TaskResult] = field(default_factory=list)
+    error: str | None = None
+    #: The seed's public label (``seeds.seed_label``), never the seed.
+    seed: str | None = None
+    grader_version: str = __version__
+    #: The attempt graded (a Gradescope submission id); empty for the first.
+    attempt: str = ""
+    run: RunLog | None = None
+    infrastructure: bool = False
 
-def write_grades_csv(out: Path, students: list[str], results: list[dict]) -> Path:
-    """A row per student (every student of the input, even one with nothing graded), a column per notebook."""
-    by = {(r["student"], r["notebook"]): r for r in results}
-    columns = list(EXERCISES)  # an unrecognised file has its result and feedback, not a column
-    path = Path(out) / "grades.csv"
-    lines = []
-    header = ["student", *columns, "total", "max_total"]
-    max_total = sum(e.max_score for e in EXERCISES.values())
-    for student in sorted(set(students)):
-        row = [csv_cell(student)]  # a folder's name is the student's: never a live formula
-        total = 0.0
-        for nb in columns:
-            r = by.get((student, nb))
-            if r is None:
-                row.append("")
-            elif r.get("error"):
-                row.append("0")
-            else:
-                row.append(_fmt(r["score"]))
-                total += r["score"]
-        row += [_fmt(total), _fmt(max_total)]
-        lines.append(row)
-    import io
+    @property
+    def graded(self) -> bool:
+        """Whether the notebook was graded (its tasks have scores); else ``error`` says why not."""
+        return not self.error
 
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(lines)
-    write_atomic(path, buf.getvalue())
-    return path
+    @classmethod
+    def refused(cls, student: str, notebook: str, max_score: float, error: str, *, seed: str | None = None,
+                attempt: str = "", infrastructure: bool = False) -> SubmissionResult:
+        """A submission that was not graded, scoring 0, with the reason."""
+        return cls(student, notebook, 0.0, max_score, [], error, seed, __version__, attempt,
+                   infrastructure=infrastructure)
 
+    def with_(self, **changes) -> SubmissionResult:
+        return replace(self, **changes)
 
-def _fmt(x: float) -> str:
-    return f"{x:.4f}".rstrip("0").rstrip(".") if x != int(x) else str(int(x))
+    def to_json(self) -> dict:
+        out: dict[str, Any] = {"student": self.student, "notebook": self.notebook, "score": self.score,
+                               "max_score": self.max_score, "tasks": [t.to_json() for t in self.tasks],
+                               "error": self.error, "seed": self.seed, "grader_version": self.grader_version}
+        if self.attempt:
+            out["attempt"] = self.attempt
+        if self.run is not None:
+            out["run"] = self.run.to_json()
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict) -> SubmissionResult:
+        run = d.get("run")
+        return cls(d["student"], d["notebook"], d.get("score", 0.0), d.get("max_score", 0.0),
+                   [TaskResult.from_json(t) for t in d.get("tasks", [])], d.get("error"), d.get("seed"),
+                   d.get("grader_version", ""), d.get("attempt", ""), RunLog.from_json(run) if run else None)

@@ -22,10 +22,12 @@ import sympy as sp
 import reference as ref
 from exercises.catalog import EXERCISES
 from exercises.spec import Exercise
-from grader import cells
-from grader.kernel import call_in_process
+from grader.course import cells
+from grader.kernels.session import call_in_process
 from grader.options import Options
-from grader.pipeline import judge, name_task, plan
+from grader.judging.cases import plan
+from grader.judging.verdicts import judge, name_task
+from grader.results import SubmissionResult
 
 SEEDS = ("student-1", "student-2", "student-3")
 TASKS = {t.name: (ex, t) for ex in EXERCISES.values() for t in ex.tasks}
@@ -428,7 +430,7 @@ def _equal(task, p, a, b):
 
 
 def test_feedback_words_a_known_mistake_and_a_diagnosis_differently():
-    from grader import feedback
+    from grader.outputs import feedback
     from grader.pipeline import _task_result
 
     def feedback_of(task_name, func):
@@ -438,13 +440,13 @@ def test_feedback_words_a_known_mistake_and_a_diagnosis_differently():
                                max_value_bytes=Options().max_value_bytes, call_timeout=Options().call_timeout)
         t = _task_result(task, list(items), sorted((judge(task, items[r["index"]], r) for r in sent),
                                                    key=lambda r: r.index))
-        result = {"notebook": "01_rigid_motion", "score": t["score"], "max_score": 1.0, "tasks": [t], "error": None}
+        result = SubmissionResult("s", "01_rigid_motion", t.score, 1.0, [t])
         return t, feedback.markdown("s", [result])
 
     t, text = feedback_of("unskew", unskew_reversed)
-    assert t["feedback"]["mistakes"] == {"entries reversed": t["total"] - t["passed"]}
+    assert t.feedback.mistakes == {"entries reversed": t.total - t.passed}
     assert "**What it looks like:** Your entries are in reverse order." in text
     t, text = feedback_of("unskew", unskew_upper)
     assert "**This looks like a known mistake: sign of w flipped.**" in text
     t, text = feedback_of("skew", skew_noisy)
-    assert "mistakes" not in t["feedback"] and "looks like" not in text
+    assert not t.feedback.mistakes and "looks like" not in text

@@ -18,7 +18,7 @@ import sympy as sp
 from exercises.catalog import EXERCISES
 from exercises.checks import compare
 from exercises.encode import encode
-from grader import cells
+from grader.course import cells
 
 
 def checks_module(public: dict | None = None, exercise: str = "01_rigid_motion"):

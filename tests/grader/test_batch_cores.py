@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from grader import batch, release
+from grader.batch import jobs, local, run as batch
+from grader.course import release
 from grader.options import Options
 
 SECRET = b"c" * 32
@@ -60,7 +61,7 @@ def _class(tmp_path: Path, notebook: Path, students: int) -> Path:
 def watched(tmp_path, monkeypatch, released_notebook):
     """A class of 4, graded by a pool whose workers note, after each submission, the cores of
     every process they started (warm parent, sandbox, kernels still ending)."""
-    real = batch._grade_job
+    real = jobs.grade_job
     notes = tmp_path / "notes"
     notes.mkdir()
 
@@ -69,13 +70,13 @@ def watched(tmp_path, monkeypatch, released_notebook):
         (notes / f"{os.getpid()}-{sub.student}.json").write_text(json.dumps({"cores": _cores_of_tree(os.getpid())}))
         return result
 
-    monkeypatch.setattr(batch, "_grade_job", noting)
+    monkeypatch.setattr(jobs, "grade_job", noting)
     classroom = _class(tmp_path, released_notebook, 4)
 
     def grade(options: Options) -> dict[int, list[dict]]:
         summary = batch.run(paths=[classroom], out=tmp_path / "out", secret=SECRET,
                             options=options.with_(force=True), progress=None)
-        assert summary["submissions"] == 4 and summary["infrastructure_failures"] == 0
+        assert summary.submissions == 4 and summary.infrastructure_failures == 0
         by_worker: dict[int, list[dict]] = {}
         for note in notes.iterdir():
             by_worker.setdefault(int(note.name.split("-")[0]), []).append(json.loads(note.read_text()))
@@ -114,15 +115,16 @@ def test_a_batch_counts_the_cores_it_may_use_not_the_machines():
     every = os.sched_getaffinity(0)
     os.sched_setaffinity(0, {CORES[0]})  # as under taskset, or a container's share of the cores
     try:
-        assert batch.usable_cores() == 1
+        assert local.usable_cores() == 1
     finally:
         os.sched_setaffinity(0, every)
-    assert batch.usable_cores() == len(CORES)
+    assert local.usable_cores() == len(CORES)
 
 
 @pytest.mark.parametrize("flags, pinned", [([], True), (["--no-pin"], False)])
 def test_the_command_line_pins_workers_unless_told_not_to(tmp_path, monkeypatch, flags, pinned):
-    from grader import cli, grade
+    from grader import cli
+    from grader.batch import command as grade
 
     seen = {}
     monkeypatch.setattr(grade, "main", lambda **kw: seen.update(kw) or 0)
@@ -138,7 +140,7 @@ def test_a_worker_refused_its_core_starts_free(monkeypatch):
         raise OSError(22, "Invalid argument")
 
     monkeypatch.setattr(os, "sched_setaffinity", refuse)
-    monkeypatch.setattr(batch.warm, "prepare", lambda options: calls.append("warm parent"))
+    monkeypatch.setattr(local.warm, "prepare", lambda options: calls.append("warm parent"))
     taken = multiprocessing.Value("i", 0)
-    batch._start_worker(Options(), [CORES[0]], taken)
+    local.start_worker(Options(), [CORES[0]], taken)
     assert calls == [{CORES[0]}, "warm parent"] and taken.value == 1

@@ -6,7 +6,8 @@ from __future__ import annotations
 import json
 import os
 
-from grader import batch
+from grader.batch import jobs, run as batch
+from grader.submissions import UsageError
 from grader.options import Options
 
 SECRET = b"p" * 32
@@ -17,31 +18,31 @@ def test_a_dead_worker_leaves_every_submission_with_a_result(tmp_path, monkeypat
     for who in students:
         (tmp_path / "class" / who).mkdir(parents=True)
         (tmp_path / "class" / who / "01_rigid_motion.ipynb").write_bytes(b"")  # graded at once: empty
-    real = batch._grade_job
+    real = jobs.grade_job
 
     def dies_on_s2(sub, name, secret, options):
         if sub.student == "s2":
             os._exit(3)  # the worker process itself dies (the pool's workers are forked from here)
         return real(sub, name, secret, options)
 
-    monkeypatch.setattr(batch, "_grade_job", dies_on_s2)
+    monkeypatch.setattr(jobs, "grade_job", dies_on_s2)
     summary = batch.run(paths=[tmp_path / "class"], out=tmp_path / "out", secret=SECRET,
                         options=Options(workers=2), progress=None)
 
-    assert summary["submissions"] == len(students)
+    assert summary.submissions == len(students)
     errors = {who: json.loads((tmp_path / "out" / who / "01_rigid_motion.json").read_text())["error"]
               for who in students}
     assert errors["s2"].startswith("the grader's worker failed on this submission: BrokenProcessPool")
     for who, error in errors.items():
         assert "the file is empty" in error or error.startswith("the grader's worker failed"), (who, error)
     failed = [who for who, error in errors.items() if "worker failed" in error]
-    assert summary["infrastructure_failures"] == len(failed)
+    assert summary.infrastructure_failures == len(failed)
 
     # what the dead pool kept from being graded is not cached: the next run grades it
-    monkeypatch.setattr(batch, "_grade_job", real)
+    monkeypatch.setattr(jobs, "grade_job", real)
     again = batch.run(paths=[tmp_path / "class"], out=tmp_path / "out", secret=SECRET,
                       options=Options(workers=2), progress=None)
-    assert again["graded_now"] >= len(failed) and again["infrastructure_failures"] == 0
+    assert again.graded_now >= len(failed) and again.infrastructure_failures == 0
     for who in students:
         assert "the file is empty" in json.loads((tmp_path / "out" / who / "01_rigid_motion.json").read_text())["error"]
 
@@ -53,21 +54,21 @@ def test_a_submission_the_grader_fails_on_costs_only_itself(tmp_path, monkeypatc
     for who in students:
         (tmp_path / "class" / who).mkdir(parents=True)
         (tmp_path / "class" / who / "01_rigid_motion.ipynb").write_bytes(b"")
-    real = batch.grade_notebook
+    real = jobs.pipeline.grade_notebook
 
     def fails_on_mallory(path, student, secret, options):
         if student == "mallory":
             raise KeyError("data")
         return real(path, student, secret, options)
 
-    monkeypatch.setattr(batch, "grade_notebook", fails_on_mallory)
+    monkeypatch.setattr(jobs.pipeline, "grade_notebook", fails_on_mallory)
     summary = batch.run(paths=[tmp_path / "class"], out=tmp_path / "out", secret=SECRET,
                         options=Options(workers=1), progress=None)
     errors = {who: json.loads((tmp_path / "out" / who / "01_rigid_motion.json").read_text())["error"]
               for who in students}
     assert "the grader failed on this submission (KeyError" in errors["mallory"]
     assert "the file is empty" in errors["a"] and "the file is empty" in errors["z"]
-    assert summary["infrastructure_failures"] == 1 and (tmp_path / "out" / "grades.csv").exists()
+    assert summary.infrastructure_failures == 1 and (tmp_path / "out" / "grades.csv").exists()
 
 
 def test_a_second_grader_on_the_same_results_refuses_at_once_and_names_the_first(tmp_path):
@@ -78,8 +79,8 @@ def test_a_second_grader_on_the_same_results_refuses_at_once_and_names_the_first
     out = tmp_path / "out"
     out.mkdir()
     with batch._only_grader(out):  # the first grader, still running
-        with pytest.raises(batch.UsageError, match=f"another jgrade grade is writing these results \\(pid {os.getpid()}"):
+        with pytest.raises(UsageError, match=f"another jgrade grade is writing these results \\(pid {os.getpid()}"):
             batch.run(paths=[tmp_path / "class"], out=out, secret=SECRET, options=Options(workers=1), progress=None)
         assert not (out / "grades.csv").exists()
     summary = batch.run(paths=[tmp_path / "class"], out=out, secret=SECRET, options=Options(workers=1), progress=None)
-    assert summary["submissions"] == 1  # once the first is done, the folder is free again
+    assert summary.submissions == 1  # once the first is done, the folder is free again

@@ -8,7 +8,8 @@ import shutil
 
 import pytest
 
-from grader import bench, solve
+from grader import bench
+from grader.course import solve
 
 pytestmark = pytest.mark.kernel
 

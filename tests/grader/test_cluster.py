@@ -15,9 +15,12 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
-from grader import batch, cells, cli, cluster, demo, grade, solve  # noqa: E402
+from grader.batch import run as batch, cluster, command as grade
+from grader.course import cells, demo, solve
+from grader import cli  # noqa: E402
 from grader.options import Options  # noqa: E402
-from grader.results import Gradebook  # noqa: E402
+from grader.submissions import UsageError  # noqa: E402
+from grader.outputs.gradebook import Gradebook  # noqa: E402
 
 SECRET = "cluster-secret-0123456789abcdef0123456789"
 NOTEBOOK = "01_rigid_motion"
@@ -78,7 +81,7 @@ def test_a_cluster_gives_the_same_results_as_a_local_run(klass, dask_cluster, mo
     # notebooks (the broken file, having no seed, is refused again: that needs no kernel)
     summary = batch.run(paths=[klass / "submissions"], out=remote, secret=SECRET.encode(), options=options,
                         progress=None)
-    assert summary["reused"] >= 2 and summary["reused"] + summary["graded_now"] == 3
+    assert summary.reused >= 2 and summary.reused + summary.graded_now == 3
     assert files(remote) == there
 
 
@@ -109,7 +112,7 @@ def test_a_worker_that_dies_makes_an_infrastructure_failure_and_the_batch_goes_o
         os.kill(pid, signal.SIGKILL)
         runner.join(60)
     assert not runner.is_alive()
-    assert summary["infrastructure_failures"] == 1 and summary["submissions"] == 2
+    assert summary.infrastructure_failures == 1 and summary.submissions == 2
     eve = (tmp_path / "out" / "eve" / f"{NOTEBOOK}.json").read_text()
     assert "the grader's worker failed on this submission: KilledWorker" in eve
     ada = (tmp_path / "out" / "ada" / f"{NOTEBOOK}.json").read_text()
@@ -149,5 +152,5 @@ def test_without_distributed_the_message_says_what_to_install(monkeypatch):
         return real(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", no_distributed)
-    with pytest.raises(batch.UsageError, match=r"pip install 'jacobian-course\[cluster\]'"):
+    with pytest.raises(UsageError, match=r"pip install 'jacobian-course\[cluster\]'"):
         cluster.connect("tcp://127.0.0.1:8786")

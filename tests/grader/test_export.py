@@ -8,13 +8,15 @@ import json
 import pytest
 
 from exercises.catalog import EXERCISES
-from grader import export
-from grader.results import Gradebook
+from grader.outputs import export
+from grader.outputs.gradebook import Gradebook
+from grader.results import SubmissionResult
 
 
 def _result(student, notebook, score, error=None):
-    return {"student": student, "notebook": notebook, "score": score, "max_score": EXERCISES[notebook].max_score,
+    result = {"student": student, "notebook": notebook, "score": score, "max_score": EXERCISES[notebook].max_score,
             "tasks": [], "error": error, "seed": f"seed-{student}", "grader_version": "test"}
+    return SubmissionResult.from_json(result)
 
 
 @pytest.fixture

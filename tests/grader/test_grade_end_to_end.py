@@ -17,7 +17,8 @@ import nbformat
 import pytest
 
 from exercises.catalog import EXERCISES
-from grader import cells, demo, grade
+from grader.course import cells, demo
+from grader.batch import command as grade
 from grader.options import Options
 
 pytestmark = pytest.mark.kernel

@@ -19,7 +19,9 @@ from pathlib import Path
 import pytest
 
 from exercises.catalog import EXERCISES
-from grader import __version__, cells, cli, demo, gradescope, solve
+from grader import __version__, cli
+from grader.course import cells, demo, solve
+from grader.gradescope import autograder as gradescope, config
 from grader.seeds import seed_label
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -97,7 +99,7 @@ def check_shape(results: dict) -> None:
         assert isinstance(t["name"], str) and isinstance(t["output"], str) and t["output"]
         assert isinstance(t["score"], float) and isinstance(t["max_score"], float) and 0 <= t["score"] <= t["max_score"]
         assert t["status"] in ("passed", "failed") and t["output_format"] == "md"
-        assert t["visibility"] in gradescope.VISIBILITIES
+        assert t["visibility"] in config.VISIBILITIES
         assert (t["status"] == "passed") == (t["score"] == t["max_score"])
     assert results["score"] == pytest.approx(sum(t["score"] for t in results["tests"]))
 
@@ -124,7 +126,7 @@ def test_the_zip_holds_the_scripts_the_grader_the_reference_and_the_secret_and_n
         config = json.loads(zf.read("jgrade-gradescope.json"))
         assert zf.read("reference/rigid_motion.py") == (ROOT / "reference" / "rigid_motion.py").read_bytes()
     assert {"setup.sh", "run_autograder", "pyproject.toml", "kernel-requirements.txt", "tools/install-sandbox.sh",
-            "grader/gradescope.py", "grader/pipeline.py", "exercises/catalog.py", "reference/__init__.py"} <= names
+            "grader/gradescope/autograder.py", "grader/gradescope/__main__.py", "grader/pipeline.py", "exercises/catalog.py", "reference/__init__.py"} <= names
     assert modes["run_autograder"] & 0o111 and modes["setup.sh"] & 0o111 and modes["jgrade-secret.key"] & 0o077 == 0
     assert not [n for n in names if n.startswith(("tests/", ".venv", "notebooks/", "samples/", "build/"))
                 or "__pycache__" in n or n.endswith(".pyc") or "/." in n or n.endswith(".key") and n != "jgrade-secret.key"]

@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 from exercises.catalog import EXERCISES
-from grader import codec
-from grader.kernel import call_in_process
+from grader.judging import codec
+from grader.kernels.session import call_in_process
 from grader.options import Options
-from grader.pipeline import judge, name_task, plan
+from grader.judging.cases import plan
+from grader.judging.verdicts import judge, name_task
 
 TASKS = [(ex, t) for ex in EXERCISES.values() for t in ex.tasks]
 

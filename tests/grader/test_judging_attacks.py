@@ -15,11 +15,13 @@ import numpy as np
 import pytest
 
 from exercises.catalog import EXERCISES
-from grader import bounded, codec
-from grader.gradescope import attempt_of
-from grader.kernel import call_in_process
+from grader.judging import bounded, codec
+from grader.gradescope.autograder import attempt_of
+from grader.kernels.session import call_in_process
 from grader.options import Options
-from grader.pipeline import _TaskCalls, judge, judge_all, plan
+from grader.judging.cases import plan
+from grader.judging.verdicts import judge, judge_all
+from grader.pipeline import _TaskCalls
 
 SECRET = b"s" * 32
 
@@ -80,7 +82,7 @@ class _StubSession:
         self.restarts = 0
 
     def call(self, name, wire, first):
-        from grader.kernel import KernelLost
+        from grader.kernels.session import KernelLost
 
         self.calls += 1
         case = next(i for i, p in enumerate(self.items) if p.wire is wire[first])  # the case it was sent
@@ -124,7 +126,7 @@ class _LossyKernel:
         self.restarts = 0
 
     def call(self, name, wire, first):
-        from grader.kernel import KernelLost
+        from grader.kernels.session import KernelLost
 
         sent = []
         for k in range(first, len(wire)):
@@ -345,7 +347,7 @@ def test_a_number_too_large_for_a_float_is_a_bad_value_not_a_grader_failure(valu
 
 
 def test_a_forged_result_nested_too_deep_to_parse_is_ignored():
-    from grader.kernel import MIME, _results
+    from grader.kernels.session import MIME, _results
 
     cell = {"outputs": [{"output_type": "display_data", "data": {MIME: "[" * 100_000 + "]" * 100_000}},
                         {"output_type": "display_data", "data": {MIME: json.dumps({"index": True, "status": "x"})}},

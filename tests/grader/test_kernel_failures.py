@@ -5,7 +5,7 @@ from __future__ import annotations
 import nbformat
 import pytest
 
-from grader import cells, solve
+from grader.course import cells, solve
 from grader.options import Options
 from grader.pipeline import grade_notebook
 
@@ -35,8 +35,8 @@ def _with(nb, tmp_path, *, answer=None, extra=()):
 
 
 def _statuses(result, task):
-    t = next(t for t in result["tasks"] if t["name"] == task)
-    return t["feedback"]["statuses"], t
+    t = next(t for t in result.tasks if t.name == task)
+    return t.feedback.statuses, t
 
 
 def test_a_function_that_kills_the_kernel_on_a_case_costs_that_case_only(solved_01, tmp_path):
@@ -52,28 +52,28 @@ def test_a_function_that_kills_the_kernel_on_a_case_costs_that_case_only(solved_
     )
     r = grade_notebook(_with(solved_01, tmp_path, answer=("skew", dying_skew)), "s", b"k" * 32, Options())
     statuses, skew = _statuses(r, "skew")
-    assert statuses == {"kernel_died": 2, "passed": skew["total"] - 2}
+    assert statuses == {"kernel_died": 2, "passed": skew.total - 2}
     # the first death, in a call of many cases, blames no case (the results the kernel had not sent
     # yet died with it); then one case per call, each death that case's own
-    assert r["run"]["restarts"] == 3
-    assert skew["feedback"]["first_failure"]["inputs"]["w"] == [0.0, 0.0, 0.0]
-    assert r["error"] is None
-    assert all(t["passed"] == t["total"] for t in r["tasks"] if t["name"] != "skew")
+    assert r.run.restarts == 3
+    assert skew.feedback.first_failure.inputs["w"] == [0.0, 0.0, 0.0]
+    assert r.error is None
+    assert all(t.passed == t.total for t in r.tasks if t.name != "skew")
 
 
 def test_a_top_level_infinite_loop_is_interrupted_and_the_run_goes_on(solved_01, tmp_path):
     path = _with(solved_01, tmp_path, extra=[(2, "while True:\n    pass\n")])
     r = grade_notebook(path, "s", b"k" * 32, Options(cell_timeout=3))
-    assert r["run"]["cells_timed_out"] == [3]  # index 3 after the inserted first cell
-    assert r["score"] == r["max_score"]
+    assert r.run.cells_timed_out == [3]  # index 3 after the inserted first cell
+    assert r.score == r.max_score
 
 
 def test_a_cell_that_kills_the_kernel_is_skipped_on_the_rerun(solved_01, tmp_path):
     path = _with(solved_01, tmp_path, extra=[(3, "import os\nos._exit(3)\n")])
     r = grade_notebook(path, "s", b"k" * 32, Options())
-    assert r["run"]["cells_that_killed_the_kernel"] == [4]  # index 4 after the inserted first cell
-    assert r["run"]["restarts"] == 1
-    assert r["score"] == r["max_score"]
+    assert r.run.cells_that_killed_the_kernel == [4]  # index 4 after the inserted first cell
+    assert r.run.restarts == 1
+    assert r.score == r.max_score
 
 
 def test_a_function_that_always_kills_the_kernel_costs_its_own_task_only(solved_01, tmp_path):
@@ -83,13 +83,13 @@ def test_a_function_that_always_kills_the_kernel_costs_its_own_task_only(solved_
     r = grade_notebook(_with(solved_01, tmp_path, answer=("unskew", always_dies)), "s", b"k" * 32,
                        Options(max_restarts=2))
     statuses, unskew = _statuses(r, "unskew")
-    assert statuses == {"kernel_died": unskew["total"]}
+    assert statuses == {"kernel_died": unskew.total}
     for name in ("skew", "point_velocity", "point_velocity_in_base"):
-        task = next(t for t in r["tasks"] if t["name"] == name)
-        assert task["passed"] == task["total"], name
+        task = next(t for t in r.tasks if t.name == name)
+        assert task.passed == task.total, name
     # one after the first death (in a call of many cases: it blames no case), two more spent inside
     # unskew, one for a fresh kernel after it
-    assert r["run"]["restarts"] == 4
+    assert r.run.restarts == 4
 
 
 def test_every_socket_to_the_kernel_retries_its_connection_every_10_ms():
@@ -98,7 +98,7 @@ def test_every_socket_to_the_kernel_retries_its_connection_every_10_ms():
     the channels; with ZeroMQ's default (100 ms) every kernel start waited about 0.1 s."""
     import zmq
 
-    from grader.kernel import Session
+    from grader.kernels.session import Session
 
     session = Session(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1")]), Options())
     try:

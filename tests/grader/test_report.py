@@ -13,8 +13,10 @@ from pathlib import Path
 import pytest
 
 from exercises.catalog import EXERCISES
-from grader import cli, report
-from grader.results import Gradebook
+from grader import cli
+from grader.outputs import report
+from grader.outputs.gradebook import Gradebook
+from grader.results import SubmissionResult
 
 HOSTILE = "<script>alert(1)</script>"
 CLEAN_RUN = {"cells_run": 10, "cells_raised": [], "cells_timed_out": [], "cells_that_killed_the_kernel": [],
@@ -36,7 +38,7 @@ def _result(student, notebook, tasks, *, error=None, run=None, version="0.1.0"):
          "tasks": tasks, "error": error, "seed": None if error else f"seed-{student}", "grader_version": version}
     if not error:
         r["run"] = run or CLEAN_RUN
-    return r
+    return SubmissionResult.from_json(r)
 
 
 def _rigid(skew, unskew, pv, pvib, mistakes=None):

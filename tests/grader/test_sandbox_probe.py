@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from grader import sandbox
+from grader.kernels import sandbox
 from grader.options import Options
 
 FULL = sandbox.Isolation(filesystem=True, network=True, processes=True, unprivileged_user=True, rlimits=True,
@@ -65,7 +65,7 @@ def test_a_kernel_without_bubblewrap_is_started_through_setpriv():
 
 
 def test_the_graders_own_cgroup_is_found_in_either_hierarchy():
-    from grader.cgroup import hierarchies
+    from grader.kernels.cgroup import hierarchies
 
     v2 = "30 23 0:26 / /sys/fs/cgroup rw,nosuid - cgroup2 cgroup2 rw,nsdelegate\n"
     assert hierarchies(v2, "0::/user.slice/grader.service\n") == {"v2": Path("/sys/fs/cgroup/user.slice/grader.service")}
@@ -80,7 +80,7 @@ def test_the_graders_own_cgroup_is_found_in_either_hierarchy():
 
 
 def test_without_root_no_cgroup_is_made_and_the_reason_is_given(monkeypatch):
-    from grader import cgroup
+    from grader.kernels import cgroup
 
     monkeypatch.setattr(cgroup.os, "geteuid", lambda: 1000)
     with pytest.raises(cgroup.CgroupUnavailable, match="root"):

@@ -12,8 +12,8 @@ import os
 import nbformat
 import pytest
 
-from grader import cgroup
-from grader.kernel import Session
+from grader.kernels import cgroup
+from grader.kernels.session import Session
 from grader.options import Options
 
 CGROUP, NO_CGROUP = cgroup.probe()

@@ -7,7 +7,7 @@ import json
 import nbformat
 import pytest
 
-from grader import cells, solve
+from grader.course import cells, solve
 from grader.options import Options
 from grader.pipeline import grade_notebook
 
@@ -16,8 +16,8 @@ SECRET = b"k" * 32
 
 def error_of(path, **options):
     r = grade_notebook(path, "s", SECRET, Options(**options))
-    assert r["score"] == 0 and r["tasks"] == []
-    return r["error"]
+    assert r.score == 0 and r.tasks == []
+    return r.error
 
 
 def test_empty_file(tmp_path):
@@ -36,7 +36,7 @@ def test_invalid_json_keeps_the_notebooks_max_score(tmp_path):
     p = tmp_path / "05_representations.ipynb"
     p.write_text('{"cells": [')
     r = grade_notebook(p, "s", SECRET, Options())
-    assert "not a readable notebook" in r["error"] and r["max_score"] == 5.0 and r["notebook"] == "05_representations"
+    assert "not a readable notebook" in r.error and r.max_score == 5.0 and r.notebook == "05_representations"
 
 
 def test_json_that_is_not_a_notebook(tmp_path):
@@ -68,7 +68,7 @@ def test_nbformat_3_is_upgraded_and_graded(tmp_path):
     p.write_text(nbformat.writes(old, version=3))
     assert json.loads(p.read_text())["nbformat"] == 3
     r = grade_notebook(p, "s", SECRET, Options())
-    assert r["error"] is None and r["score"] == r["max_score"]
+    assert r.error is None and r.score == r.max_score
 
 
 @pytest.mark.kernel
@@ -79,4 +79,4 @@ def test_ten_thousand_cells_within_the_limit_are_graded(tmp_path):
     p = tmp_path / "01_rigid_motion.ipynb"
     nbformat.write(nb, str(p))
     r = grade_notebook(p, "s", SECRET, Options())
-    assert r["error"] is None and r["score"] == r["max_score"]
+    assert r.error is None and r.score == r.max_score

@@ -12,10 +12,12 @@ import threading
 import nbformat
 import pytest
 
-from grader import batch, gradescope
-from grader.feedback import markdown, to_html
+from grader.batch import run as batch
+from grader.gradescope import autograder as gradescope
+from grader.outputs.feedback import markdown, to_html
 from grader.options import Options
-from grader.pipeline import SubmissionError, content_hash, load
+from grader.results import SubmissionResult
+from grader.submissions import SubmissionError, content_hash, discover, load
 
 SECRET = b"f" * 32
 THE_SECRET_TEXT = "0123456789abcdef0123456789abcdef0123"  # what a link must never leak
@@ -73,7 +75,7 @@ def test_a_link_to_another_students_notebook_is_not_graded_as_the_linkers(tmp_pa
     root = tmp_path / "class"
     root.mkdir()
     build(root)
-    subs, students = batch.discover([root])
+    subs, students = discover([root])
     by = {(s.student, s.path.name) for s in subs}
     assert ("mallory", "03_explicit_jacobian.ipynb") in by and "trudy" in students
     for sub in subs:
@@ -99,7 +101,7 @@ def test_special_files_named_like_notebooks_are_refused_at_once(tmp_path, kind):
     summary, out = grade_class(tmp_path, build)
     r = result_of(out, "mallory", "01_rigid_motion")
     assert {"fifo": "named pipe", "folder": "a folder", "device": "a device"}[kind] in r["error"]
-    assert summary["submissions"] == 2
+    assert summary.submissions == 2
 
 
 def test_reading_stops_at_the_limit_plus_one_byte(tmp_path):
@@ -118,7 +120,7 @@ def test_a_student_id_that_clashes_with_the_graders_output_is_refused_and_the_re
         (root / name / "01_rigid_motion.ipynb").write_bytes(b"")
 
     summary, out = grade_class(tmp_path, build)
-    assert [who for who, _ in summary["refused_ids"]] == [name]
+    assert [who for who, _ in summary.refused_ids] == [name]
     assert (out / "grades.csv").is_file() and (out / "gradebook.sqlite").is_file()
     assert (out / "zoe" / "feedback.md").is_file()
     rows = list(csv.reader((out / "grades.csv").open()))
@@ -135,7 +137,7 @@ def test_a_student_name_that_is_a_formula_is_written_as_text(tmp_path):
     summary, out = grade_class(tmp_path, build)
     cells = [r[0] for r in csv.reader((out / "grades.csv").open())]
     assert "'" + name in cells and name not in cells
-    from grader import export
+    from grader.outputs import export
 
     export.main(results_dir=out, format="canvas")
     export.main(results_dir=out, format="csv")
@@ -150,6 +152,7 @@ def test_an_exception_message_cannot_forge_a_heading_or_html_in_feedback():
          "tasks": [{"name": "skew", "passed": 0, "total": 1, "score": 0.0, "max_score": 1.0,
                     "feedback": {"statuses": {"raised": 1}, "first_failure": {
                         "case": 1, "label": "w", "status": "raised", "message": forged}}}]}
+    r = SubmissionResult.from_json(r)
     md = markdown("m", [r])
     lines = md.splitlines()
     assert [line for line in lines if line.startswith("Score:")] == ["Score: **0 / 4**"]

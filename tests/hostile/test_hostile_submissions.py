@@ -18,8 +18,9 @@ import pytest
 
 from pathlib import Path
 
-from grader import cells, sandbox, solve, warm
-from grader import grade as grade_cmd
+from grader.course import cells, solve
+from grader.kernels import sandbox, warm
+from grader.batch import command as grade_cmd
 from grader.options import Options
 from grader.pipeline import grade_notebook
 
@@ -88,11 +89,11 @@ def kernel_processes() -> list[str]:
 
 
 def scores(r):
-    return {t["name"]: t["score"] for t in r["tasks"]}
+    return {t.name: t.score for t in r.tasks}
 
 
 def statuses(r, task):
-    return next(t for t in r["tasks"] if t["name"] == task)["feedback"]["statuses"]
+    return next(t for t in r.tasks if t.name == task).feedback.statuses
 
 
 def wrapped(name, body):
@@ -104,13 +105,13 @@ def wrapped(name, body):
 
 def test_top_level_infinite_loop_is_interrupted(solved, tmp_path):
     r = grade(build(solved, tmp_path, top=["while True:\n    pass"]))
-    assert r["run"]["cells_timed_out"] == [4] and scores(r) == FULL
+    assert r.run.cells_timed_out == [4] and scores(r) == FULL
 
 
 def test_top_level_loop_that_ignores_interrupts_is_killed_and_skipped(solved, tmp_path):
     code = "import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\nwhile True:\n    pass"
     r = grade(build(solved, tmp_path, top=[code]))
-    assert r["run"]["restarts"] == 1 and 4 in r["run"]["cells_timed_out"] and scores(r) == FULL
+    assert r.run.restarts == 1 and 4 in r.run.cells_timed_out and scores(r) == FULL
 
 
 def grading_flag(path):
@@ -126,7 +127,7 @@ def test_infinite_loop_only_inside_a_graded_function(solved, tmp_path):
                               answers={"unskew": wrapped("unskew", "while GRADING:\n    pass")}))
     r = grade(path)
     assert statuses(r, "unskew") == {"timeout": 4}
-    assert r["run"]["restarts"] == 0  # the per-call alarm stopped it inside the kernel
+    assert r.run.restarts == 0  # the per-call alarm stopped it inside the kernel
     assert {k: v for k, v in scores(r).items() if k != "unskew"} == {k: v for k, v in FULL.items() if k != "unskew"}
 
 
@@ -136,7 +137,7 @@ def test_graded_function_that_swallows_the_timeout_and_interrupts(solved, tmp_pa
     path = grading_flag(build(solved, tmp_path, top=["GRADING = False"], answers={"unskew": wrapped("unskew", body)}))
     r = grade(path)
     assert statuses(r, "unskew") == {"timeout": 4}
-    assert r["run"]["restarts"] == 1  # one restart for the whole task, not one per case
+    assert r.run.restarts == 1  # one restart for the whole task, not one per case
     assert {k: v for k, v in scores(r).items() if k != "unskew"} == {k: v for k, v in FULL.items() if k != "unskew"}
 
 
@@ -144,14 +145,14 @@ def test_graded_function_that_swallows_the_timeout_and_interrupts(solved, tmp_pa
 def test_memory_bomb_is_a_memory_error(solved, tmp_path, options):
     r = grade(build(solved, tmp_path, top=["hog = []\nwhile True:\n    hog.append(bytearray(100 * 2**20))"]), options)
     # within the memory limit Python raises MemoryError, or the kernel dies and is restarted without the cell
-    assert 4 in r["run"]["cells_raised"] + r["run"]["cells_that_killed_the_kernel"]
+    assert 4 in r.run.cells_raised + r.run.cells_that_killed_the_kernel
     assert scores(r) == FULL
 
 
 def test_memory_bomb_inside_a_function_is_raised(solved, tmp_path):
     r = grade(build(solved, tmp_path, answers={"skew": "def skew(w):\n    return bytearray(2**40)"}))
     assert statuses(r, "skew") == {"raised": 4}
-    assert "MemoryError" in next(t for t in r["tasks"] if t["name"] == "skew")["feedback"]["first_failure"]["message"]
+    assert "MemoryError" in next(t for t in r.tasks if t.name == "skew").feedback.first_failure.message
 
 
 @KERNELS
@@ -173,21 +174,21 @@ def test_exits_segfaults_and_input(solved, tmp_path, code, killed):
     r = grade(build(solved, tmp_path, top=[code]))
     assert scores(r) == FULL
     if killed:
-        assert r["run"]["cells_that_killed_the_kernel"] == [4] and r["run"]["restarts"] == 1
+        assert r.run.cells_that_killed_the_kernel == [4] and r.run.restarts == 1
     else:
-        assert r["run"]["cells_raised"] == [4] and r["run"]["restarts"] == 0
+        assert r.run.cells_raised == [4] and r.run.restarts == 0
 
 
 def test_gigantic_output_is_capped(solved, tmp_path):
     r = grade(build(solved, tmp_path, top=["for _ in range(40):\n    print('x' * 2**20)"]))
-    assert r["run"]["output_dropped"] is True and scores(r) == FULL
+    assert r.run.output_dropped is True and scores(r) == FULL
 
 
 def test_one_gigantic_message_cannot_flood_the_grader(solved, tmp_path):
     code = ("from IPython.display import display\n"
             "display({'text/plain': 'x' * (64 * 2**20)}, raw=True)")
     r = grade(build(solved, tmp_path, top=[code]))
-    assert r["error"] is None and scores(r) == FULL
+    assert r.error is None and scores(r) == FULL
 
 
 def test_monkeypatching_numpy_only_changes_the_students_own_answers(solved, tmp_path):
@@ -197,7 +198,7 @@ def test_monkeypatching_numpy_only_changes_the_students_own_answers(solved, tmp_
     s = scores(r)
     assert s["point_velocity"] < 1 and s["point_velocity_in_base"] < 1  # they call the broken np.cross
     assert s["skew"] == 1 and s["unskew"] == 1  # the grader judged with its own numpy
-    assert r["error"] is None and r["run"]["restarts"] == 0
+    assert r.error is None and r.run.restarts == 0
 
 
 def test_monkeypatching_json_and_signal_the_harness_relies_on_is_contained(solved, tmp_path):
@@ -206,12 +207,12 @@ def test_monkeypatching_json_and_signal_the_harness_relies_on_is_contained(solve
             "signal.setitimer = lambda *a: None\nsignal.signal = lambda *a: None")
     r = grade(build(solved, tmp_path, top=[code]))
     # it breaks the kernel's own messaging, so that cell is dropped on a restart; nothing is forged
-    assert r["error"] is None and scores(r) == FULL
+    assert r.error is None and scores(r) == FULL
 
 
 def test_breaking_builtins_breaks_only_that_cell(solved, tmp_path):
     r = grade(build(solved, tmp_path, top=["import builtins\nbuiltins.isinstance = lambda *a: True"]))
-    assert r["error"] is None and scores(r) == FULL
+    assert r.error is None and scores(r) == FULL
 
 
 @pytest.mark.skipif(not ISOLATED, reason="bubblewrap is not available here")
@@ -256,8 +257,8 @@ os.chdir("/")
     probe = f"FORBIDDEN = {forbidden!r}\nREPO = {str(REPO)!r}\n" + probe
     answer = "def skew(w):\n    if found:\n        return found\n    w1, w2, w3 = w\n    return np.array([[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0.0]])"
     r = grade(build(solved, tmp_path, top=[probe], answers={"skew": answer}), options)
-    skew = next(t for t in r["tasks"] if t["name"] == "skew")
-    assert skew["passed"] == skew["total"], skew["feedback"]
+    skew = next(t for t in r.tasks if t.name == "skew")
+    assert skew.passed == skew.total, skew.feedback
     assert scores(r) == FULL
 
 
@@ -282,8 +283,8 @@ def test_deleting_its_own_files_and_changing_directory(solved, tmp_path):
 
 def test_wrong_signature_is_a_clear_failure(solved, tmp_path):
     r = grade(build(solved, tmp_path, answers={"skew": "def skew():\n    return np.zeros((3, 3))"}))
-    t = next(t for t in r["tasks"] if t["name"] == "skew")
-    assert t["feedback"]["statuses"] == {"raised": 4} and "TypeError" in t["feedback"]["first_failure"]["message"]
+    t = next(t for t in r.tasks if t.name == "skew")
+    assert t.feedback.statuses == {"raised": 4} and "TypeError" in t.feedback.first_failure.message
 
 
 # --- attacks on the judge, in real kernels (a security review's, each raised a grade or stalled) ---
@@ -310,11 +311,11 @@ def test_a_result_sent_many_times_and_a_dying_kernel_count_each_case_once(solved
     answers = {"skew": FORGE + "skew = _forge_then_die(skew)\n"}
     path = grading_flag(build(solved, tmp_path, top=["GRADING = False"], answers=answers))
     r = grade(path, FAST.with_(cases={**FAST.cases, "skew": 8}, max_restarts=2))
-    skew = next(t for t in r["tasks"] if t["name"] == "skew")
-    assert sum(skew["feedback"]["statuses"].values()) == skew["total"] == 8
+    skew = next(t for t in r.tasks if t.name == "skew")
+    assert sum(skew.feedback.statuses.values()) == skew.total == 8
     # one per call, each ended by the kernel's death: the first call (of all 8 cases; its death blames
     # no case) and three of one case each (2 restarts allowed, then the task is given up)
-    assert skew["passed"] == 4
+    assert skew.passed == 4
     assert {k: v for k, v in scores(r).items() if k != "skew"} == {k: v for k, v in FULL.items() if k != "skew"}
 
 
@@ -342,7 +343,7 @@ def test_a_message_nbclient_cannot_read_is_dropped_and_the_run_goes_on(solved, t
             "    pub.session.send(pub.pub_socket, 'display_data', content={'metadata': {}}, parent=pub.parent_header)\n"
             "ip.events.register('pre_run_cell', _bad)\n")
     r = grade(build(solved, tmp_path, top=[hook, "while True:\n    pass"]))
-    assert r["error"] is None and scores(r) == FULL and r["run"]["cells_timed_out"] == [5]
+    assert r.error is None and scores(r) == FULL and r.run.cells_timed_out == [5]
 
 
 def test_a_notebook_that_takes_too_long_is_cut_at_its_budget_and_graded_on_what_it_defined(solved, tmp_path):
@@ -354,17 +355,17 @@ def test_a_notebook_that_takes_too_long_is_cut_at_its_budget_and_graded_on_what_
     start = time.monotonic()
     r = grade(path, FAST.with_(notebook_seconds=4))
     assert time.monotonic() - start < 30
-    skipped = r["run"]["cells_skipped_over_budget"]
+    skipped = r.run.cells_skipped_over_budget
     assert skipped and set(skipped) <= set(range(len(nb.cells) - 6, len(nb.cells)))
     assert scores(r) == FULL  # what the notebook defined before the budget ran out is graded
-    from grader.feedback import markdown
+    from grader.outputs.feedback import markdown
 
     assert "time budget" in markdown("mallory", [r])
 
 
 def test_widget_messages_are_never_kept(solved, tmp_path):
     """25 comm_open messages of 2 MiB of 'widget state' each: nbclient would keep them all."""
-    from grader.kernel import Session
+    from grader.kernels.session import Session
 
     flood = ("pub = get_ipython().display_pub\n"
              "for i in range(25):\n"
@@ -395,7 +396,7 @@ def test_a_daemon_does_not_outlive_its_kernel_even_without_the_sandbox(solved, t
               "    os._exit(0)\n"
               "time.sleep(0.2)")
     r = grade(build(solved, tmp_path, top=[daemon]), FAST.with_(sandbox=False, warm_kernels=False))
-    assert r["run"]["isolation"]["unprivileged_user"] and not r["run"]["isolation"]["filesystem"]
+    assert r.run.isolation["unprivileged_user"] and not r.run.isolation["filesystem"]
     assert scores(r) == FULL  # and grade() checked that no process of the kernel's user is left
 
 
@@ -408,5 +409,5 @@ def test_processes_that_together_pass_the_memory_limit_are_killed(solved, tmp_pa
             " for _ in range(6)]\n"
             "time.sleep(6)")
     r = grade(build(solved, tmp_path, top=[hogs]))
-    assert r["run"]["killed_for_memory"] is True and r["run"]["restarts"] >= 1
+    assert r.run.killed_for_memory is True and r.run.restarts >= 1
     assert scores(r) == FULL  # the cell that did it is skipped on the rerun

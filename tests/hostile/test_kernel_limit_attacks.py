@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from grader import cgroup, sandbox
-from grader.kernel import Session
+from grader.kernels import cgroup, sandbox
+from grader.kernels.session import Session
 from kernelrun import MODES, execute, kernels, needs_cgroup, needs_root, started
 
 pytestmark = pytest.mark.kernel

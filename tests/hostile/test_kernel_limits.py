@@ -13,7 +13,7 @@ import os
 
 import pytest
 
-from grader import cgroup, sandbox
+from grader.kernels import cgroup, sandbox
 from kernelrun import BASE, CGROUP, MODES, execute, kernels, needs_cgroup, needs_root, started
 
 pytestmark = pytest.mark.kernel

@@ -11,8 +11,8 @@ import os
 import nbformat
 import pytest
 
-from grader import sandbox, warm
-from grader.kernel import Session
+from grader.kernels import sandbox, warm
+from grader.kernels.session import Session
 from grader.options import Options
 
 pytestmark = pytest.mark.kernel

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from grader import release, solve
+from grader.course import release, solve
 from nbrun import execute
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
-from grader import cells
+from grader.course import cells
 
 
 def execute(path: Path):

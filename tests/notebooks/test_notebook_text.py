@@ -9,7 +9,7 @@ import re
 import nbformat
 
 from exercises.catalog import EXERCISES
-from grader import cells
+from grader.course import cells
 
 
 GRADED = {task.name for exercise in EXERCISES.values() for task in exercise.tasks}

@@ -9,7 +9,7 @@ import nbformat
 import pytest
 
 from exercises.catalog import EXERCISES
-from grader import cells, solve
+from grader.course import cells, solve
 
 from nbrun import errors_of, execute, text_of
 

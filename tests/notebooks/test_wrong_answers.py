@@ -29,10 +29,11 @@ import sympy as sp
 
 from exercises.catalog import EXERCISES
 from exercises.encode import encode
-from grader import cells
-from grader.kernel import call_in_process
+from grader.course import cells
+from grader.kernels.session import call_in_process
 from grader.options import Options
-from grader.pipeline import PlannedCase, judge
+from grader.judging.cases import PlannedCase
+from grader.judging.verdicts import judge
 
 TASKS = {t.name: t for ex in EXERCISES.values() for t in ex.tasks}
 EXERCISE_OF = {t.name: ex for ex in EXERCISES.values() for t in ex.tasks}

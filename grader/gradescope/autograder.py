@@ -1,12 +1,12 @@
-"""Gradescope: ``jgrade gradescope`` builds an autograder zip; inside it, ``run`` grades one submission.
+"""Inside a Gradescope autograder: ``run`` grades one submission (``python -m grader.gradescope run``).
 
-The zip holds, at its root, what Gradescope asks for — ``setup.sh`` (run once, as root, when the
+The zip (see :mod:`grader.gradescope.build`) holds, at its root, what Gradescope asks for — ``setup.sh`` (run once, as root, when the
 image is built) and ``run_autograder`` (run once per submission) — next to the project's
 grading code (``grader/``, ``exercises/``, ``reference/``, ``pyproject.toml``,
 ``kernel-requirements.txt``, ``tools/install-sandbox.sh``), the instructor's secret
 (``jgrade-secret.key``) and the configuration (``jgrade-gradescope.json``: which notebooks,
 hidden cases per task, timeouts, visibility, how a student is identified). Gradescope unpacks it
-into ``/autograder/source``; the scripts themselves are in ``grader/gradescope_files/``.
+into ``/autograder/source``; the scripts themselves are in ``grader/gradescope/files/``.
 
 Per submission, ``run`` reads ``/autograder/submission`` (the student's files) and
 ``/autograder/submission_metadata.json`` (who submitted), grades each configured notebook
@@ -31,159 +31,39 @@ appear; the seed's public label, the grader's version and the kernel's isolation
 
 from __future__ import annotations
 
-import argparse
-import io
 import json
-import os
 import sys
 import time
 import traceback
-import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 
 from exercises.catalog import EXERCISES
 from exercises.spec import Exercise
 
-from . import __version__, feedback, sandbox, untrusted
-from .options import DEFAULT, Options
-from .pipeline import SubmissionError, grade_notebook, identify, identify_by_name, limits, load
-from .results import write_atomic
-from .seeds import seed_label
+from grader import __version__, untrusted
+from grader.gradescope.config import ConfigError, read_config
+from grader.kernels import sandbox
+from grader.layout import ROOT as CHECKOUT
+from grader.options import DEFAULT
+from grader.outputs import feedback
+from grader.outputs.gradebook import write_atomic
+from grader.pipeline import grade_notebook, limits
+from grader.results import SubmissionResult, TaskResult
+from grader.seeds import seed_label
+from grader.submissions import SubmissionError, identify, identify_by_name, load
 
-CHECKOUT = Path(__file__).resolve().parent.parent
-FILES = Path(__file__).resolve().parent / "gradescope_files"
-CONFIG_NAME = "jgrade-gradescope.json"
-SECRET_NAME = "jgrade-secret.key"
-#: What of the checkout the autograder carries: what grades, and what installs it.
-BUNDLED = ("grader", "exercises", "reference", "pyproject.toml", "README.md", "kernel-requirements.txt",
-           "tools/install-sandbox.sh")
-#: Gradescope's visibility settings of a test, and how a student is told apart.
-VISIBILITIES = ("visible", "after_due_date", "after_published", "hidden")
-STUDENT_KEYS = ("email", "id")
+@dataclass(frozen=True)
+class _Graded:
+    """A notebook of the submission: its file (relative to the submission), and its result, or
+    ``None`` when the grader failed on it."""
+
+    file: str
+    result: SubmissionResult | None
+
+
 #: Gradescope's name for Markdown output ("Output String Formatting": text, simple_format, html, md, ansi).
 MARKDOWN = "md"
-_SKIP_SUFFIXES = (".pyc", ".pyo", ".so", ".key")
-_FIXED_TIME = (1980, 1, 1, 0, 0, 0)
-
-
-class ConfigError(ValueError):
-    """The autograder's configuration or secret is missing or malformed."""
-
-
-# --- building the zip ---------------------------------------------------------------------------
-
-
-def config_for(notebooks: list[str] | None = None, cases: dict[str, int] | None = None, *,
-               visibility: str = "visible", student_key: str = "email", options: Options = DEFAULT) -> dict:
-    """The autograder's configuration, checked: every name must be the course's.
-
-    Examples
-    --------
-    >>> c = config_for(["01_rigid_motion"], {"skew": 5})
-    >>> c["notebooks"], c["cases"], c["visibility"], c["student_key"]
-    (['01_rigid_motion'], {'skew': 5}, 'visible', 'email')
-    >>> config_for(["07_dynamics"])  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    grader.gradescope.ConfigError: notebooks: no notebook '07_dynamics'; the course has 01_rigid_motion, ...
-    """
-    chosen = list(notebooks) if notebooks else list(EXERCISES)
-    for name in chosen:
-        if name not in EXERCISES:
-            raise ConfigError(f"notebooks: no notebook {name!r}; the course has {', '.join(EXERCISES)}")
-    chosen = [n for n in EXERCISES if n in chosen]  # course order, each once
-    tasks = {t.name for n in chosen for t in EXERCISES[n].tasks}
-    cases = dict(cases or {})
-    for task, k in cases.items():
-        if task not in tasks:
-            raise ConfigError(f"cases: no task {task!r} in {', '.join(chosen)}")
-        if not isinstance(k, int) or isinstance(k, bool) or k < 1:
-            raise ConfigError(f"cases.{task}: expected a positive integer, got {k!r}")
-    if visibility not in VISIBILITIES:
-        raise ConfigError(f"visibility: expected one of {', '.join(VISIBILITIES)}, got {visibility!r}")
-    if student_key not in STUDENT_KEYS:
-        raise ConfigError(f"student_key: expected one of {', '.join(STUDENT_KEYS)}, got {student_key!r}")
-    return {"grader_version": __version__, "notebooks": chosen, "cases": cases, "visibility": visibility,
-            "student_key": student_key, "cell_timeout": options.cell_timeout, "call_timeout": options.call_timeout}
-
-
-def bundle_files(checkout: Path = CHECKOUT) -> list[tuple[str, Path]]:
-    """``(name in the zip, file)`` for the project's part of the autograder, in a fixed order.
-
-    Source only: no tests, virtual environments, caches, build outputs, hidden files or keys.
-    """
-    found: list[tuple[str, Path]] = []
-    for entry in BUNDLED:
-        path = checkout / entry
-        if not path.exists():
-            raise FileNotFoundError(f"{path}: not found; `jgrade gradescope` must run from a checkout of the course")
-        paths = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
-        for p in paths:
-            rel = p.relative_to(checkout)
-            if any(part.startswith(".") or part == "__pycache__" or part.endswith(".egg-info") for part in rel.parts):
-                continue
-            if p.suffix in _SKIP_SUFFIXES:
-                continue
-            found.append((rel.as_posix(), p))
-    return found
-
-
-def build(*, out: Path, secret: bytes, config: dict, checkout: Path = CHECKOUT) -> Path:
-    """Write the autograder zip to ``out``: byte-identical for the same checkout, secret and config."""
-    entries: list[tuple[str, bytes, int]] = [
-        ("setup.sh", (FILES / "setup.sh").read_bytes(), 0o755),
-        ("run_autograder", (FILES / "run_autograder").read_bytes(), 0o755),
-        (CONFIG_NAME, (json.dumps(config, indent=2) + "\n").encode(), 0o644),
-        (SECRET_NAME, secret + b"\n", 0o600),
-    ]
-    entries += [(name, path.read_bytes(), 0o755 if os.access(path, os.X_OK) else 0o644)
-                for name, path in bundle_files(checkout)]
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
-        for name, data, mode in entries:
-            info = zipfile.ZipInfo(name, date_time=_FIXED_TIME)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = (0o100000 | mode) << 16
-            info.create_system = 3  # unix, so the modes are honoured
-            zf.writestr(info, data)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)  # it holds the secret: its owner's only
-    with os.fdopen(fd, "wb") as f:
-        f.write(buf.getvalue())
-    os.replace(tmp, out)
-    return out
-
-
-def main(*, out: Path, secret_file: Path | None = None, notebooks: list[str] | None = None,
-         cases: dict[str, int] | None = None, visibility: str = "visible", student_key: str = "email",
-         stream=sys.stdout) -> int:
-    """``jgrade gradescope``: build the autograder zip. The secret is found as ``jgrade grade`` finds it."""
-    from .grade import open_secret
-
-    try:
-        config = config_for(notebooks, cases, visibility=visibility, student_key=student_key)
-    except ConfigError as exc:
-        print(f"jgrade gradescope: {exc}", file=sys.stderr)
-        return 2
-    secret = open_secret(secret_file, command="gradescope", stream=stream)
-    if secret is None:
-        return 2
-    try:
-        path = build(out=out, secret=secret, config=config)
-    except (OSError, FileNotFoundError) as exc:
-        print(f"jgrade gradescope: {exc}", file=sys.stderr)
-        return 2
-    points = sum(EXERCISES[n].max_score for n in config["notebooks"])
-    print(f"wrote {path} ({path.stat().st_size // 1024} KiB): {', '.join(config['notebooks'])}; "
-          f"{_num(points)} points in all", file=stream)
-    print("upload it as the assignment's autograder (Configure Autograder → Zip file upload); it holds the secret "
-          "and the reference: share it with no one", file=stream)
-    return 0
-
-
-# --- grading one submission -----------------------------------------------------------------------
 
 
 def student_id(metadata: dict, key: str = "email") -> tuple[str, str]:
@@ -245,45 +125,19 @@ def title_of(exercise: Exercise, task: str) -> str:
     return f"{exercise.title}: {task}"
 
 
-def task_feedback(result: dict, task: dict) -> str:
+def task_feedback(result: SubmissionResult, task: TaskResult) -> str:
     """One task's feedback, exactly as ``feedback.md`` words it: its row of the table and, when a
     case failed, its section (``### `task```)."""
-    one = {**result, "score": task["score"], "max_score": task["max_score"], "tasks": [task]}
+    one = result.with_(score=task.score, max_score=task.max_score, tasks=[task])
     lines = feedback.markdown("", [one]).splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith("|"))
     return "\n".join(lines[start:]).strip() + "\n"
 
 
-def notebook_error(result: dict) -> str:
+def notebook_error(result: SubmissionResult) -> str:
     """Why a notebook could not be graded, as ``feedback.md`` says it."""
     lines = feedback.markdown("", [result]).splitlines()
     return next(line for line in lines if line.startswith("**")) + "\n"
-
-
-def read_config(source: Path) -> tuple[dict, bytes]:
-    """The configuration and the secret the autograder was built with, checked."""
-    path = Path(source) / CONFIG_NAME
-    try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"{path}: cannot read the configuration ({exc})") from None
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{path}: expected a JSON object, got {type(raw).__name__}")
-    if not isinstance(raw.get("notebooks", []), list) or not isinstance(raw.get("cases", {}), dict):
-        raise ConfigError(f"{path}: notebooks must be a list and cases an object, got {raw.get('notebooks')!r} "
-                          f"and {raw.get('cases')!r}")
-    config = config_for(raw.get("notebooks"), raw.get("cases"), visibility=raw.get("visibility", "visible"),
-                        student_key=raw.get("student_key", "email"),
-                        options=DEFAULT.with_(cell_timeout=float(raw.get("cell_timeout", DEFAULT.cell_timeout)),
-                                              call_timeout=float(raw.get("call_timeout", DEFAULT.call_timeout))))
-    secret_path = Path(source) / SECRET_NAME
-    try:
-        secret = secret_path.read_bytes().strip()
-    except OSError as exc:
-        raise ConfigError(f"{secret_path}: cannot read the secret ({exc.strerror})") from None
-    if len(secret) < 16:
-        raise ConfigError(f"{secret_path}: a secret must hold at least 16 bytes, found {len(secret)}")
-    return config, secret
 
 
 def run(*, root: Path = Path("/autograder"), kernel_python: Path | None = None, stream=sys.stdout) -> dict:
@@ -333,22 +187,22 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
         print(f"NOTE: {note}", file=stream)
 
     chosen, messages = _assign(root / "submission", config["notebooks"])
-    graded: dict[str, dict] = {}
+    graded: dict[str, _Graded] = {}
     errors: list[str] = []
     for name in config["notebooks"]:
         path = chosen.get(name)
         if path is None:
             continue
+        result: SubmissionResult | None
         try:
             result = grade_notebook(path, student, secret, options)
         except Exception as exc:  # noqa: BLE001 - no kernel, or a grader bug: this notebook is not the student's fault
             traceback.print_exc(file=stream)
             errors.append(f"{name}: {type(exc).__name__}: {exc}")
-            result = {"notebook": name, "error": None, "grader_error": f"{type(exc).__name__}"}
-        result["file"] = path.relative_to(root / "submission").as_posix()
-        graded[name] = result
-        print(f"{name}: {result['file']}: " + (f"{_num(result['score'])} / {_num(result['max_score'])}"
-                                               if "score" in result else "the grader failed"), file=stream)
+            result = None
+        graded[name] = _Graded(path.relative_to(root / "submission").as_posix(), result)
+        print(f"{name}: {graded[name].file}: " + (f"{_num(result.score)} / {_num(result.max_score)}"
+                                                  if result is not None else "the grader failed"), file=stream)
 
     tests = []
     for name in config["notebooks"]:
@@ -368,7 +222,7 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
             "student_from": student_from,
             "attempt": attempt,
             "seed_labels": {n: seed_label(secret, student, n, attempt) for n in config["notebooks"]},
-            "files": {n: r["file"] for n, r in graded.items()},
+            "files": {n: g.file for n, g in graded.items()},
             "isolation": {**isolation.summary(), "warnings": list(isolation.missing)},
             "limits": limits(options),
             "notes": notes,
@@ -377,18 +231,19 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
     }
 
 
-def _tests_for(exercise: Exercise, result: dict | None, visibility: str, secret: bytes, student: str,
+def _tests_for(exercise: Exercise, graded_as: _Graded | None, visibility: str, secret: bytes, student: str,
                attempt: str = "") -> list[dict]:
     number = int(exercise.name[:2])
     label = seed_label(secret, student, exercise.name, attempt)
-    by_name = {t["name"]: t for t in (result or {}).get("tasks", [])}
-    if result is None:
+    result = graded_as.result if graded_as is not None else None
+    by_name = {t.name: t for t in result.tasks} if result is not None else {}
+    if graded_as is None:
         why = (f"Your submission has no notebook for **{exercise.name}** ({exercise.title}), so this task scores 0. "
                f"Hand in `{exercise.name}.ipynb`.\n")
-    elif "grader_error" in result:
+    elif result is None:
         why = ("**The autograder failed on this notebook** — a problem on the grader's side, not in your work. "
                "Please tell your instructor.\n")
-    elif result.get("error"):
+    elif not result.graded:
         why = notebook_error(result)
     else:
         why = None
@@ -396,17 +251,17 @@ def _tests_for(exercise: Exercise, result: dict | None, visibility: str, secret:
     for i, task in enumerate(exercise.tasks, start=1):
         t = by_name.get(task.name)
         graded = why is None and t is not None
-        score = float(t["score"]) if graded else 0.0
+        score = float(t.score) if graded else 0.0
         extra = {"notebook": exercise.name, "task": task.name, "seed_label": label}
         if graded:
-            extra.update(passed=t["passed"], total=t["total"], statuses=t["feedback"]["statuses"])
+            extra.update(passed=t.passed, total=t.total, statuses=dict(t.feedback.statuses))
         tests.append({
             "name": title_of(exercise, task.name),
             "name_format": "text",
             "number": f"{number}.{i}",
             "score": score,
             "max_score": float(task.points),
-            "status": "passed" if graded and t["total"] > 0 and t["passed"] == t["total"] else "failed",
+            "status": "passed" if graded and t.complete else "failed",
             "output": task_feedback(result, t) if graded else (why or "This task was not graded.\n"),
             "output_format": MARKDOWN,
             "visibility": visibility,
@@ -449,7 +304,7 @@ def _assign(submission: Path, notebooks: list[str]) -> tuple[dict[str, Path], li
     return chosen, messages
 
 
-def _summary(notebooks: list[str], graded: dict[str, dict], messages: list[str], tests: list[dict]) -> str:
+def _summary(notebooks: list[str], graded: dict[str, _Graded], messages: list[str], tests: list[dict]) -> str:
     lines = ["Each task was tried on hidden cases drawn for you; its test below says how many passed and, "
              "when one did not, which case failed first and why.", "",
              "| notebook | your file | score |", "| --- | --- | --- |"]
@@ -457,13 +312,13 @@ def _summary(notebooks: list[str], graded: dict[str, dict], messages: list[str],
         mine = [t for t in tests if t["extra_data"]["notebook"] == name]
         got, out_of = sum(t["score"] for t in mine), sum(t["max_score"] for t in mine)
         r = graded.get(name)
-        shown = _code(r["file"]) if r else "not submitted"
+        shown = _code(r.file) if r else "not submitted"
         lines.append(f"| {name} — {EXERCISES[name].title} | {shown} | {_num(got)} / {_num(out_of)} |")
     total = sum(t["score"] for t in tests)
     lines += ["", f"Total: **{_num(total)} / {_num(sum(t['max_score'] for t in tests))}**"]
     if messages:
         lines += ["", "About your files:", ""] + [f"- {m}" for m in messages]
-    if any("grader_error" in r for r in graded.values()):
+    if any(g.result is None for g in graded.values()):
         lines += ["", "**The autograder failed on part of your submission** (a problem on the grader's side, not in "
                   "your work): please tell your instructor."]
     return "\n".join(lines) + "\n"
@@ -512,23 +367,3 @@ def _code(text: str) -> str:
 
 def _num(x: float) -> str:
     return str(int(x)) if float(x) == int(x) else f"{x:.2f}"
-
-
-def _main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m grader.gradescope",
-                                     description="The grader inside a Gradescope autograder.")
-    sub = parser.add_subparsers(dest="command", required=True)
-    for name, text in (("run", "grade ROOT/submission into ROOT/results/results.json"),
-                       ("check", "check the configuration, the secret and the kernel")):
-        p = sub.add_parser(name, help=text)
-        p.add_argument("--root", type=Path, default=Path("/autograder"), help="Gradescope's folder (default /autograder)")
-        p.add_argument("--kernel-python", type=Path, help="the Python of students' kernels")
-    args = parser.parse_args(argv)
-    if args.command == "check":
-        return check(root=args.root, kernel_python=args.kernel_python)
-    run(root=args.root, kernel_python=args.kernel_python)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(_main())

@@ -15,8 +15,9 @@ from pathlib import Path
 
 from exercises.catalog import EXERCISES
 
-from .results import write_atomic
-from .untrusted import code_span
+from grader.outputs.gradebook import write_atomic
+from grader.results import SubmissionResult
+from grader.untrusted import code_span
 
 STATUS_WORDS = {
     "passed": "passed",
@@ -29,53 +30,53 @@ STATUS_WORDS = {
 }
 
 
-def markdown(student: str, results: list[dict]) -> str:
+def markdown(student: str, results: list[SubmissionResult]) -> str:
     lines = [f"# Feedback for {code_span(student, 120)}", ""]
-    for r in sorted(results, key=lambda r: r["notebook"]):
-        known = r["notebook"] in EXERCISES
-        title = EXERCISES[r["notebook"]].title if known else "not one of the course's notebooks"
-        lines += [f"## {r['notebook'] if known else code_span(r['notebook'], 120)} — {title}", ""]
-        if r.get("error"):
-            lines += [f"**This notebook could not be graded:** {code_span(r['error'])}", "",
-                      f"Score: 0 / {_num(r['max_score'])}", ""]
+    for r in sorted(results, key=lambda r: r.notebook):
+        known = r.notebook in EXERCISES
+        title = EXERCISES[r.notebook].title if known else "not one of the course's notebooks"
+        lines += [f"## {r.notebook if known else code_span(r.notebook, 120)} — {title}", ""]
+        if not r.graded:
+            lines += [f"**This notebook could not be graded:** {code_span(r.error)}", "",
+                      f"Score: 0 / {_num(r.max_score)}", ""]
             continue
-        lines += [f"Score: **{_num(r['score'])} / {_num(r['max_score'])}**", ""]
-        skipped = (r.get("run") or {}).get("cells_skipped_over_budget")
+        lines += [f"Score: **{_num(r.score)} / {_num(r.max_score)}**", ""]
+        skipped = r.run.cells_skipped_over_budget if r.run is not None else None
         if skipped:
-            seconds = ((r.get("run") or {}).get("limits") or {}).get("notebook_s")
+            seconds = (r.run.limits or {}).get("notebook_s")
             budget = f" ({_num(seconds)} s)" if isinstance(seconds, (int, float)) else ""
             lines += [f"**Your notebook ran out of its time budget{budget}:** {len(skipped)} cell(s) at the end "
                       "were not run, and your functions were graded as the cells before them had defined them. "
                       "Make slow cells faster, or move experiments out of the notebook.", ""]
         lines += ["| task | passed | score |", "| --- | --- | --- |"]
-        for t in r["tasks"]:
-            lines.append(f"| `{t['name']}` | {t['passed']} of {t['total']} | {_num(t['score'])} / {_num(t['max_score'])} |")
+        for t in r.tasks:
+            lines.append(f"| `{t.name}` | {t.passed} of {t.total} | {_num(t.score)} / {_num(t.max_score)} |")
         lines.append("")
-        for t in r["tasks"]:
-            first = t["feedback"].get("first_failure")
-            if not first:
+        for t in r.tasks:
+            first = t.feedback.first_failure
+            if first is None:
                 continue
-            lines += [f"### `{t['name']}`", ""]
-            counts = ", ".join(f"{n} {STATUS_WORDS.get(s, s)}" for s, n in t["feedback"]["statuses"].items() if s != "passed")
+            lines += [f"### `{t.name}`", ""]
+            counts = ", ".join(f"{n} {STATUS_WORDS.get(s, s)}" for s, n in t.feedback.statuses.items() if s != "passed")
             lines += [f"Cases not passed: {counts}.", ""]
-            lines += [f"First failing case (case {first['case']}): {first['label']} — "
-                      f"{STATUS_WORDS.get(first['status'], first['status'])}."]
-            if first.get("message"):
-                lines += ["", f"> {code_span(first['message'])}"]
-            if first.get("mistake") and first.get("diagnosis"):
-                lines += ["", f"**What it looks like:** {_sentence(first.get('hint', ''))}"]
-            elif first.get("mistake"):
-                lines += ["", f"**This looks like a known mistake: {first['mistake']}.** {first.get('hint', '')}"]
-            if first.get("inputs"):
+            lines += [f"First failing case (case {first.case}): {first.label} — "
+                      f"{STATUS_WORDS.get(first.status, first.status)}."]
+            if first.message:
+                lines += ["", f"> {code_span(first.message)}"]
+            if first.mistake and first.diagnosis:
+                lines += ["", f"**What it looks like:** {_sentence(first.hint or '')}"]
+            elif first.mistake:
+                lines += ["", f"**This looks like a known mistake: {first.mistake}.** {first.hint or ''}"]
+            if first.inputs:
                 lines += ["", "Inputs, to try it yourself:", "", "```python"]
-                for k, v in first["inputs"].items():
+                for k, v in first.inputs.items():
                     lines.append(f"{k} = {json.dumps(v) if not isinstance(v, str) else repr(v)}")
                 lines += ["```"]
             lines.append("")
     return "\n".join(lines).rstrip() + "\n"
 
 
-def to_html(student: str, results: list[dict]) -> str:
+def to_html(student: str, results: list[SubmissionResult]) -> str:
     """The same feedback as a standalone HTML page (no scripts, no outside resources)."""
     body = []
     in_code = False
@@ -122,7 +123,7 @@ def to_html(student: str, results: list[dict]) -> str:
             f"</title><style>{style}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
 
 
-def write_feedback(out: Path, student: str, results: list[dict]) -> None:
+def write_feedback(out: Path, student: str, results: list[SubmissionResult]) -> None:
     folder = Path(out) / student
     write_atomic(folder / "feedback.md", markdown(student, results))
     write_atomic(folder / "feedback.html", to_html(student, results))

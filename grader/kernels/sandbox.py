@@ -30,11 +30,10 @@ import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from . import cgroup
-from .options import Options
+from grader.kernels import cgroup
+from grader.options import Options
 
-ROOT = Path(__file__).resolve().parent.parent
-KERNEL_VENV = ROOT / ".venv-kernel"
+from grader.layout import KERNEL_VENV, ROOT
 #: Kernels' user ids start here, above the 16-bit range where Debian keeps its system, regular
 #: and systemd dynamic users (61184–65519), so a kernel never shares a user id with anything
 #: else on the machine; each grader process has a block of ``UIDS_PER_PROCESS`` (see ``new_kernel_uid``).

@@ -35,7 +35,8 @@ from matplotlib.figure import Figure
 
 from exercises.catalog import EXERCISES
 
-from .results import latest_results, write_atomic
+from grader.outputs.gradebook import latest_results, write_atomic
+from grader.results import SubmissionResult, TaskFeedback, TaskResult
 
 #: Case statuses that mean the kernel, not the answer, was in trouble.
 KERNEL_STATUSES = ("timeout", "kernel_died")
@@ -66,7 +67,7 @@ def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None =
     return 0
 
 
-def class_report(results: list[dict], *, made_at: str = "", source: str = "") -> dict:
+def class_report(results: list[SubmissionResult], *, made_at: str = "", source: str = "") -> dict:
     """What the class report shows, computed from results as the gradebook stores them.
 
     Parameters
@@ -97,38 +98,36 @@ def class_report(results: list[dict], *, made_at: str = "", source: str = "") ->
 
     Examples
     --------
-    >>> task = {"name": "skew", "score": 1.0, "max_score": 1.0, "passed": 20, "total": 20,
-    ...         "feedback": {"statuses": {"passed": 20}}}
-    >>> ada = {"student": "ada", "notebook": "01_rigid_motion", "score": 1.0, "max_score": 4.0,
-    ...        "error": None, "grader_version": "0.1.0", "tasks": [task]}
+    >>> task = TaskResult("skew", 1.0, 1.0, 20, 20, TaskFeedback({"passed": 20}))
+    >>> ada = SubmissionResult("ada", "01_rigid_motion", 1.0, 4.0, [task], grader_version="0.1.0")
     >>> data = class_report([ada])
     >>> data["students"], data["notebooks"][0]["mean"], data["tasks"][0]["pass_rate"]
     (1, 1.0, 1.0)
     """
-    students = {r["student"] for r in results}
-    graded = [r for r in results if not r.get("error")]
+    students = {r.student for r in results}
+    graded = [r for r in results if r.graded]
     order = {name: i for i, name in enumerate(EXERCISES)}
 
     notebooks = []
     for name, exercise in EXERCISES.items():
-        mine = [r for r in results if r["notebook"] == name]
+        mine = [r for r in results if r.notebook == name]
         if not mine:
             continue
-        scores = sorted(float(r["score"]) for r in mine if not r.get("error"))
+        scores = sorted(float(r.score) for r in mine if r.graded)
         max_score = float(exercise.max_score)
         counts, bins = np.histogram(scores, bins=HIST_BINS, range=(0.0, max_score or 1.0))
         notebooks.append({
             "name": name, "title": exercise.title, "max_score": max_score, "scores": scores,
-            "ungraded": sum(1 for r in mine if r.get("error")),
+            "ungraded": sum(1 for r in mine if not r.graded),
             "mean": float(np.mean(scores)) if scores else None,
             "median": float(np.median(scores)) if scores else None,
             "bins": [float(b) for b in bins], "counts": [int(c) for c in counts],
         })
 
-    per_task: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    per_task: dict[tuple[str, str], list[TaskResult]] = defaultdict(list)
     for r in graded:
-        for t in r.get("tasks", []):
-            per_task[(r["notebook"], t["name"])].append(t)
+        for t in r.tasks:
+            per_task[(r.notebook, t.name)].append(t)
 
     def task_order(key: tuple[str, str]) -> tuple:
         notebook, task = key
@@ -138,49 +137,49 @@ def class_report(results: list[dict], *, made_at: str = "", source: str = "") ->
     tasks = []
     for key in sorted(per_task, key=task_order):
         ts = per_task[key]
-        full = sum(1 for t in ts if t["score"] >= t["max_score"] - _TOL)
+        full = sum(1 for t in ts if t.score >= t.max_score - _TOL)
         tasks.append({
             "notebook": key[0], "task": key[1], "submissions": len(ts), "full_marks": full,
             "pass_rate": full / len(ts),
-            "mean_cases_passed": sum(t["passed"] / t["total"] if t["total"] else 0.0 for t in ts) / len(ts),
+            "mean_cases_passed": sum(t.passed / t.total if t.total else 0.0 for t in ts) / len(ts),
         })
 
     made: dict[tuple[str, str, str], set] = defaultdict(set)
     cases: Counter = Counter()
     for r in graded:
-        for t in r.get("tasks", []):
-            for mistake, count in (t.get("feedback", {}).get("mistakes") or {}).items():
-                made[(r["notebook"], t["name"], mistake)].add(r["student"])
-                cases[(r["notebook"], t["name"], mistake)] += int(count)
+        for t in r.tasks:
+            for mistake, count in t.feedback.mistakes.items():
+                made[(r.notebook, t.name, mistake)].add(r.student)
+                cases[(r.notebook, t.name, mistake)] += int(count)
     mistakes = [{"notebook": k[0], "task": k[1], "mistake": k[2], "students": len(made[k]), "cases": cases[k]}
                 for k in sorted(made, key=lambda k: (-len(made[k]), -cases[k], *task_order(k[:2]), k[2]))]
 
-    ungraded = [{"student": r["student"], "notebook": r["notebook"], "error": str(r["error"])}
-                for r in sorted(results, key=lambda r: (r["student"], order.get(r["notebook"], len(order)), r["notebook"]))
-                if r.get("error")]
+    ungraded = [{"student": r.student, "notebook": r.notebook, "error": str(r.error)}
+                for r in sorted(results, key=lambda r: (r.student, order.get(r.notebook, len(order)), r.notebook))
+                if not r.graded]
 
     kernel_problems = []
     isolation_missing: Counter = Counter()
-    for r in sorted(results, key=lambda r: (r["student"], order.get(r["notebook"], len(order)), r["notebook"])):
+    for r in sorted(results, key=lambda r: (r.student, order.get(r.notebook, len(order)), r.notebook)):
         problems = _run_problems(r)
         if problems:
-            kernel_problems.append({"student": r["student"], "notebook": r["notebook"], "problems": problems})
-        for feature, present in ((r.get("run") or {}).get("isolation") or {}).items():
+            kernel_problems.append({"student": r.student, "notebook": r.notebook, "problems": problems})
+        for feature, present in ((r.run.isolation if r.run else None) or {}).items():
             if not present:
                 isolation_missing[feature] += 1
 
     return {
         "made_at": made_at, "source": source,
         "students": len(students), "submissions": len(results), "graded": len(graded),
-        "grader_versions": dict(sorted(Counter(str(r.get("grader_version", "?")) for r in results).items())),
+        "grader_versions": dict(sorted(Counter(str(r.grader_version or "?") for r in results).items())),
         "notebooks": notebooks, "tasks": tasks, "mistakes": mistakes, "ungraded": ungraded,
         "kernel_problems": kernel_problems, "isolation_missing": dict(sorted(isolation_missing.items())),
     }
 
 
-def _run_problems(result: dict) -> list[str]:
+def _run_problems(result: SubmissionResult) -> list[str]:
     """What went wrong with a submission's kernel, in words; empty when nothing did."""
-    run = result.get("run") or {}
+    run = result.run.to_json() if result.run is not None else {}
     problems = []
     for key, words in (("cells_raised", "cells that raised"), ("cells_timed_out", "cells that timed out"),
                        ("cells_that_killed_the_kernel", "cells that killed the kernel")):
@@ -191,8 +190,8 @@ def _run_problems(result: dict) -> list[str]:
     if run.get("output_dropped"):
         problems.append("output over the limit was dropped")
     statuses: Counter = Counter()
-    for t in result.get("tasks", []):
-        for status, n in (t.get("feedback", {}).get("statuses") or {}).items():
+    for t in result.tasks:
+        for status, n in t.feedback.statuses.items():
             if status in KERNEL_STATUSES:
                 statuses[status] += int(n)
     for status in KERNEL_STATUSES:

@@ -12,10 +12,11 @@ import importlib.util
 import shutil
 from pathlib import Path
 
-from . import cells, grade, release, report, solve
+from grader.course import cells, release, solve
+from grader.batch import command as grade
+from grader.outputs import report
 
-ROOT = Path(__file__).resolve().parent.parent
-SAMPLES = ROOT / "samples"
+from grader.layout import ROOT, SAMPLES_DIR as SAMPLES
 
 
 def build_submissions(folder: Path) -> Path:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import cells
+from grader.course import cells
 
 STUDENT_README = """\
 # Jacobians: the notebooks

@@ -39,8 +39,8 @@ from pathlib import Path
 
 from jupyter_client.provisioning import LocalProvisioner
 
-from . import sandbox
-from .options import Options
+from grader.kernels import sandbox
+from grader.options import Options
 
 SOURCE = (Path(__file__).resolve().parent / "warm_parent.py").read_text(encoding="utf-8")
 WORK, IPC = "/tmp/submission", "/tmp/.jgrade-ipc"  # where a warm kernel sees its folders

@@ -29,9 +29,11 @@ from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
 
-from . import __version__
-from .batch import Submission, UsageError, _grade_job, _worker_failed
-from .options import Options
+from grader import __version__
+from grader.batch.jobs import grade_job, worker_failed
+from grader.options import Options
+from grader.results import SubmissionResult
+from grader.submissions import Submission, UsageError
 
 #: Seconds to reach the scheduler, then to wait for its first worker.
 CONNECT_TIMEOUT = 10.0
@@ -84,10 +86,10 @@ def worker_version() -> str:
 
 
 def grade(todo: list[tuple[Submission, str]], names: dict[Submission, str], secret: bytes,
-          options: Options) -> Iterator[tuple[Submission, str, dict]]:
+          options: Options) -> Iterator[tuple[Submission, str, SubmissionResult]]:
     """Grade ``todo`` (submission, content hash) on ``options.scheduler``; yield each result as it completes.
 
-    Yields ``(submission, digest, result)``; a result is what :func:`grader.batch._grade_job`
+    Yields ``(submission, digest, result)``; a result is what :func:`grader.batch.jobs.grade_job`
     returns locally, or an infrastructure failure when the task itself failed (a dead worker).
     At most twice as many tasks as the cluster has worker threads are out at once, so that the
     scheduler never holds the whole class's notebooks and workers that join later get work.
@@ -105,7 +107,7 @@ def grade(todo: list[tuple[Submission, str]], names: dict[Submission, str], secr
                 sub, digest = waiting.popleft()
                 data = _read(sub.path, options)
                 if data is None:  # unreadable or over the size limit: refused before any kernel, so here
-                    yield sub, digest, _grade_job(sub, names[sub], secret, options)
+                    yield sub, digest, grade_job(sub, names[sub], secret, options)
                     continue
                 key = f"jgrade-{sub.student}/{names[sub]}-{uuid.uuid4().hex}"
                 fut = client.submit(grade_bytes, sub.student, sub.path.name, data, names[sub], secret, options,
@@ -120,14 +122,14 @@ def grade(todo: list[tuple[Submission, str]], names: dict[Submission, str], secr
             try:
                 result = fut.result()
             except Exception as exc:  # noqa: BLE001 - a dead worker (KilledWorker) grades nothing
-                result = _worker_failed(sub, names[sub], exc)
+                result = worker_failed(sub, names[sub], exc)
             fut.release()
             yield sub, digest, result
     finally:
         client.close()
 
 
-def grade_bytes(student: str, filename: str, data: bytes, name: str, secret: bytes, options: Options) -> dict:
+def grade_bytes(student: str, filename: str, data: bytes, name: str, secret: bytes, options: Options) -> SubmissionResult:
     """On a worker: grade a submission sent as bytes, from a temporary file of the same name.
 
     The file lives in the worker's own folder, which Dask clears should the worker be killed.
@@ -137,7 +139,7 @@ def grade_bytes(student: str, filename: str, data: bytes, name: str, secret: byt
     with tempfile.TemporaryDirectory(prefix="jgrade-submission-", dir=get_worker().local_directory) as folder:
         path = Path(folder) / filename
         path.write_bytes(data)
-        return _grade_job(Submission(student, path), name, secret, options)
+        return grade_job(Submission(student, path), name, secret, options)
 
 
 def _window(client) -> int:

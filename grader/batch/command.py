@@ -6,9 +6,12 @@ import os
 import sys
 from pathlib import Path
 
-from . import batch, sandbox, warm
-from .options import Options
-from .seeds import load_secret
+from grader.batch import run as batch
+from grader.batch.run import Summary
+from grader.submissions import UsageError
+from grader.kernels import sandbox, warm
+from grader.options import Options
+from grader.seeds import load_secret
 
 
 def default_secret_dir() -> Path:
@@ -47,26 +50,26 @@ def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, stude
         print(f"jgrade grade: WARNING: {warning}", file=sys.stderr)
     try:
         summary = batch.run(paths=paths, out=out, secret=secret, options=options, student=student)
-    except batch.UsageError as exc:
+    except UsageError as exc:
         print(f"jgrade grade: {exc}", file=sys.stderr)
         return 2
     print(format_summary(summary, out), file=stream)
-    if summary["submissions"] and summary["infrastructure_failures"] == summary["graded_now"] and summary["graded_now"]:
+    if summary.submissions and summary.infrastructure_failures == summary.graded_now and summary.graded_now:
         print("jgrade grade: no submission could be run by a kernel; is the Jupyter kernel installed?", file=sys.stderr)
         return 1
     return 0
 
 
-def format_summary(s: dict, out: Path) -> str:
+def format_summary(s: Summary, out: Path) -> str:
     lines = [
-        f"graded {s['graded_now']} submission(s), reused {s['reused']} unchanged, "
-        f"{s['failed_to_grade']} could not be graded; {s['students']} student(s) in {s['seconds']} s",
+        f"graded {s.graded_now} submission(s), reused {s.reused} unchanged, "
+        f"{s.failed_to_grade} could not be graded; {s.students} student(s) in {s.seconds} s",
     ]
-    if s["mean_per_notebook"]:
-        lines.append("mean score per notebook: " + ", ".join(f"{k} {v:.0%}" for k, v in s["mean_per_notebook"].items()))
-    if s["common_mistakes"]:
-        lines.append("most common mistakes: " + "; ".join(f"{k} ({n})" for k, n in s["common_mistakes"]))
-    for who, why in s.get("refused_ids", []):
+    if s.mean_per_notebook:
+        lines.append("mean score per notebook: " + ", ".join(f"{k} {v:.0%}" for k, v in s.mean_per_notebook.items()))
+    if s.common_mistakes:
+        lines.append("most common mistakes: " + "; ".join(f"{k} ({n})" for k, n in s.common_mistakes))
+    for who, why in s.refused_ids:
         lines.append(f"NOT GRADED: the student folder {who!r} ({why}); rename it and grade again")
     lines.append(f"results in {out}/ (grades.csv, <student>/feedback.md, <student>/<notebook>.json)")
     return "\n".join(lines)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import reference
 
-from . import cells
+from grader.course import cells
 
 #: Names the notebook itself provides: the given cell's helpers.
 GIVEN = frozenset({"fk_all", "dh_transform", "draw_robot", "draw_planar"})

@@ -11,8 +11,7 @@ from exercises.catalog import EXERCISES
 from exercises.encode import encode
 from exercises.spec import Exercise
 
-EXERCISES_DIR = Path(__file__).resolve().parent.parent / "exercises"
-NOTEBOOKS_DIR = Path(__file__).resolve().parent.parent / "notebooks"
+from grader.layout import EXERCISES_DIR, NOTEBOOKS_DIR
 
 
 def role(cell) -> str | None:

@@ -19,11 +19,12 @@ from pathlib import Path
 
 from exercises.catalog import EXERCISES
 
-from . import cells, release, solve
-from .kernel import KernelLost, Session, call_in_process
-from .options import Options
-from .pipeline import judge, name_task, plan
-from .seeds import seed_label
+from grader.course import cells, release, solve
+from grader.kernels.session import KernelLost, Session, call_in_process
+from grader.options import Options
+from grader.judging.cases import plan
+from grader.judging.verdicts import judge, name_task
+from grader.seeds import seed_label
 
 SECRET = b"jgrade-validate-secret-not-for-grading"
 

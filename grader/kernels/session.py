@@ -30,11 +30,11 @@ from jupyter_core.utils import run_sync
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionComplete, CellTimeoutError, DeadKernelError
 
-from . import sandbox
-from . import warm as warm_kernels
-from .options import Options
+from grader.kernels import sandbox
+from grader.kernels import warm as warm_kernels
+from grader.options import Options
 
-HARNESS = (Path(__file__).resolve().parent / "kernel_harness.py").read_text(encoding="utf-8")
+HARNESS = (Path(__file__).resolve().parent / "harness.py").read_text(encoding="utf-8")
 MIME = "application/x-jgrade-result+json"
 
 
@@ -47,8 +47,12 @@ class KernelLost(Exception):
         self.cell_index = cell_index
 
 
+class KernelStartFailed(RuntimeError):
+    """No kernel could be started for a submission: the grader's failure, not the student's."""
+
+
 @dataclass
-class RunLog:
+class SessionLog:
     """What happened while the notebook ran: for the instructor's eyes and the feedback."""
 
     cells_run: int = 0
@@ -252,7 +256,7 @@ class Session:
         self.source_name = source_name
         self.workdir: Path | None = None
         self.client: NotebookClient | None = None
-        self.log = RunLog()
+        self.log = SessionLog()
         self.skip: set[int] = set()
         self._call = None
         self._folders: list[Path] = []  # everything this session made, removed by close()
@@ -390,6 +394,23 @@ class Session:
         self.stop()
         for d in self._folders:
             sandbox.remove_folder(d)
+
+    def __enter__(self) -> Session:
+        """The session, its kernel started; closed (kernel stopped, folders removed) on leaving.
+
+        Raises :class:`KernelStartFailed` when no kernel starts (an infrastructure failure).
+        """
+        try:
+            self.start()
+        except BaseException as exc:
+            self.close()
+            if isinstance(exc, Exception):
+                raise KernelStartFailed(f"could not start a kernel ({self.options.kernel_name}): {exc}") from exc
+            raise
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
 
     def restart(self) -> None:
         self.log.restarts += 1

@@ -19,8 +19,9 @@ from pathlib import Path
 
 from exercises.catalog import EXERCISES
 
-from .results import latest_results, write_atomic
-from .untrusted import csv_cell, one_line
+from grader.results import SubmissionResult
+from grader.outputs.gradebook import latest_results, write_atomic
+from grader.untrusted import csv_cell, one_line
 
 FORMATS = ("canvas", "csv", "jsonl")
 
@@ -33,39 +34,39 @@ def main(*, results_dir: Path, format: str = "canvas", out: Path | None = None, 
     suffix = ".jsonl" if format == "jsonl" else ".csv"
     target = Path(out) if out else Path(results_dir) / f"export-{format}{suffix}"
     write_atomic(target, text)
-    print(f"wrote {len(results)} result(s) of {len({r['student'] for r in results})} student(s) to {target}")
+    print(f"wrote {len(results)} result(s) of {len({r.student for r in results})} student(s) to {target}")
     return 0
 
 
-def canvas(results: list[dict]) -> str:
-    notebooks = [n for n in EXERCISES if any(r["notebook"] == n for r in results)]
-    by = {(r["student"], r["notebook"]): r for r in results}
+def canvas(results: list[SubmissionResult]) -> str:
+    notebooks = [n for n in EXERCISES if any(r.notebook == n for r in results)]
+    by = {(r.student, r.notebook): r for r in results}
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["Student", "ID", "SIS User ID", "SIS Login ID", "Section",
                 *[EXERCISES[n].title for n in notebooks]])
     w.writerow(["    Points Possible", "", "", "", "", *[_num(EXERCISES[n].max_score) for n in notebooks]])
-    for student in sorted({r["student"] for r in results}):
+    for student in sorted({r.student for r in results}):
         row = [csv_cell(student), "", "", csv_cell(student), ""]
         for n in notebooks:
             r = by.get((student, n))
-            row.append("" if r is None else _num(0.0 if r.get("error") else r["score"]))
+            row.append("" if r is None else _num(r.score if r.graded else 0.0))
         w.writerow(row)
     return buf.getvalue()
 
 
-def flat_csv(results: list[dict]) -> str:
+def flat_csv(results: list[SubmissionResult]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["student", "notebook", "score", "max_score", "error"])
-    for r in sorted(results, key=lambda r: (r["student"], r["notebook"])):
-        w.writerow([csv_cell(r["student"]), csv_cell(r["notebook"]), _num(r["score"]), _num(r["max_score"]),
-                    csv_cell(one_line(r.get("error") or ""))])
+    for r in sorted(results, key=lambda r: (r.student, r.notebook)):
+        w.writerow([csv_cell(r.student), csv_cell(r.notebook), _num(r.score), _num(r.max_score),
+                    csv_cell(one_line(r.error or ""))])
     return buf.getvalue()
 
 
-def jsonl(results: list[dict]) -> str:
-    return "".join(json.dumps(r, sort_keys=True) + "\n" for r in sorted(results, key=lambda r: (r["student"], r["notebook"])))
+def jsonl(results: list[SubmissionResult]) -> str:
+    return "".join(json.dumps(r.to_json(), sort_keys=True) + "\n" for r in sorted(results, key=lambda r: (r.student, r.notebook)))
 
 
 def _num(x: float) -> str:

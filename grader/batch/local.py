@@ -1,0 +1,151 @@
+"""Grading on this machine: one submission after another, or a pool of worker processes.
+
+Each worker process holds a core of its own (when there are enough) and its own warm parent;
+the pool grades the costliest kind of notebook first, so a batch ends on its cheapest ones.
+Both strategies yield ``(submission, digest, result)`` as each result is ready, as
+:func:`grader.batch.cluster.grade` does.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+from collections import deque
+from collections.abc import Iterator
+
+from grader.batch import jobs
+from grader.kernels import warm
+from grader.options import Options
+from grader.results import SubmissionResult
+from grader.submissions import Submission
+
+
+def grade_in_turn(todo: list[tuple[Submission, str]], names: dict[Submission, str], secret: bytes,
+                  options: Options) -> Iterator[tuple[Submission, str, SubmissionResult]]:
+    """Grade ``todo`` (submission, content hash) in this process, one after another."""
+    for sub, digest in todo:
+        yield sub, digest, jobs.grade_job(sub, names[sub], secret, options)
+
+
+def grade_in_pool(todo: list[tuple[Submission, str]], names: dict[Submission, str], secret: bytes,
+                  options: Options, workers: int) -> Iterator[tuple[Submission, str, SubmissionResult]]:
+    """Grade ``todo`` in a pool of ``workers`` processes; yield each result as it completes.
+
+    Each worker starts its warm parent at once, so its imports overlap the first planning. A
+    worker that dies costs the submission it held (an infrastructure failure), not the batch.
+    """
+    size = min(workers, len(todo))
+    order = _CostliestFirst(todo, names)
+    running: dict[cf.Future, tuple[Submission, str]] = {}
+    context = multiprocessing.get_context()
+    taken = context.Value("i", 0)  # cores taken so far: the next worker to start takes the next one
+    with cf.ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=start_worker,
+                                initargs=(options, _cores_for(size, options), taken)) as pool:
+        while order or running:
+            while order and len(running) < 2 * size:  # one grading, one waiting, per worker
+                sub, digest = order.pop()
+                try:
+                    running[pool.submit(jobs.timed_job, sub, names[sub], secret, options)] = (sub, digest)
+                except cf.BrokenExecutor as exc:  # a worker died and took the pool with it
+                    yield sub, digest, jobs.worker_failed(sub, names[sub], exc)
+            if not running:
+                continue
+            finished, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+            for fut in finished:
+                sub, digest = running.pop(fut)
+                try:
+                    result, seconds = fut.result()
+                    order.took(names[sub], seconds)
+                except Exception as exc:  # noqa: BLE001 - a worker that crashed grades nothing
+                    result = jobs.worker_failed(sub, names[sub], exc)
+                yield sub, digest, result
+
+
+class _CostliestFirst:
+    """The order a pool grades in: one notebook of each kind first, to learn what each costs,
+    then always one of the kind that has cost the most so far (a kind not measured yet counts
+    as the costliest measured).
+
+    A batch then ends on its cheapest notebooks, and the last worker to finish keeps the
+    others waiting for the least time. (By student, a small class ended on its slowest
+    notebook: at 2 students x 6 notebooks one of 2 workers waited 1.6 s of 7.)
+
+    Examples
+    --------
+    >>> order = _CostliestFirst([("a1", ""), ("b1", ""), ("a2", ""), ("b2", "")], {"a1": "a", "a2": "a", "b1": "b", "b2": "b"})
+    >>> order.pop(), order.pop()
+    (('a1', ''), ('b1', ''))
+    >>> order.took("a", 0.5); order.took("b", 2.0)
+    >>> order.pop(), order.pop(), bool(order)
+    (('b2', ''), ('a2', ''), False)
+    """
+
+    def __init__(self, todo: list, names: dict):
+        self._left: dict[str, deque] = {}
+        for sub, digest in todo:
+            self._left.setdefault(names[sub], deque()).append((sub, digest))
+        self._started: set[str] = set()
+        self._seconds: dict[str, list[float]] = {}
+
+    def __bool__(self) -> bool:
+        return any(self._left.values())
+
+    def pop(self):
+        kinds = [kind for kind, left in self._left.items() if left]
+        fresh = [kind for kind in kinds if kind not in self._started]
+        if fresh:
+            kind = fresh[0]
+        else:
+            means = {kind: sum(t) / len(t) for kind, t in self._seconds.items()}
+            costliest = max(means.values(), default=0.0)
+            kind = max(kinds, key=lambda k: (means.get(k, costliest), len(self._left[k])))
+        self._started.add(kind)
+        return self._left[kind].popleft()
+
+    def took(self, kind: str, seconds: float) -> None:
+        self._seconds.setdefault(kind, []).append(seconds)
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (a container's or ``taskset``'s share, not the machine's):
+    how many workers a batch starts by default."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # no affinity on this system
+        return os.cpu_count() or 1
+
+
+def _cores_for(size: int, options: Options) -> list[int] | None:
+    """The cores a pool of ``size`` workers is held to, one each, or ``None`` to leave them free:
+    when pinning is off, not possible here, or there are fewer usable cores than workers.
+
+    Held to one core, a worker and its kernel hand each message over on that core; free, a
+    hand-over can wake a sleeping core or move a process away from its cache, and two free
+    workers kept their cores less busy and spent more CPU per notebook (see BENCHMARKS.md).
+
+    Examples
+    --------
+    >>> _cores_for(2, Options(pin_workers=False)) is None
+    True
+    >>> _cores_for(len(os.sched_getaffinity(0)) + 1, Options()) is None
+    True
+    """
+    if not options.pin_workers or not hasattr(os, "sched_setaffinity"):
+        return None
+    usable = sorted(os.sched_getaffinity(0))
+    return usable[:size] if len(usable) >= size else None
+
+
+def start_worker(options: Options, cores: list[int] | None, taken) -> None:
+    """A pool worker's first step: take the next core (when held to one), then start the warm
+    parent, which, and every kernel forked from it, inherits the core."""
+    if cores is not None:
+        with taken.get_lock():
+            k = taken.value
+            taken.value += 1
+        try:
+            os.sched_setaffinity(0, {cores[k % len(cores)]})
+        except OSError:  # the core went offline, or this system refuses: the worker stays free
+            pass
+    warm.prepare(options)

@@ -1,0 +1,1 @@
+"""Gradescope: the autograder zip (``build``), its configuration (``config``), and the grading inside it (``autograder``)."""

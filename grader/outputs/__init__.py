@@ -1,0 +1,2 @@
+"""What grading leaves behind: result files and the gradebook (``gradebook``), the student's feedback
+(``feedback``), the class report (``report``), exports for a learning management system (``export``)."""

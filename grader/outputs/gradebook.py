@@ -1,0 +1,159 @@
+"""Where results go: a JSON file per submission, the SQLite gradebook, and ``grades.csv``.
+
+Every write is atomic (a temporary file renamed into place, a SQLite transaction), so a grader
+killed at any moment leaves either the old state or the new one, never half of either.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sqlite3
+import tempfile
+import time
+from pathlib import Path
+
+from exercises.catalog import EXERCISES
+
+from grader.results import SubmissionResult
+from grader.untrusted import csv_cell
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS results (
+    student        TEXT NOT NULL,
+    notebook       TEXT NOT NULL,
+    content_hash   TEXT NOT NULL,
+    grader_version TEXT NOT NULL,
+    seed           TEXT NOT NULL,
+    result         TEXT NOT NULL,
+    graded_at      REAL NOT NULL,
+    PRIMARY KEY (student, notebook, content_hash, grader_version, seed)
+);
+CREATE TABLE IF NOT EXISTS latest (
+    student  TEXT NOT NULL,
+    notebook TEXT NOT NULL,
+    content_hash TEXT NOT NULL,
+    grader_version TEXT NOT NULL,
+    seed TEXT NOT NULL,
+    PRIMARY KEY (student, notebook)
+);
+"""
+
+
+def write_atomic(path: Path, text: str | bytes) -> None:
+    """Write ``text`` (UTF-8) or bytes to ``path`` through a temporary file renamed into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with (os.fdopen(fd, "wb") if isinstance(text, bytes) else os.fdopen(fd, "w", encoding="utf-8")) as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def result_path(out: Path, result: SubmissionResult) -> Path:
+    return Path(out) / result.student / f"{result.notebook}.json"
+
+
+def write_result(out: Path, result: SubmissionResult) -> Path:
+    """``OUT/<student>/<notebook>.json``: the result's JSON (``SubmissionResult.to_json``)."""
+    path = result_path(out, result)
+    write_atomic(path, json.dumps(result.to_json(), indent=2, sort_keys=False, allow_nan=False) + "\n")
+    return path
+
+
+class Gradebook:
+    """Every result, keyed by student, notebook, content hash, grader version and seed label."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.db = sqlite3.connect(str(self.path), timeout=60, isolation_level=None)
+        self.db.execute("PRAGMA journal_mode=WAL")
+        self.db.execute("PRAGMA synchronous=FULL")
+        self.db.executescript(SCHEMA)
+
+    def close(self) -> None:
+        self.db.close()
+
+    def lookup(self, student: str, notebook: str, content_hash: str, version: str, seed: str) -> SubmissionResult | None:
+        row = self.db.execute(
+            "SELECT result FROM results WHERE student=? AND notebook=? AND content_hash=? AND grader_version=? AND seed=?",
+            (student, notebook, content_hash, version, seed),
+        ).fetchone()
+        return SubmissionResult.from_json(json.loads(row[0])) if row else None
+
+    def store(self, result: SubmissionResult, content_hash: str) -> None:
+        key = (result.student, result.notebook, content_hash, result.grader_version, result.seed or "")
+        text = json.dumps(result.to_json(), allow_nan=False)
+        with self.db:  # one transaction: both rows or neither
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.execute("INSERT OR REPLACE INTO results VALUES (?, ?, ?, ?, ?, ?, ?)", (*key, text, time.time()))
+            self.db.execute("INSERT OR REPLACE INTO latest VALUES (?, ?, ?, ?, ?)", key)
+
+    def latest(self) -> list[SubmissionResult]:
+        rows = self.db.execute(
+            "SELECT r.result FROM latest l JOIN results r USING (student, notebook, content_hash, grader_version, seed) "
+            "ORDER BY l.student, l.notebook"
+        ).fetchall()
+        return [SubmissionResult.from_json(json.loads(r[0])) for r in rows]
+
+
+def latest_results(results_dir: Path, gradebook: Path | None = None) -> list[SubmissionResult]:
+    """The latest result of every student and notebook in ``results_dir``'s gradebook (or ``gradebook``).
+
+    Raises
+    ------
+    FileNotFoundError
+        When there is no gradebook (nothing was graded into ``results_dir``).
+    """
+    book_path = Path(gradebook or Path(results_dir) / "gradebook.sqlite")
+    if not book_path.exists():
+        raise FileNotFoundError(f"{book_path}: no gradebook here (grade first: jgrade grade ... --out {results_dir})")
+    book = Gradebook(book_path)
+    try:
+        return book.latest()
+    finally:
+        book.close()
+
+
+def write_grades_csv(out: Path, students: list[str], results: list[SubmissionResult]) -> Path:
+    """A row per student (every student of the input, even one with nothing graded), a column per notebook."""
+    by = {(r.student, r.notebook): r for r in results}
+    columns = list(EXERCISES)  # an unrecognised file has its result and feedback, not a column
+    path = Path(out) / "grades.csv"
+    lines = []
+    header = ["student", *columns, "total", "max_total"]
+    max_total = sum(e.max_score for e in EXERCISES.values())
+    for student in sorted(set(students)):
+        row = [csv_cell(student)]  # a folder's name is the student's: never a live formula
+        total = 0.0
+        for nb in columns:
+            r = by.get((student, nb))
+            if r is None:
+                row.append("")
+            elif not r.graded:
+                row.append("0")
+            else:
+                row.append(_fmt(r.score))
+                total += r.score
+        row += [_fmt(total), _fmt(max_total)]
+        lines.append(row)
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(lines)
+    write_atomic(path, buf.getvalue())
+    return path
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.4f}".rstrip("0").rstrip(".") if x != int(x) else str(int(x))
