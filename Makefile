@@ -59,7 +59,7 @@ lab: $(STAMP)
 	cd build/student && ../../$(BIN)/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 notebooks: $(STAMP)
-	$(BIN)/python -c "from grader.release import refresh_in_place; refresh_in_place()"
+	$(BIN)/python -c "from grader.course.release import refresh_in_place; refresh_in_place()"
 
 clean:
 	rm -rf $(VENV) $(KVENV) build demo-output .pytest_cache

@@ -49,7 +49,9 @@ N_MIN, N_MAX = 2, 7
 JOINT_MIXES = ("R", "P", "mixed")
 CONFIGURATIONS = ("random", "zero", "singular")
 SPECIAL_ALPHAS = (0.0, math.pi / 2, -math.pi / 2)
-ROTATION_KINDS = ("uniform", "identity", "half_turn")
+#: How ``random_rotation`` draws a rotation matrix (not how a rotation is written down: the
+#: representations of notebook 05 are ``reference.representations.ROTATION_KINDS``).
+ROTATION_SAMPLINGS = ("uniform", "identity", "half_turn")
 
 
 @dataclass(frozen=True)
@@ -215,7 +217,7 @@ def random_rotation(rng: np.random.Generator, kind: str = "uniform") -> np.ndarr
             axis = random_unit_vector(rng)
         return 2.0 * np.outer(axis, axis) - np.eye(3)
     if kind != "uniform":
-        raise ValueError(f"kind: expected one of {ROTATION_KINDS}, got {kind!r}")
+        raise ValueError(f"kind: expected one of {ROTATION_SAMPLINGS}, got {kind!r}")
     quat = rng.normal(size=4)
     return _quaternion_to_rotation(quat / np.linalg.norm(quat))
 

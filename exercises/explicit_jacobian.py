@@ -123,14 +123,15 @@ EXERCISE = Exercise(
     name="03_explicit_jacobian",
     title="The explicit Jacobian and the p_in trick",
     tasks=(
-        Task("jacobian_by_differentiation", 1, ref.jacobian_by_differentiation, _differentiation_hidden,
-             _public_differentiation, compare="sympy_equal", k=8, mistakes=(
+        Task(reference=ref.jacobian_by_differentiation, points=1, hidden=_differentiation_hidden,
+             public=_public_differentiation, compare="sympy_equal", k=8, mistakes=(
             Mistake("transposed", "row r of the Jacobian belongs to x[r], column c to q[c]: yours is transposed",
                     lambda x, q: sp.Matrix(x).jacobian(list(q)).T),
             Mistake("columns in sorted order", "column c belongs to q[c], in the order q is given (it need not be "
                     "sorted): do not sort the symbols", lambda x, q: sp.Matrix(x).jacobian(sorted(q, key=str))),
         )),
-        Task("p_in_vectors", 1, ref.p_in_vectors, lambda rng, k: robot_task_cases(rng, k), _public_robot, mistakes=(
+        Task(reference=ref.p_in_vectors, points=1, hidden=lambda rng, k: robot_task_cases(rng, k),
+             public=_public_robot, mistakes=(
             Mistake("p_0i used for p_in", "p_in runs from joint i's origin to frame n's origin: x_p - p_0i, not p_0i",
                     lambda *a: _p_in_wrong(*a, kind="p_0i")),
             Mistake("p_in reversed", "p_in points from joint i to the tip: x_p - p_0i, not p_0i - x_p",
@@ -138,7 +139,8 @@ EXERCISE = Exercise(
             Mistake("p_in from frame i-1's origin", "p_in starts at joint i, which in the modified convention sits "
                     "at frame i's origin p_0i, not at frame i-1's", lambda *a: _p_in_wrong(*a, kind="prev")),
         )),
-        Task("basic_jacobian", 2, ref.basic_jacobian, lambda rng, k: robot_task_cases(rng, k), _public_robot, mistakes=(
+        Task(reference=ref.basic_jacobian, points=2, hidden=lambda rng, k: robot_task_cases(rng, k),
+             public=_public_robot, mistakes=(
             Mistake("[w; v] order", "rows are [v; w]: the linear velocity comes first", lambda *a: _jacobian_wrong(*a, kind="omega_first")),
             Mistake("p_0i used for p_in", "use p_in = x_p - p_0i, from joint i to the tip", lambda *a: _jacobian_wrong(*a, kind="p_0i")),
             Mistake("z_{i-1} for z_i", "in the modified DH convention joint i moves about z_i, the z axis of frame i "

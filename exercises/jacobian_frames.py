@@ -98,30 +98,30 @@ EXERCISE = Exercise(
     name="04_jacobian_frames",
     title="Jacobians in other frames, and at the end-effector",
     tasks=(
-        Task("change_jacobian_frame", 1, ref.change_jacobian_frame, _change_hidden,
-             _public_change,
+        Task(reference=ref.change_jacobian_frame, points=1, hidden=_change_hidden,
+             public=_public_change,
              mistakes=(
             Mistake("R for R^T", "R_ab maps b-coordinates to a: multiply by R_ab, not its transpose",
                     lambda J, R: ref.change_jacobian_frame(J, np.asarray(R, float).T)),
             Mistake("only the linear rows rotated", "both halves, v and w, are vectors: rotate both",
                     lambda J, R: np.vstack([np.asarray(R, float) @ _rows(J)[:3], _rows(J)[3:]])),
         )),
-        Task("skew_in_frame", 1, ref.skew_in_frame, _skew_hidden,
-             _public_skew_in_frame,
+        Task(reference=ref.skew_in_frame, points=1, hidden=_skew_hidden,
+             public=_public_skew_in_frame,
              mistakes=(
             Mistake("R for R^T", "the operator moves as R_ab S_b R_ab^T; yours is R_ab^T S_b R_ab",
                     lambda R, S: np.asarray(R, float).T @ np.asarray(S, float) @ np.asarray(R, float)),
             Mistake("skew transposed", "your result is the transpose (the negative) of the operator",
                     lambda R, S: ref.skew_in_frame(R, S).T),
         )),
-        Task("end_effector_jacobian", 1, ref.end_effector_jacobian, _ee_hidden,
-             _public_end_effector,
+        Task(reference=ref.end_effector_jacobian, points=1, hidden=_ee_hidden,
+             public=_public_end_effector,
              mistakes=(
             Mistake("+p^ for -p^", "v_e = v_n + w x p_ne = v_n - skew(p_ne) w: the sign of the skew block is minus",
                     lambda J, p: np.vstack([_rows(J)[:3] + ref.skew(_p(p)) @ _rows(J)[3:], _rows(J)[3:]])),
         )),
-        Task("tool_jacobian", 2, ref.tool_jacobian, lambda rng, k: robot_task_cases(rng, k, with_tool=True),
-             _public_tool,
+        Task(reference=ref.tool_jacobian, points=2, hidden=lambda rng, k: robot_task_cases(rng, k, with_tool=True),
+             public=_public_tool,
              mistakes=(
             Mistake("p_tool not rotated into frame 0", "p_tool is given in frame n: rotate it into frame 0 with R_0n "
                     "before moving the reference point",

@@ -13,24 +13,14 @@ CHECK_SECONDS = 10.0
 GRADER_CALL_SECONDS = 10.0
 
 
-def _decode(value):
-    """Turn the stored JSON back into Python values (arrays, tuples, SymPy objects)."""
-    if isinstance(value, list):
-        return [_decode(v) for v in value]
-    if isinstance(value, dict):
-        kind = value.get("_type")
-        if kind == "ndarray":
-            return np.array(value["data"], dtype=float).reshape(value["shape"])
-        if kind == "tuple":
-            return tuple(_decode(v) for v in value["items"])
-        if kind == "float":
-            return float(value["value"])
-        if kind == "sympy":
-            import sympy
+# ``_wire``, the wire module (exercises/wire.py), is put into this namespace before this code runs:
+# by the checks cell (``grader.course.cells.checks_source``), which runs the module's own source.
 
-            return sympy.sympify(value["srepr"])  # our own released data, not a student's
-        return {k: _decode(v) for k, v in value.items()}
-    return value
+
+def _decode(value):
+    """Turn the stored JSON back into Python values (arrays, tuples, SymPy objects), as the
+    grader's harness does with the arguments it passes."""
+    return _wire.decode(value)
 
 
 class _TooLong(BaseException):

@@ -203,13 +203,13 @@ EXERCISE = Exercise(
     name="05_representations",
     title="Representations: E_p, E_r and the analytic Jacobian",
     tasks=(
-        Task("E_position", 1, ref.E_position, _position_hidden, _public_position,
+        Task(reference=ref.E_position, points=1, hidden=_position_hidden, public=_public_position,
              mistakes=(
             Mistake("inverse", "E_p maps v to the coordinate rates: it is the inverse of d(x, y, z)/d(x_p)",
                     lambda kind, x: _dp_dx(kind, x)),
             Mistake("transposed", "your matrix is the transpose of E_p", lambda kind, x: ref.E_position(kind, x).T),
         )),
-        Task("E_rotation", 2, ref.E_rotation, _rotation_hidden, _public_rotation,
+        Task(reference=ref.E_rotation, points=2, hidden=_rotation_hidden, public=_public_rotation,
              mistakes=(
             Mistake("inverse", "E_r maps w to the angle rates; yours maps the rates to w (it is the inverse)",
                     lambda kind, x: _E_r_wrong(kind, x, mistake="inverse")),
@@ -219,13 +219,13 @@ EXERCISE = Exercise(
                     lambda kind, x: _E_r_wrong(kind, x, mistake="rows")),
             Mistake("transposed", "your matrix is the transpose of E_r", lambda kind, x: _E_r_wrong(kind, x, mistake="transposed")),
         )),
-        Task("analytic_jacobian", 1, ref.analytic_jacobian, _analytic_hidden, _public_analytic,
+        Task(reference=ref.analytic_jacobian, points=1, hidden=_analytic_hidden, public=_public_analytic,
              mistakes=(
             Mistake("[w; v] order", "J0's rows are [v; w]: E_p multiplies the first three rows, E_r the last three",
                     lambda J, E_p, E_r: np.vstack([np.asarray(E_p, float) @ np.asarray(J, float).reshape(6, -1)[3:],
                                                    np.asarray(E_r, float) @ np.asarray(J, float).reshape(6, -1)[:3]])),
         )),
-        Task("representation_singular", 1, ref.representation_singular, _singular_hidden, _public_singular,
+        Task(reference=ref.representation_singular, points=1, hidden=_singular_hidden, public=_public_singular,
              compare="bool", mistakes=(
             Mistake("ZYZ and ZYX swapped", "ZYZ loses a degree of freedom where sin(beta) = 0, ZYX where cos(beta) = 0",
                     _singular_swapped),

@@ -119,15 +119,16 @@ EXERCISE = Exercise(
     name="01_rigid_motion",
     title="Skew matrices and rigid motion",
     tasks=(
-        Task("skew", 1, ref.skew, _skew_hidden, _public_skew, mistakes=(
+        Task(reference=ref.skew, points=1, hidden=_skew_hidden, public=_public_skew, mistakes=(
             Mistake("skew transposed", "skew(w) @ p must equal w x p; yours gives p x w: the matrix is transposed "
                     "(check the signs above the diagonal: row 0 is [0, -w3, w2])", lambda w: ref.skew(w).T),
         )),
-        Task("unskew", 1, ref.unskew, _unskew_hidden, _public_unskew, mistakes=(
+        Task(reference=ref.unskew, points=1, hidden=_unskew_hidden, public=_public_unskew, mistakes=(
             Mistake("sign of w flipped", "w = (S[2,1], S[0,2], S[1,0]); yours has the opposite sign, as if read "
                     "from S transposed: (S[1,2], S[2,0], S[0,1])", lambda S: -ref.unskew(S)),
         )),
-        Task("point_velocity", 1, ref.point_velocity, _point_velocity_hidden, _public_point_velocity, mistakes=(
+        Task(reference=ref.point_velocity, points=1, hidden=_point_velocity_hidden, public=_public_point_velocity,
+             mistakes=(
             Mistake("cross product reversed", "the rotation adds omega x p, not p x omega",
                     lambda v_a, omega, p, v_rel=None: _v(v_a) + _rel(v_rel) + np.cross(_v(p), _v(omega))),
             Mistake("v_rel left out", "when v_rel is given, P also moves relative to A: add v_rel",
@@ -135,8 +136,8 @@ EXERCISE = Exercise(
             Mistake("v_a left out", "the whole frame A moves with v_a: add it",
                     lambda v_a, omega, p, v_rel=None: _rel(v_rel) + np.cross(_v(omega), _v(p))),
         )),
-        Task("point_velocity_in_base", 1, ref.point_velocity_in_base, _point_velocity_in_base_hidden,
-             _public_point_velocity_in_base, mistakes=(
+        Task(reference=ref.point_velocity_in_base, points=1, hidden=_point_velocity_in_base_hidden,
+             public=_public_point_velocity_in_base, mistakes=(
             Mistake("p_a not rotated into B", "p_a is in A's coordinates: rotate it into B with R_ba before "
                     "the cross product (omega is in B already)", lambda R, v_a, w, p_a, v_rel_a=None:
                     _v(v_a) + np.asarray(R, float) @ _rel(v_rel_a) + np.cross(_v(w), _v(p_a))),

@@ -479,14 +479,14 @@ EXERCISE = Exercise(
     name="06_singularities",
     title="Singularities",
     tasks=(
-        Task("jacobian_determinant", 1, ref.jacobian_determinant, _determinant_hidden,
-             lambda: [Case("planar 2R (l1 = 5/4, l2 = 3/4)", (_planar_2r_symbolic()[0],)),
+        Task(reference=ref.jacobian_determinant, points=1, hidden=_determinant_hidden,
+             public=lambda: [Case("planar 2R (l1 = 5/4, l2 = 3/4)", (_planar_2r_symbolic()[0],)),
                       Case("elbow 3R arm (vx, vy, vz) with l2 = 5/4, l3 = 3/4: a 3x3 determinant", (_elbow_symbolic()[0],))],
              compare="sympy_equal", k=10, mistakes=(
             Mistake("product of the diagonal", "the determinant of a full matrix is not the product of its diagonal",
                     _diag_product),
         )),
-        Task("singular_conditions", 2, ref.singular_conditions, _conditions_hidden, _public_conditions,
+        Task(reference=ref.singular_conditions, points=2, hidden=_conditions_hidden, public=_public_conditions,
              compare="zero_sets", k=10, expect=_conditions_expected, mistakes=(
             Mistake("missing a singular set", "factor the whole determinant: every factor that depends on q is a "
                     "singular set (the elbow has two)", _missing_set),
@@ -495,17 +495,20 @@ EXERCISE = Exercise(
             Mistake("constant determinant", "a non-zero constant det J never vanishes: no configuration is "
                     "singular, so return an empty list, not [0]", _constant_det_everywhere),
         )),
-        Task("is_singular", 1, ref.is_singular, _is_singular_hidden, _public_is_singular, compare="bool", mistakes=(
+        Task(reference=ref.is_singular, points=1, hidden=_is_singular_hidden, public=_public_is_singular,
+             compare="bool", mistakes=(
             Mistake("determinant judged exactly", "det(J J^T) of a singular J comes out near 1e-17, not 0: judge by "
                     "the smallest singular value against tol", _det_exact),
         )),
-        Task("lost_direction", 1, ref.lost_direction, lambda rng, k: _numeric_hidden(rng, k, singular_only=True),
-             _public_lost_direction, compare="unit_left_null", expect=_left_null_expected,
+        Task(reference=ref.lost_direction, points=1,
+             hidden=lambda rng, k: _numeric_hidden(rng, k, singular_only=True), public=_public_lost_direction,
+             compare="unit_left_null", expect=_left_null_expected,
              mistakes=(
             Mistake("right singular vector", "the lost direction lives in task space: the last column of U, not of V",
                     _right_vector),
         )),
-        Task("manipulability", 1, ref.manipulability, _numeric_hidden, _public_manipulability, mistakes=(
+        Task(reference=ref.manipulability, points=1, hidden=_numeric_hidden, public=_public_manipulability,
+             mistakes=(
             Mistake("literal square root of det(J J^T)", "at a singularity det(J J^T) can come out slightly negative "
                     "and its square root NaN: multiply the singular values instead", _literal_manipulability),
         )),

@@ -1,9 +1,9 @@
 """What an exercise is: a notebook's tasks, each with its cases, its comparison and its mistakes.
 
-A task is a declaration: its name (the curriculum function), its points, how to draw its hidden
-cases from a seeded generator, its fixed public cases, how an answer is compared, and the
-known-wrong answers of its common mistakes. How cases are drawn lives in ``cases.py`` and
-``families.py``; how answers are compared in ``checks.py``.
+A task is a declaration: its reference function (whose name is the curriculum function's), its
+points, how to draw its hidden cases from a seeded generator, its fixed public cases, how an
+answer is compared, and the known-wrong answers of its common mistakes. How cases are drawn
+lives in ``cases.py`` and ``families.py``; how answers are compared in ``checks.py``.
 """
 
 from __future__ import annotations
@@ -69,11 +69,23 @@ def _with_scaled_argument(reference, k, factor, *args, **kwargs):
     return reference(*args, **kwargs)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Task:
-    """One graded function of a notebook."""
+    """One graded function of a notebook, named by its reference function.
 
-    name: str
+    ``reference`` is the function of ``reference/`` that defines the right answer; its name is
+    the task's name, the curriculum function the student writes (``skew``). ``hidden(rng, k)``
+    draws ``k`` hidden cases, ``public()`` gives the fixed public cases of the check cell.
+
+    Examples
+    --------
+    >>> import reference as ref
+    >>> t = Task(reference=ref.skew, points=1, hidden=lambda rng, k: [],
+    ...          public=lambda: [Case("w = x", ([1.0, 0.0, 0.0],))])
+    >>> t.name, t.expected(t.public()[0])[2].tolist()
+    ('skew', [0.0, 1.0, 0.0])
+    """
+
     points: float
     reference: Callable[..., Any]
     hidden: Callable[[np.random.Generator, int], list[Case]]
@@ -85,6 +97,11 @@ class Task:
     #: For comparisons that need more than the reference's return value (``zero_sets``):
     #: builds the expected value from the case. ``None`` means ``reference(*args, **kwargs)``.
     expect: Callable[[Case], Any] | None = None
+
+    @property
+    def name(self) -> str:
+        """The graded function's name: its reference function's (``"basic_jacobian"``)."""
+        return self.reference.__name__
 
     def expected(self, case: Case) -> Any:
         """The correct answer for ``case``, from the reference."""

@@ -75,8 +75,8 @@ EXERCISE = Exercise(
     name="02_velocity_propagation",
     title="Velocity propagation",
     tasks=(
-        Task("propagate_velocities", 2, ref.propagate_velocities,
-             lambda rng, k: robot_task_cases(rng, k, with_qd=True), _public_propagate, mistakes=(
+        Task(reference=ref.propagate_velocities, points=2,
+             hidden=lambda rng, k: robot_task_cases(rng, k, with_qd=True), public=_public_propagate, mistakes=(
             Mistake("R for R^T", "to go from frame i to frame i+1 use ^{i+1}_iR, the transpose of the rotation "
                     "block of T_{i,i+1}", lambda *a: _propagate(*a, transpose=False)),
             Mistake("z_{i-1} for z_i", "joint i+1's rate is about (or along) the z axis of the new frame i+1, "
@@ -86,8 +86,8 @@ EXERCISE = Exercise(
             Mistake("missing revolute term", "a revolute joint adds thetadot_{i+1} z to the angular velocity",
                     lambda *a: _propagate(*a, revolute=False)),
         )),
-        Task("tip_twist", 1, ref.tip_twist, lambda rng, k: robot_task_cases(rng, k, with_qd=True), _public_tip,
-             mistakes=(
+        Task(reference=ref.tip_twist, points=1, hidden=lambda rng, k: robot_task_cases(rng, k, with_qd=True),
+             public=_public_tip, mistakes=(
             Mistake("twist left in frame n", "propagate_velocities gives frame n's coordinates; rotate "
                     "both parts into frame 0 with R_0n", lambda *a: _tip_wrong(*a, frame_n=True)),
             Mistake("[w; v] order", "the twist is [v; w]: linear velocity first, then angular",

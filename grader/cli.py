@@ -1,4 +1,8 @@
-"""``jgrade``: the command line. It only translates arguments; each command lives in its own module."""
+"""``jgrade``: the command line. It only translates arguments; each command lives in its own module.
+
+Each subcommand's parser names its handler (``set_defaults(func=...)``): one small function per
+command, below, that turns the parsed arguments into a call of the command module's ``main``.
+"""
 
 from __future__ import annotations
 
@@ -9,15 +13,50 @@ from pathlib import Path
 from grader.options import DEFAULT
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The ``jgrade`` parser: one subcommand per command, each with its handler as ``func``.
+
+    Examples
+    --------
+    >>> args = build_parser().parse_args(["release", "--out", "bundle"])
+    >>> args.func.__name__, args.out
+    ('_release', PosixPath('bundle'))
+    """
     parser = argparse.ArgumentParser(prog="jgrade", description="The Jacobian course's grader.")
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("demo", help="show the course at work on bundled material")
+    p = sub.add_parser("demo", help="show the course at work on bundled material")
+    p.set_defaults(func=_demo)
     p = sub.add_parser("release", help="write the student bundle: notebooks with fresh public checks, and a README")
     p.add_argument("--out", type=Path, required=True, help="folder to write the bundle to")
+    p.set_defaults(func=_release)
     p = sub.add_parser("solve", help="write solution notebooks filled with the reference's code")
     p.add_argument("--out", type=Path, required=True, help="folder to write the solved notebooks to")
-    p = sub.add_parser("grade", help="grade submitted notebooks on per-student hidden cases")
+    p.set_defaults(func=_solve)
+    _add_grade(sub.add_parser("grade", help="grade submitted notebooks on per-student hidden cases"))
+    p = sub.add_parser("export", help="the gradebook's latest results for an LMS (Canvas CSV, CSV, JSON lines)")
+    p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
+    p.add_argument("--format", choices=("canvas", "csv", "jsonl"), default="canvas")
+    p.add_argument("--out", type=Path, help="file to write (default: DIR/export-FORMAT.csv or .jsonl)")
+    p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
+    p.set_defaults(func=_export)
+    p = sub.add_parser("report", help="the class report: one HTML page with figures, from the gradebook's latest results")
+    p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
+    p.add_argument("--out", type=Path, help="folder to write report.html and figures/ to (default: DIR/report)")
+    p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
+    p.set_defaults(func=_report)
+    _add_gradescope(sub.add_parser("gradescope", help="build a Gradescope autograder zip (it carries the secret: "
+                                                      "keep it private)"))
+    p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
+    p.add_argument("--students", type=int, default=40, help="students in the class batch")
+    p.add_argument("--repeat", type=int, default=3, help="repetitions of the floor and bare timings (the median is shown)")
+    p.set_defaults(func=_bench)
+    p = sub.add_parser("validate", help="prove the course: solutions score full marks, mistakes are caught, data is current")
+    p.add_argument("--students", type=int, default=20, help="students' worth of hidden cases per task")
+    p.set_defaults(func=_validate)
+    return parser
+
+
+def _add_grade(p: argparse.ArgumentParser) -> None:
     p.add_argument("paths", nargs="+", type=Path, metavar="PATH",
                    help="a notebook, or a folder of <student>/<notebook>.ipynb")
     p.add_argument("--out", type=Path, required=True, help="results folder")
@@ -40,16 +79,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
     p.add_argument("--scheduler", metavar="ADDRESS", default=DEFAULT.scheduler,
                    help="grade on the workers of this Dask scheduler, e.g. tcp://host:8786 (needs the 'cluster' extra)")
-    p = sub.add_parser("export", help="the gradebook's latest results for an LMS (Canvas CSV, CSV, JSON lines)")
-    p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
-    p.add_argument("--format", choices=("canvas", "csv", "jsonl"), default="canvas")
-    p.add_argument("--out", type=Path, help="file to write (default: DIR/export-FORMAT.csv or .jsonl)")
-    p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
-    p = sub.add_parser("report", help="the class report: one HTML page with figures, from the gradebook's latest results")
-    p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
-    p.add_argument("--out", type=Path, help="folder to write report.html and figures/ to (default: DIR/report)")
-    p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
-    p = sub.add_parser("gradescope", help="build a Gradescope autograder zip (it carries the secret: keep it private)")
+    p.set_defaults(func=_grade)
+
+
+def _add_gradescope(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="the zip to write, e.g. autograder.zip")
     p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
     p.add_argument("--notebook", action="append", default=[], metavar="NAME",
@@ -59,75 +92,96 @@ def main(argv: list[str] | None = None) -> int:
                    default="visible", help="when students see the tests' results (Gradescope's setting)")
     p.add_argument("--student-key", choices=("email", "id"), default="email",
                    help="what identifies a student, whose hidden cases are drawn for them (default: email)")
-    p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
-    p.add_argument("--students", type=int, default=40, help="students in the class batch")
-    p.add_argument("--repeat", type=int, default=3, help="repetitions of the floor and bare timings (the median is shown)")
-    p = sub.add_parser("validate", help="prove the course: solutions score full marks, mistakes are caught, data is current")
-    p.add_argument("--students", type=int, default=20, help="students' worth of hidden cases per task")
+    p.set_defaults(func=_gradescope)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command == "demo":
-        from grader.course import demo
+    return args.func(args, parser)
 
-        return demo.main()
-    if args.command == "release":
-        from grader.course import release
 
-        return release.main(out=args.out)
-    if args.command == "grade":
-        from grader.batch import command as grade
+# --- one handler per command: arguments in, the command module's main out ------------------
 
-        try:
-            cases = dict(_task_count(c) for c in args.cases)
-        except ValueError as exc:
-            parser.error(str(exc))
-        options = DEFAULT.with_(workers=args.workers, pin_workers=not args.no_pin, force=args.force, cases=cases,
-                                cell_timeout=args.cell_timeout, call_timeout=args.call_timeout,
-                                gradebook=args.gradebook, sandbox=not args.no_sandbox,
-                                memory_mib=args.memory_mib, max_processes=args.max_processes,
-                                scheduler=args.scheduler, attempt=args.attempt)
-        return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
-                          options=options)
-    if args.command == "export":
-        from grader.outputs import export
 
-        try:
-            return export.main(results_dir=args.results_dir, format=args.format, out=args.out, gradebook=args.gradebook)
-        except (FileNotFoundError, ValueError) as exc:
-            print(f"jgrade export: {exc}", file=sys.stderr)
-            return 2
-    if args.command == "report":
-        from grader.outputs import report
+def _demo(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.course import demo
 
-        try:
-            return report.main(results_dir=args.results_dir, out=args.out, gradebook=args.gradebook)
-        except (FileNotFoundError, ValueError) as exc:
-            print(f"jgrade report: {exc}", file=sys.stderr)
-            return 2
-    if args.command == "gradescope":
-        from grader.gradescope import build as gradescope
+    return demo.main()
 
-        try:
-            cases = dict(_task_count(c) for c in args.cases)
-        except ValueError as exc:
-            parser.error(str(exc))
-        return gradescope.main(out=args.out, secret_file=args.secret_file, notebooks=args.notebook or None,
-                               cases=cases, visibility=args.visibility, student_key=args.student_key)
-    if args.command == "bench":
-        from grader import bench
 
-        if args.students < 1 or args.repeat < 1:
-            parser.error("--students and --repeat must be at least 1")
-        return bench.main(students=args.students, repeat=args.repeat)
-    if args.command == "validate":
-        from grader.course import validate
+def _release(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.course import release
 
-        return validate.main(students=args.students)
-    if args.command == "solve":
-        from grader.course import solve
+    return release.main(out=args.out)
 
-        return solve.main(out=args.out)
-    parser.error(f"unknown command {args.command!r}")
-    return 2
+
+def _solve(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.course import solve
+
+    return solve.main(out=args.out)
+
+
+def _grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.batch import command as grade
+
+    options = DEFAULT.with_(workers=args.workers, pin_workers=not args.no_pin, force=args.force,
+                            cases=_cases(args, parser), cell_timeout=args.cell_timeout,
+                            call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
+                            memory_mib=args.memory_mib, max_processes=args.max_processes,
+                            scheduler=args.scheduler, attempt=args.attempt)
+    return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
+                      options=options)
+
+
+def _export(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.outputs import export
+
+    try:
+        return export.main(results_dir=args.results_dir, format=args.format, out=args.out, gradebook=args.gradebook)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"jgrade export: {exc}", file=sys.stderr)
+        return 2
+
+
+def _report(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.outputs import report
+
+    try:
+        return report.main(results_dir=args.results_dir, out=args.out, gradebook=args.gradebook)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"jgrade report: {exc}", file=sys.stderr)
+        return 2
+
+
+def _gradescope(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.gradescope import build as gradescope
+
+    cases = _cases(args, parser)
+    return gradescope.main(out=args.out, secret_file=args.secret_file, notebooks=args.notebook or None,
+                           cases=cases, visibility=args.visibility, student_key=args.student_key)
+
+
+def _bench(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader import bench
+
+    if args.students < 1 or args.repeat < 1:
+        parser.error("--students and --repeat must be at least 1")
+    return bench.main(students=args.students, repeat=args.repeat)
+
+
+def _validate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.course import validate
+
+    return validate.main(students=args.students)
+
+
+def _cases(args: argparse.Namespace, parser: argparse.ArgumentParser) -> dict[str, int]:
+    """``--cases TASK=K ...`` as ``{TASK: K}``; a malformed one is a usage error (exit code 2)."""
+    try:
+        return dict(_task_count(c) for c in args.cases)
+    except ValueError as exc:
+        parser.error(str(exc))
 
 
 def _task_count(text: str) -> tuple[str, int]:

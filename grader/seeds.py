@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 
 SECRET_BYTES = 32
+#: The shortest secret accepted, in bytes (128 bits: far too many keys to try them all).
+MIN_SECRET_BYTES = 16
 
 
 def derive_seed(secret: bytes, *parts: str) -> int:
@@ -46,6 +48,25 @@ def seed_label(secret: bytes, student: str, notebook: str, attempt: str = "") ->
     return "seed-" + h.hexdigest()
 
 
+def check_secret(data: bytes, where: Path | str) -> bytes:
+    """The secret held in ``data`` (surrounding whitespace dropped); ``ValueError`` naming ``where``
+    when it is shorter than ``MIN_SECRET_BYTES``.
+
+    Examples
+    --------
+    >>> check_secret(b"0123456789abcdef\\n", "k.key")
+    b'0123456789abcdef'
+    >>> check_secret(b"short\\n", "k.key")
+    Traceback (most recent call last):
+    ...
+    ValueError: k.key: a secret must hold at least 16 bytes, found 5
+    """
+    data = data.strip()
+    if len(data) < MIN_SECRET_BYTES:
+        raise ValueError(f"{where}: a secret must hold at least {MIN_SECRET_BYTES} bytes, found {len(data)}")
+    return data
+
+
 def load_secret(path: Path | None, default_dir: Path) -> tuple[bytes, Path, bool]:
     """Read the instructor's secret; create it (readable by its owner only) when absent.
 
@@ -53,10 +74,7 @@ def load_secret(path: Path | None, default_dir: Path) -> tuple[bytes, Path, bool
     """
     path = Path(path) if path is not None else default_dir / "jgrade-secret.key"
     if path.exists():
-        data = path.read_bytes().strip()
-        if len(data) < 16:
-            raise ValueError(f"{path}: a secret must hold at least 16 bytes, found {len(data)}")
-        return data, path, False
+        return check_secret(path.read_bytes(), path), path, False
     path.parent.mkdir(parents=True, exist_ok=True)
     fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     with os.fdopen(fd, "w") as f:

@@ -8,6 +8,7 @@ process; students never import it, and their kernels cannot reach it.
 (6, 2)
 """
 
+from . import explicit_jacobian, jacobian_frames, representations, rigid_motion, singularities, velocity_propagation
 from .conventions import ATOL, RTOL, SINGULAR_TOL
 from .explicit_jacobian import basic_jacobian, jacobian_by_differentiation, p_in_vectors
 from .jacobian_frames import change_jacobian_frame, end_effector_jacobian, skew_in_frame, tool_jacobian
@@ -23,25 +24,21 @@ from .singularities import (
 )
 from .velocity_propagation import propagate_velocities, tip_twist
 
-#: Graded functions by notebook, in the order the notebooks ask for them.
-GRADED = {
-    "01_rigid_motion": ("skew", "unskew", "point_velocity", "point_velocity_in_base"),
-    "02_velocity_propagation": ("propagate_velocities", "tip_twist"),
-    "03_explicit_jacobian": ("jacobian_by_differentiation", "p_in_vectors", "basic_jacobian"),
-    "04_jacobian_frames": ("change_jacobian_frame", "skew_in_frame", "end_effector_jacobian", "tool_jacobian"),
-    "05_representations": ("E_position", "E_rotation", "analytic_jacobian", "representation_singular"),
-    "06_singularities": ("jacobian_determinant", "singular_conditions", "is_singular", "lost_direction", "manipulability"),
-}
+#: One module a notebook, in course order. Each module's ``__all__`` lists its graded functions
+#: in the order the notebook asks for them; ``exercises/`` declares a task for each (and
+#: ``tests/exercises/test_declarations.py`` holds the two to each other).
+NOTEBOOK_MODULES = (rigid_motion, velocity_propagation, explicit_jacobian, jacobian_frames, representations,
+                    singularities)
 
 __all__ = [
     "ATOL",
     "RTOL",
     "SINGULAR_TOL",
-    "GRADED",
+    "NOTEBOOK_MODULES",
     "Robot",
     "RobotFileError",
     "load_robot",
     "dump_robot",
     "fk_all",
-    *(name for names in GRADED.values() for name in names),
+    *(name for module in NOTEBOOK_MODULES for name in module.__all__),
 ]

@@ -1,6 +1,6 @@
 """Shapes, tolerances and argument checks shared by every reference module.
 
-The course's conventions (see ``CURRICULUM.md``) in one place:
+The course's conventions (see ``docs/CURRICULUM.md``) in one place:
 
 * arrays are ``float64``; a vector is ``(3,)``, a rotation ``(3, 3)``, a homogeneous transform
   ``(4, 4)``, a Jacobian ``(6, n)`` with rows ``[v; omega]`` (linear first, angular second);

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
+
+import platformdirs
 
 from grader.batch import run as batch
 from grader.batch.run import Summary
@@ -15,8 +16,9 @@ from grader.seeds import load_secret
 
 
 def default_secret_dir() -> Path:
-    base = os.environ.get("XDG_CONFIG_HOME") or str(Path.home() / ".config")
-    return Path(base) / "jgrade"
+    """Where the instructor's secret lives by default: the user's config folder for ``jgrade``
+    (``$XDG_CONFIG_HOME/jgrade``, else ``~/.config/jgrade`` on Linux; the platform's own elsewhere)."""
+    return Path(platformdirs.user_config_dir("jgrade", appauthor=False))
 
 
 def open_secret(secret_file: Path | None, *, command: str, stream=sys.stdout) -> bytes | None:

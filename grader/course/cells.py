@@ -1,15 +1,18 @@
-"""The roles of a course notebook's cells, and the refresh that fills its given and check cells."""
+"""The roles of a course notebook's cells, the refresh that fills its given and check cells, and
+the scaffold that adds the answer and check cells of a task the notebook does not have yet."""
 
 from __future__ import annotations
 
+import inspect
 import json
+import textwrap
 from pathlib import Path
 
 import nbformat
 
 from exercises.catalog import EXERCISES
-from exercises.encode import encode
-from exercises.spec import Exercise
+from exercises.wire import encode, source as wire_source
+from exercises.spec import Exercise, Task
 
 from grader.layout import EXERCISES_DIR, NOTEBOOKS_DIR
 
@@ -51,10 +54,14 @@ def checks_source(exercise: Exercise) -> str:
         EXERCISES_DIR / "public_checks.py"
     ).read_text(encoding="utf-8")
     data = json.dumps(public_data(exercise), separators=(",", ":"), allow_nan=False)
+    # the machinery decodes its data with the wire module (exercises/wire.py), run as a module of its own
     return (
         "# Public checks (given; do not edit). Defines check(name, func), used after each answer.\n"
         "import json as _json_, types as _types_\n"
         "_checks_ = _types_.ModuleType('jacobian_public_checks')\n"
+        "_checks_._wire = _types_.ModuleType('jacobian_wire')\n"
+        f"exec(compile({json.dumps(wire_source())}, 'jacobian_wire', 'exec', dont_inherit=True),"
+        " _checks_._wire.__dict__)\n"
         f"exec(compile({json.dumps(machinery)}, 'jacobian_public_checks', 'exec'), _checks_.__dict__)\n"
         f"_checks_._PUBLIC = _json_.loads({json.dumps(data)})\n"
         "check = _checks_.check\n"
@@ -79,6 +86,72 @@ def refresh(nb, exercise: Exercise):
             cell.execution_count = None
     nb.metadata.setdefault("jacobian", {})["exercise"] = exercise.name
     return nb
+
+
+def answer_source(task: Task) -> str:
+    """A new answer cell for ``task``: its reference's signature (without type annotations), its
+    reference's docstring, and ``raise NotImplementedError``.
+
+    Examples
+    --------
+    >>> from exercises.catalog import EXERCISES
+    >>> print(answer_source(EXERCISES["06_singularities"].task("is_singular")).splitlines()[1])
+    def is_singular(J, tol=1e-09):
+    """
+    plain = inspect.signature(task.reference)
+    plain = plain.replace(parameters=[p.replace(annotation=inspect.Parameter.empty) for p in plain.parameters.values()],
+                          return_annotation=inspect.Signature.empty)
+    doc = (inspect.getdoc(task.reference) or "").replace("\\", "\\\\").replace('"""', '\\"\\"\\"')
+    body = textwrap.indent(f'"""{doc}\n"""', "    ") if doc else ""
+    return f"# YOUR ANSWER: {task.name}\ndef {task.name}{plain}:\n{body}\n    raise NotImplementedError"
+
+
+def check_source(task: Task) -> str:
+    """A check cell's source: the public check of ``task`` on the function the student wrote."""
+    return f'check("{task.name}", {task.name})'
+
+
+def answer_cell(task: Task):
+    """A new answer cell for ``task``, with the metadata every answer cell carries."""
+    return nbformat.v4.new_code_cell(answer_source(task), id=f"answer-{task.name}"[:64], metadata={
+        "jacobian": {"function": task.name, "role": "answer"},
+        "nbgrader": {"grade": False, "grade_id": f"answer_{task.name}", "locked": False, "schema_version": 3,
+                     "solution": True},
+    })
+
+
+def check_cell(task: Task):
+    """A new check cell for ``task``, with the metadata every check cell carries."""
+    return nbformat.v4.new_code_cell(check_source(task), id=f"check-{task.name}"[:64], metadata={
+        "jacobian": {"function": task.name, "role": "check"},
+        "nbgrader": {"grade": True, "grade_id": task.name, "locked": True, "points": task.points,
+                     "schema_version": 3, "solution": False},
+    })
+
+
+def scaffold(nb, exercise: Exercise) -> list[str]:
+    """Add the cells of every task of ``exercise`` that ``nb`` lacks; return the tasks' names.
+
+    A task with neither an answer cell nor a check cell gets both at the end of the notebook
+    (answer, then check), in the order the tasks are declared; move them to where the notebook
+    teaches the function. A task with only one of the two gets the other next to it: the check
+    right after its answer, the answer right before its check. Cells the notebook has are left
+    as they are.
+    """
+    added = []
+    for task in exercise.tasks:
+        answers = [k for k, c in enumerate(nb.cells) if role(c) == "answer" and function_of(c) == task.name]
+        checks = [k for k, c in enumerate(nb.cells) if role(c) == "check" and function_of(c) == task.name]
+        if answers and checks:
+            continue
+        if answers:
+            nb.cells.insert(answers[0] + 1, check_cell(task))
+        elif checks:
+            nb.cells.insert(checks[0], answer_cell(task))
+        else:
+            nb.cells.extend([answer_cell(task), check_cell(task)])
+        added.append(task.name)
+    return added
 
 
 def course_notebooks(source: Path = NOTEBOOKS_DIR) -> list[tuple[Path, Exercise]]:

@@ -49,8 +49,16 @@ def main(*, out: Path, source: Path = cells.NOTEBOOKS_DIR) -> int:
 
 
 def refresh_in_place(source: Path = cells.NOTEBOOKS_DIR) -> int:
-    """Refresh the committed notebooks' given and checks cells from ``exercises/`` (``make notebooks``)."""
+    """Refresh the committed notebooks' given and checks cells from ``exercises/`` (``make notebooks``).
+
+    A task declared in ``exercises/`` that a notebook has no answer and check cells for gets them
+    first (``cells.scaffold``): an answer cell with the reference's signature and docstring, and
+    its check cell, at the end of the notebook.
+    """
     for path, exercise in cells.course_notebooks(source):
-        cells.write(cells.refresh(cells.read(path), exercise), path)
+        nb = cells.read(path)
+        for name in cells.scaffold(nb, exercise):
+            print(f"{path.name}: added the missing answer or check cell of {name}; write its text around it")
+        cells.write(cells.refresh(nb, exercise), path)
     print(f"refreshed the notebooks in {source}")
     return 0

@@ -75,10 +75,12 @@ def main(*, students: int = 20, stream=sys.stdout) -> int:
     for path, ex in cells.course_notebooks():
         committed = cells.read(path)
         fresh = cells.refresh(cells.read(path), ex)
-        stale = [cells.role(a) for a, b in zip(committed.cells, fresh.cells) if a.source != b.source]
-        say(f"   {path.name}: " + ("ok" if not stale else f"stale {', '.join(sorted(set(stale)))} cell(s)"))
-        if stale:
-            problems.append(f"{path.name}: stale {', '.join(sorted(set(stale)))}; run `make notebooks`")
+        stale = sorted({cells.role(a) for a, b in zip(committed.cells, fresh.cells) if a.source != b.source})
+        unscaffolded = cells.scaffold(cells.read(path), ex)
+        notes = ([f"stale {', '.join(stale)} cell(s)"] if stale else []) + (
+            [f"no answer or check cell for {', '.join(unscaffolded)}"] if unscaffolded else [])
+        say(f"   {path.name}: " + ("; ".join(notes) or "ok"))
+        problems += [f"{path.name}: {note}; run `make notebooks`" for note in notes]
 
     say("\n4. the hidden cases cover what the curriculum promises")
     for line, problem in _coverage(plans, names):
@@ -126,35 +128,58 @@ def _run_kernel(nb, ex, student_plans, names, want_full) -> list[str]:
     return bad
 
 
+#: What every robot task's hidden cases must draw, by tag (``exercises/cases.py``): each n, each
+#: joint mix, each kind of configuration, with and without a tool.
+ROBOT_TAGS = (*(f"n={n}" for n in range(2, 8)), "R", "P", "mixed", "random", "zero", "singular", "tool", "no-tool")
+
+#: What the curriculum promises the hidden cases of a task draw: a category (``_category``)
+#: starting with each of these.
+PROMISED = {
+    "E_position": ("cartesian", "cylindrical", "spherical"),
+    "E_rotation": ("euler_zyz", "euler_zyx", "quaternion", "direction_cosines"),
+    "representation_singular": ("euler_zyz at a representation singularity", "euler_zyx at a representation singularity"),
+}
+
+
+def _category(task: str, label: str) -> str:
+    """The category of a case for the coverage counts: what its label says before the numbers
+    (``"cylindrical at x_p = [...]"`` is ``"cylindrical"``), the whole label where the numbers
+    are the point (``representation_singular``)."""
+    if task == "representation_singular":
+        return label
+    return label.split(" at ")[0].split(",")[0]
+
+
 def _coverage(plans, names):
-    """Counts per category of the hidden cases, and what is missing."""
+    """What the hidden cases of ``names`` draw, counted per category, and what is missing.
+
+    Yields ``(line, problem)``: a line to show, and ``None`` or the promise (``ROBOT_TAGS``,
+    ``PROMISED``) that no case keeps.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from exercises.spec import Case
+    >>> plans = {"05": {"s1": {"E_position": [SimpleNamespace(case=Case("cartesian at x_p = [1, 2, 3]", ()))]}}}
+    >>> [problem for _, problem in _coverage(plans, ["s1"]) if problem][1]
+    "E_position: no case of kind 'cylindrical', 'spherical'"
+    """
     robot_tags: Counter = Counter()
     other: dict[str, Counter] = {}
-    for ex_name, by_student in plans.items():
+    for by_student in plans.values():
         for s in names:
             for task, items in by_student[s].items():
                 for p in items:
-                    c = p.case
-                    if any(t.startswith("n=") for t in c.tags):
-                        robot_tags.update(c.tags)
-                    elif task == "representation_singular":
-                        key = c.label
+                    if any(t.startswith("n=") for t in p.case.tags):
+                        robot_tags.update(p.case.tags)
                     else:
-                        key = c.label.split(" at ")[0].split(",")[0]
-                        other.setdefault(task, Counter())[key] += 1
-    wanted = [f"n={n}" for n in range(2, 8)] + ["R", "P", "mixed", "random", "zero", "singular", "tool", "no-tool"]
-    line = "robot cases: " + ", ".join(f"{t} {robot_tags[t]}" for t in wanted)
-    missing = [t for t in wanted if robot_tags[t] == 0]
+                        other.setdefault(task, Counter())[_category(task, p.case.label)] += 1
+    line = "robot cases: " + ", ".join(f"{t} {robot_tags[t]}" for t in ROBOT_TAGS)
+    missing = [t for t in ROBOT_TAGS if robot_tags[t] == 0]
     yield line, (f"robot cases never draw: {', '.join(missing)}" if missing else None)
-    promised = {
-        "E_position": ("cartesian", "cylindrical", "spherical"),
-        "E_rotation": ("euler_zyz", "euler_zyx", "quaternion", "direction_cosines"),
-        "representation_singular": ("euler_zyz at a representation singularity", "euler_zyx at a representation singularity"),
-    }
-    for task, counts in sorted(other.items()):
+    for task in sorted(set(other) | set(PROMISED)):
+        counts = other.get(task, Counter())
         shown = ", ".join(f"{k} {v}" for k, v in counts.most_common(6))
-        problem = None
-        for want in promised.get(task, ()):
-            if not any(k.startswith(want) for k in counts):
-                problem = f"{task}: no case of kind {want!r}"
+        missing = [want for want in PROMISED.get(task, ()) if not any(k.startswith(want) for k in counts)]
+        problem = f"{task}: no case of kind {', '.join(map(repr, missing))}" if missing else None
         yield f"{task}: {shown}" + (" ..." if len(counts) > 6 else ""), problem

@@ -48,6 +48,7 @@ from grader.layout import ROOT as CHECKOUT
 from grader.options import DEFAULT
 from grader.outputs import feedback
 from grader.outputs.gradebook import write_atomic
+from grader.outputs.numbers import score_text as _num
 from grader.pipeline import grade_notebook, limits
 from grader.results import SubmissionResult, TaskResult
 from grader.seeds import seed_label
@@ -363,7 +364,3 @@ def check(*, root: Path = Path("/autograder"), kernel_python: Path | None = None
 
 def _code(text: str) -> str:
     return untrusted.code_span(text, 200)
-
-
-def _num(x: float) -> str:
-    return str(int(x)) if float(x) == int(x) else f"{x:.2f}"

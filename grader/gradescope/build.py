@@ -22,6 +22,7 @@ from exercises.catalog import EXERCISES
 
 from grader.gradescope.config import CONFIG_NAME, SECRET_NAME, ConfigError, config_for
 from grader.layout import ROOT as CHECKOUT
+from grader.outputs.numbers import score_text as _num
 
 FILES = Path(__file__).resolve().parent / "files"
 #: What of the checkout the autograder carries: what grades, and what installs it.
@@ -105,7 +106,3 @@ def main(*, out: Path, secret_file: Path | None = None, notebooks: list[str] | N
     print("upload it as the assignment's autograder (Configure Autograder → Zip file upload); it holds the secret "
           "and the reference: share it with no one", file=stream)
     return 0
-
-
-def _num(x: float) -> str:
-    return str(int(x)) if float(x) == int(x) else f"{x:.2f}"

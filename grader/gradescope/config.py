@@ -10,6 +10,7 @@ from exercises.catalog import EXERCISES
 
 from grader import __version__
 from grader.options import DEFAULT, Options
+from grader.seeds import check_secret
 
 CONFIG_NAME = "jgrade-gradescope.json"
 SECRET_NAME = "jgrade-secret.key"
@@ -74,9 +75,11 @@ def read_config(source: Path) -> tuple[dict, bytes]:
                                               call_timeout=float(raw.get("call_timeout", DEFAULT.call_timeout))))
     secret_path = Path(source) / SECRET_NAME
     try:
-        secret = secret_path.read_bytes().strip()
+        data = secret_path.read_bytes()
     except OSError as exc:
         raise ConfigError(f"{secret_path}: cannot read the secret ({exc.strerror})") from None
-    if len(secret) < 16:
-        raise ConfigError(f"{secret_path}: a secret must hold at least 16 bytes, found {len(secret)}")
+    try:
+        secret = check_secret(data, secret_path)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
     return config, secret

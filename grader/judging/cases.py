@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from exercises.checks import generic_hypotheses
-from exercises.encode import encode
+from exercises.wire import encode
 from exercises.spec import Case, Exercise, Task
 
 from grader.options import Options

@@ -3,102 +3,29 @@
 # is given and publishes each result as JSON display data, one message per case, so a case
 # that hangs or kills the kernel loses only itself. Judging happens in the grader's process;
 # whatever this code or the student's code does here can only change the student's own answers.
-def __jgrade_install(mime, max_bytes, call_timeout):
-    import inspect, json, math, signal, time, types
+# Values cross in the wire format of ``exercises/wire.py``, whose very source comes before this
+# file, as ``__jgrade_wire_source`` (``grader/kernels/session.py`` builds ``HARNESS`` so): the
+# install runs it as a module of its own, which the student's names cannot reach by accident.
+# (Imported as a module, as the test collector does, there is no wire source: nothing is installed then.)
+def __jgrade_install(mime, max_bytes, call_timeout, wire_source=globals().get("__jgrade_wire_source")):
+    import inspect, json, signal, time, types
 
-    try:
-        import numpy as _np
-    except Exception:  # noqa: BLE001
-        _np = None
+    wire = types.ModuleType("jgrade_wire")
+    exec(compile(wire_source, "jgrade_wire", "exec", dont_inherit=True), wire.__dict__)  # noqa: S102 - the grader's own source
+    _np, _decode, _limits = wire.np, wire.decode, wire.Limits(items=max_bytes // 8)
     _dumps, _loads, _publish = json.dumps, json.loads, get_ipython().display_pub.publish
     _perf = time.perf_counter
     _signal, _setitimer, _SIGALRM, _ITIMER_REAL = signal.signal, signal.setitimer, signal.SIGALRM, signal.ITIMER_REAL
     user_ns = get_ipython().user_ns
+
+    def _encode(value):
+        return wire.encode(value, _limits)
 
     class _CallTimeout(BaseException):
         pass
 
     def _on_alarm(signum, frame):
         raise _CallTimeout()
-
-    def _sympy_tree(x, budget):
-        import sympy
-
-        budget[0] -= 1
-        if budget[0] < 0:
-            raise ValueError("expression too large")
-        if isinstance(x, sympy.MatrixBase):
-            return ["Matrix", x.rows, x.cols, *[_sympy_tree(e, budget) for e in x]]
-        if x.is_Symbol:
-            return ["Symbol", x.name]
-        if x.is_Integer:
-            return ["Integer", str(int(x))]
-        if x.is_Rational:
-            return ["Rational", str(int(x.p)), str(int(x.q))]
-        if x.is_Float:
-            return ["Float", repr(float(x))]
-        if x is sympy.pi or x is sympy.E or x is sympy.zoo or x is sympy.oo or x is sympy.nan:
-            return [{sympy.pi: "pi", sympy.E: "E", sympy.zoo: "zoo", sympy.oo: "oo", sympy.nan: "nan"}[x]]
-        if x is sympy.I:
-            return ["I"]
-        return [type(x).__name__, *[_sympy_tree(a, budget) for a in x.args]]
-
-    def _encode(x, depth=0):
-        if depth > 50:
-            raise ValueError("value nested too deeply")
-        if x is None or isinstance(x, (bool, str)):
-            return x
-        if isinstance(x, int):
-            return x if abs(x) < 10**50 else float(x)
-        if isinstance(x, float):
-            return x if math.isfinite(x) else {"_type": "float", "value": repr(x)}
-        if _np is not None:
-            if isinstance(x, _np.bool_):
-                return {"_type": "bool", "value": bool(x)}
-            if isinstance(x, (_np.integer, _np.floating)):
-                return _encode(float(x), depth + 1)
-            if isinstance(x, _np.ndarray):
-                a = _np.asarray(x)
-                if a.dtype == bool:
-                    return {"_type": "ndarray", "dtype": "bool", "shape": list(a.shape), "data": a.ravel().tolist()}
-                if a.dtype.kind not in "biuf":
-                    return {"_type": "unsupported", "type": "ndarray of " + str(a.dtype)}
-                if a.size > max_bytes // 8:
-                    raise ValueError("array too large")
-                flat = [v if math.isfinite(v) else repr(v) for v in a.astype(float).ravel().tolist()]
-                return {"_type": "ndarray", "dtype": "float64", "shape": list(a.shape), "data": flat}
-        if isinstance(x, tuple):
-            return {"_type": "tuple", "items": [_encode(v, depth + 1) for v in x]}
-        if isinstance(x, list):
-            if len(x) > max_bytes // 8:
-                raise ValueError("list too long")
-            return [_encode(v, depth + 1) for v in x]
-        try:
-            import sympy
-
-            if isinstance(x, (sympy.Basic, sympy.MatrixBase)):
-                return {"_type": "sympy", "tree": _sympy_tree(x, [20000])}
-        except ImportError:
-            pass
-        return {"_type": "unsupported", "type": type(x).__name__[:60]}
-
-    def _decode_args(value):
-        if isinstance(value, list):
-            return [_decode_args(v) for v in value]
-        if isinstance(value, dict):
-            kind = value.get("_type")
-            if kind == "ndarray":
-                return _np.array(value["data"], dtype=float).reshape(value["shape"])
-            if kind == "tuple":
-                return tuple(_decode_args(v) for v in value["items"])
-            if kind == "float":
-                return float(value["value"])
-            if kind == "sympy":
-                import sympy
-
-                return sympy.sympify(value["srepr"])  # the grader's own case data
-            return {k: _decode_args(v) for k, v in value.items()}
-        return value
 
     def _same(a, b, depth=0):
         """Whether an argument is as it was before the call (``b`` is the copy taken then)."""
@@ -147,8 +74,8 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                 what = "not defined" if func is None else f"a {type(func).__name__}, not a function"
                 _send({"index": index, "status": "missing", "message": f"{name} is {what} after the notebook ran"})
                 continue
-            args, kwargs = _decode_args(case["args"]), _decode_args(case["kwargs"])
-            before = _decode_args(case["args"]), _decode_args(case["kwargs"])
+            args, kwargs = _decode(case["args"]), _decode(case["kwargs"])
+            before = _decode(case["args"]), _decode(case["kwargs"])
             start = _perf()
             old = _signal(_SIGALRM, _on_alarm)
             _setitimer(_ITIMER_REAL, call_timeout)
@@ -165,11 +92,7 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                     _send({"index": index, "status": kind, "message": f"{type(exc).__name__}: {str(exc)[:500]}"})
                     continue
                 try:  # still under the alarm: encoding a strange object may hang too
-                    if isinstance(value, types.GeneratorType):
-                        encoded = {"_type": "unsupported", "type": "generator"}
-                    else:
-                        encoded = _encode(value)
-                    reply = {"index": index, "status": "returned", "value": encoded, "seconds": seconds}
+                    reply = {"index": index, "status": "returned", "value": _encode(value), "seconds": seconds}
                     changed = _changed(func, args, kwargs, before)
                     if changed:
                         reply["changed"] = changed
@@ -193,3 +116,6 @@ def __jgrade_install(mime, max_bytes, call_timeout):
                 _signal(_SIGALRM, old)
 
     return call_cases
+
+
+globals().pop("__jgrade_wire_source", None)

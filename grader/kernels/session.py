@@ -4,11 +4,13 @@ Built on nbclient's ``NotebookClient``. The three failures nbclient tells apart 
 here: a cell that raises is the student's business (the run goes on), a cell that times out is
 interrupted (and its kernel restarted if it does not answer), and a kernel that dies is
 restarted with the notebook re-run without the cell that killed it.
+
+What this module overrides of nbclient's and jupyter_client's own classes lives in
+``compat.py``, the one module that knows their internals.
 """
 
 from __future__ import annotations
 
-import asyncio
 import json
 import math
 import os
@@ -17,24 +19,23 @@ import shutil
 import subprocess
 import tempfile
 import time
-import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
-from queue import Empty
 
 import zmq
-import zmq.asyncio
-from jupyter_client.asynchronous import AsyncKernelClient
-from jupyter_client.manager import AsyncKernelManager
 from jupyter_core.utils import run_sync
-from nbclient import NotebookClient
-from nbclient.exceptions import CellExecutionComplete, CellTimeoutError, DeadKernelError
+from nbclient.exceptions import CellTimeoutError, DeadKernelError
+
+from exercises import wire
 
 from grader.kernels import sandbox
+from grader.kernels.compat import CappedClient, ReadyClient, SandboxKernelManager, cleanup_kernel
 from grader.kernels import warm as warm_kernels
 from grader.options import Options
 
-HARNESS = (Path(__file__).resolve().parent / "harness.py").read_text(encoding="utf-8")
+#: The code sent into kernels: the wire module's source (``exercises/wire.py``), then the harness.
+HARNESS = f"__jgrade_wire_source = {wire.source()!r}\n" + (Path(__file__).resolve().parent / "harness.py").read_text(
+    encoding="utf-8")
 MIME = "application/x-jgrade-result+json"
 
 
@@ -70,181 +71,78 @@ class SessionLog:
     memory_guard: str = ""
 
 
-class SandboxKernelManager(AsyncKernelManager):
-    """A kernel manager whose kernel command comes from ``sandbox.command``, or whose kernel is
-    forked by a warm parent when ``warm_provisioner`` is set (see ``warm.py``)."""
-
-    sandbox_command: list[str] = []
-    kernel_uid: int | None = None
-    warm_provisioner: "warm_kernels.WarmProvisioner | None" = None
-    #: ZeroMQ options for every socket to the kernel: this manager's and its clients'
-    socket_options: dict[int, int] = {}
-
-    def _context_default(self) -> zmq.asyncio.Context:
-        return _with_options(super()._context_default(), self.socket_options)
-
-    async def _async_wait(self, pollinterval: float = 0.1) -> None:
-        # a killed kernel is gone within milliseconds: look every 10 ms, not every 100
-        await super()._async_wait(pollinterval=min(pollinterval, 0.01))
-
-    async def _async_pre_start_kernel(self, **kw):
-        if self.warm_provisioner is not None and self.provisioner is None:
-            self.kernel_id = self.kernel_id or kw.pop("kernel_id", None) or str(uuid.uuid4())
-            p = self.provisioner = self.warm_provisioner
-            p.kernel_id, p.kernel_spec, p.parent = self.kernel_id, self.kernel_spec, self
-        return await super()._async_pre_start_kernel(**kw)
-
-    def format_kernel_cmd(self, extra_arguments=None) -> list[str]:
-        if self.kernel_uid is not None:  # the connection file was just written, readable by root only
-            os.chown(self.connection_file, self.kernel_uid, self.kernel_uid)
-        return list(self.sandbox_command)
+_swept: list[bool] = []  # this process has removed what killed graders left in the temporary folder
 
 
-def _with_options(context: zmq.asyncio.Context, options: dict[int, int]) -> zmq.asyncio.Context:
-    for option, value in options.items():
-        context.setsockopt(option, value)
-    return context
+class SessionFolders:
+    """A session's folders: the work folder, and a fresh socket folder and home for each start.
 
-
-class ReadyClient(AsyncKernelClient):
-    """jupyter_client's client, without the fixed 0.2 s wait for more startup messages once the
-    kernel has answered (everything the grader runs is matched to its own request anyway)."""
-
-    def _context_default(self) -> zmq.asyncio.Context:
-        # a client makes a context of its own: it gets its manager's socket options too
-        return _with_options(super()._context_default(), getattr(self.parent, "socket_options", {}))
-
-    async def _async_wait_for_ready(self, timeout: float | None = None) -> None:
-        deadline = time.monotonic() + (timeout if timeout is not None else float("inf"))
-        while True:
-            self.kernel_info()
-            try:
-                msg = await self.shell_channel.get_msg(timeout=1)
-            except Empty:
-                msg = None
-            if msg is not None and msg["msg_type"] == "kernel_info_reply":
-                try:  # IOPub is connected once the kernel's status for that request arrives
-                    await self.iopub_channel.get_msg(timeout=0.2)
-                except Empty:
-                    pass
-                else:
-                    self._handle_kernel_info_reply(msg)
-                    break
-            if not await self._async_is_alive():
-                raise RuntimeError("Kernel died before replying to kernel_info")
-            if time.monotonic() > deadline:
-                raise RuntimeError(f"Kernel didn't respond in {timeout:g} seconds")
-        while True:  # drop what is already there, without waiting for more
-            try:
-                await self.iopub_channel.get_msg(timeout=0)
-            except Empty:
-                break
-
-    wait_for_ready = _async_wait_for_ready
-
-
-class CappedClient(NotebookClient):
-    """nbclient with a cap on what the kernel's messages may leave in the grader's memory.
-
-    A notebook cell's output is capped per execution (its request's message id): past
-    ``max_output_bytes`` the rest is dropped. In the grader's own cells (from index
-    ``grader_cells_from`` on) only the harness's results are kept, each at most
-    ``max_result_bytes`` and at most ``max_results`` of them: what a student's function prints
-    while it is called costs nothing and can push no result out. Widget messages (comms) are
-    never kept, and a message nbclient cannot read is dropped instead of raising.
+    All in one session folder: a tmpfs of at most ``Options.disk_mib`` where one can be mounted
+    (a warm parent's session folders are all on one such tmpfs). Each start finds the work folder
+    as the first did, holding the notebook alone: nothing a run wrote there is seen by the next
+    kernel. Each folder is the kernel's own (mode 0700, owned by its user when it has one).
     """
 
-    max_output_bytes = 4 * 1024 * 1024
-    max_result_bytes = 1_100_000
-    max_results = 0
-    grader_cells_from = 1 << 30
-    store_widget_state = False
+    def __init__(self) -> None:
+        self.workdir: Path | None = None
+        self.made: list[Path] = []  # everything made, removed by remove()
 
-    output_dropped = False
+    def prepare(self, nb, source_name: str, *, start: int, uid: int | None, warm, sized: bool,
+                disk_mib: int) -> tuple[Path, Path]:
+        """The work folder, holding the notebook alone, and start ``start``'s socket folder and home.
 
-    async def async_execute_cell(self, *args, **kwargs):
+        ``warm`` is the warm parent that makes the session folder (``None``: a cold one, a tmpfs
+        of ``disk_mib`` when ``sized``). Returns ``(ipcdir, home)``.
+        """
+        if self.workdir is None:
+            root = warm.new_session(uid) if warm is not None else _cold_folder(sized, disk_mib)
+            self.made.append(root)
+            self.workdir = root / "work"
+        else:  # a restart
+            _empty(self.workdir)
+        import nbformat
+
+        nbformat.write(nb, str(self.workdir / source_name))
+        if uid is not None:
+            os.chown(self.workdir / source_name, uid, uid)
+        ipcdir = self.workdir.parent / f"ipc-{start}"
+        home = self.workdir.parent / f"home-{start}"  # used where the kernel has no /tmp of its own
+        for path in (ipcdir, home):
+            path.mkdir()
+        for path in (self.workdir, ipcdir, home):  # the kernel's own: no other kernel's user may look in
+            os.chmod(path, 0o700)
+            if uid is not None:
+                os.chown(path, uid, uid)
+        return ipcdir, home
+
+    def remove(self) -> None:
+        """Remove every folder this session made."""
+        for d in self.made:
+            sandbox.remove_folder(d)
+
+
+def _cold_folder(sized: bool, disk_mib: int) -> Path:
+    """A new session folder in the temporary folder (a tmpfs when ``sized``), with its ``work``."""
+    if not _swept:
+        _swept.append(True)
+        sandbox.sweep_folders(Path(tempfile.gettempdir()))
+    root = Path(tempfile.mkdtemp(prefix=f"jgrade-{os.getpid()}-"))
+    if sized:
+        sandbox.mount_tmpfs(root, disk_mib)
+    (root / "work").mkdir()
+    return root
+
+
+def _empty(folder: Path) -> None:
+    """Empty ``folder``, as root, without following anything the kernel made."""
+    for entry in os.scandir(folder):
         try:
-            return await super().async_execute_cell(*args, **kwargs)
-        except CellTimeoutError:
-            # nbclient leaves a timed-out cell's IOPub reader running (CellTimeoutError is a
-            # CellControlSignal): it would go on taking, and dropping, the next cells' messages
-            readers = list(self.__dict__.get("_readers", ()))
-            for task in readers:
-                task.cancel()
-            if readers:
-                await asyncio.wait(readers, timeout=5)
-            raise
-
-    execute_cell = run_sync(async_execute_cell)
-
-    async def _async_poll_output_msg(self, parent_msg_id, cell, cell_index):
-        readers = self.__dict__.setdefault("_readers", set())
-        task = asyncio.current_task()
-        readers.add(task)
-        try:
-            return await super()._async_poll_output_msg(parent_msg_id, cell, cell_index)
-        finally:
-            readers.discard(task)
-
-    def process_message(self, msg, cell, cell_index):
-        msg_type = msg.get("msg_type") if isinstance(msg, dict) else None
-        content = msg.get("content") if isinstance(msg, dict) else None
-        if not isinstance(msg_type, str) or not isinstance(content, dict):
-            return None
-        if msg_type == "status":
-            if content.get("execution_state") == "idle":
-                raise CellExecutionComplete()
-            return None
-        if msg_type.startswith("comm"):
-            return None  # widget state: the grader reads none of it
-        if cell_index >= self.grader_cells_from:
-            if not self._keep_result(msg_type, content):
-                return None
-        else:
-            parent = msg.get("parent_header") or {}
-            key = parent.get("msg_id") if isinstance(parent, dict) else None
-            used = self.__dict__.setdefault("_used", {})
-            used[key] = used.get(key, 0) + _size(content)
-            if used[key] > self.max_output_bytes:
-                self.output_dropped = True
-                return None
-        try:
-            return super().process_message(msg, cell, cell_index)
-        except (KeyError, TypeError, ValueError, AttributeError, IndexError):  # a message nbclient cannot read
-            self.output_dropped = True
-            return None
-
-    def _keep_result(self, msg_type: str, content: dict) -> bool:
-        """In a grader's cell: whether this message is a result to keep."""
-        data = content.get("data")
-        if msg_type != "display_data" or not isinstance(data, dict) or MIME not in data:
-            return False
-        kept = self.__dict__.get("_results_kept", 0)
-        if kept >= self.max_results or _size(data[MIME]) > self.max_result_bytes:
-            self.output_dropped = True
-            return False
-        self.__dict__["_results_kept"] = kept + 1
-        return True
-
-    def expect_results(self, count: int) -> None:
-        """The next grader's cell may leave at most ``count`` results (room for some forged ones too)."""
-        self.max_results = 2 * count + 10
-        self.__dict__["_results_kept"] = 0
-
-
-def _size(content) -> int:
-    if content is None:
-        return 0
-    if isinstance(content, (str, bytes)):
-        return len(content)
-    if isinstance(content, dict):
-        return sum(_size(v) + len(str(k)) for k, v in content.items())
-    if isinstance(content, (list, tuple)):
-        return sum(_size(v) for v in content)
-    return 16
-
-
-_swept: list[bool] = []  # this process has removed what killed graders left in the temporary folder
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path, ignore_errors=True)
+            else:
+                os.unlink(entry.path)
+        except OSError:
+            continue  # gone already
 
 
 class Session:
@@ -254,12 +152,11 @@ class Session:
         self.nb = nb
         self.options = options
         self.source_name = source_name
-        self.workdir: Path | None = None
-        self.client: NotebookClient | None = None
+        self.client: CappedClient | None = None
         self.log = SessionLog()
         self.skip: set[int] = set()
         self._call = None
-        self._folders: list[Path] = []  # everything this session made, removed by close()
+        self._folders = SessionFolders()  # everything this session made, removed by close()
         self.isolation = None
         self.warm: warm_kernels.WarmParent | None = None
         self._starts = 0
@@ -267,67 +164,51 @@ class Session:
         self._user_to_end: int | None = None  # whose processes to kill when the kernel stops
         self._guard: sandbox.MemoryGuard | None = None
 
+    @property
+    def workdir(self) -> Path | None:
+        """The kernel's work folder (``None`` before the first start)."""
+        return self._folders.workdir
+
     # --- lifecycle -------------------------------------------------------------------------
 
-    def _prepare_folders(self, uid: int | None) -> tuple[Path, Path]:
-        """The work folder and a fresh socket folder and home, all in one session folder: a tmpfs
-        of at most ``Options.disk_mib`` where one can be mounted (a warm parent's session folders
-        are all on one such tmpfs). Each start finds the work folder as the first did, holding
-        the notebook alone: nothing a run wrote there is seen by the next kernel."""
-        if self.warm is not None and not self.warm.alive():  # its parent is gone: go on cold
-            self.warm, self.workdir = None, None
-        if self.workdir is None:
-            if self.warm is not None:
-                root = self.warm.new_session(uid)
-            else:
-                if not _swept:
-                    _swept.append(True)
-                    sandbox.sweep_folders(Path(tempfile.gettempdir()))
-                root = Path(tempfile.mkdtemp(prefix=f"jgrade-{os.getpid()}-"))
-                if self.isolation.sized_folders:
-                    sandbox.mount_tmpfs(root, self.options.disk_mib)
-                (root / "work").mkdir()
-            self._folders.append(root)
-            self.workdir = root / "work"
-        else:  # a restart: empty it, as root, without following anything the kernel made
-            for entry in os.scandir(self.workdir):
-                try:
-                    if entry.is_dir(follow_symlinks=False):
-                        shutil.rmtree(entry.path, ignore_errors=True)
-                    else:
-                        os.unlink(entry.path)
-                except OSError:
-                    continue  # gone already
-        import nbformat
-
-        nbformat.write(self.nb, str(self.workdir / self.source_name))
-        if uid is not None:
-            os.chown(self.workdir / self.source_name, uid, uid)
-        ipcdir = self.workdir.parent / f"ipc-{self._starts}"
-        home = self.workdir.parent / f"home-{self._starts}"  # used where the kernel has no /tmp of its own
-        for path in (ipcdir, home):
-            path.mkdir()
-        for path in (self.workdir, ipcdir, home):  # the kernel's own: no other kernel's user may look in
-            os.chmod(path, 0o700)
-            if uid is not None:
-                os.chown(path, uid, uid)
-        return ipcdir, home
-
     def start(self) -> None:
+        """Start a kernel in a freshly emptied work folder, and send the harness in."""
+        uid = self._choose_user()
+        ipcdir, home = self._folders.prepare(self.nb, self.source_name, start=self._starts, uid=uid, warm=self.warm,
+                                             sized=self.isolation.sized_folders, disk_mib=self.options.disk_mib)
+        self._starts += 1
+        if uid is not None and self.options.memory_mib:  # the whole tree's memory, not each process's alone
+            self._guard = sandbox.MemoryGuard(uid, self.options.memory_mib * 2**20, self.options.max_processes)
+            self.log.memory_guard = self._guard.mechanism
+        km = self._kernel_manager(ipcdir, uid)
+        env = self._kernel_env(home)
+        self.client = self._notebook_client(km)
+        # the kernel's own stdout and stderr go nowhere: what it prints reaches the grader only
+        # through the capped Jupyter channels
+        self.client.start_new_kernel(cwd=str(self.workdir), env=env, stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
+        self.client.start_new_kernel_client()
+        if self._guard is not None:
+            self._guard.watch()
+        self._call = None
+        self._install_harness()
+
+    def _choose_user(self) -> int | None:
+        """Probe the isolation, pick the warm parent (first start) and the kernel's user."""
         self.isolation = sandbox.probe(self.options)
         if self._starts == 0:
             self.warm = warm_kernels.parent_for(self.options)
         if self.uid is None and self.isolation.unprivileged_user:
             self.uid = sandbox.new_kernel_uid()
-        uid = self.uid
         # with a PID namespace of its own, everything the kernel started dies with it; without, its
         # user's processes are killed when it stops
-        self._user_to_end = uid if not self.isolation.processes else None
-        ipcdir, home = self._prepare_folders(uid)
-        self._starts += 1
-        if uid is not None and self.options.memory_mib:  # the whole tree's memory, not each process's alone
-            self._guard = sandbox.MemoryGuard(uid, self.options.memory_mib * 2**20, self.options.max_processes)
-            self.log.memory_guard = self._guard.mechanism
+        self._user_to_end = self.uid if not self.isolation.processes else None
+        if self.warm is not None and not self.warm.alive():  # its parent is gone: go on cold
+            self.warm, self._folders.workdir = None, None
+        return self.uid
+
+    def _kernel_manager(self, ipcdir: Path, uid: int | None) -> SandboxKernelManager:
+        """A manager for a kernel forked by the warm parent, or started by the sandbox's command."""
         connection_file = ipcdir / "connection.json"
         km = SandboxKernelManager(kernel_name=self.options.kernel_name, transport="ipc", ip=str(ipcdir / "kernel"),
                                   connection_file=str(connection_file), client_factory=ReadyClient)
@@ -339,16 +220,22 @@ class Session:
                                   connection_file=connection_file)
             km.sandbox_command = self._guard.wrap(cmd) if self._guard is not None else cmd
             km.kernel_uid = uid
-        env = sandbox.kernel_env()
-        if not self.isolation.filesystem:  # no private /tmp: a fresh home in the session folder
-            env.update(HOME=str(home), MPLCONFIGDIR=str(home / ".matplotlib"), IPYTHONDIR=str(home / ".ipython"),
-                       JUPYTER_CONFIG_DIR=str(home / ".jupyter"), JUPYTER_RUNTIME_DIR=str(home / ".jupyter" / "runtime"))
         # the grader connects before the kernel has bound its sockets: retry every 10 ms, not 100.
         # (No ZMQ_MAXMSGSIZE: a SUB socket that refuses a message never reconnects, and IOPub
         # would be lost for the rest of the notebook. A message is received whole, at most what
         # the kernel's address space can build, and dropped by the output cap.)
         km.socket_options = {zmq.RECONNECT_IVL: 10}
-        self.client = CappedClient(
+        return km
+
+    def _kernel_env(self, home: Path) -> dict[str, str]:
+        env = sandbox.kernel_env()
+        if not self.isolation.filesystem:  # no private /tmp: a fresh home in the session folder
+            env.update(HOME=str(home), MPLCONFIGDIR=str(home / ".matplotlib"), IPYTHONDIR=str(home / ".ipython"),
+                       JUPYTER_CONFIG_DIR=str(home / ".jupyter"), JUPYTER_RUNTIME_DIR=str(home / ".jupyter" / "runtime"))
+        return env
+
+    def _notebook_client(self, km: SandboxKernelManager) -> CappedClient:
+        client = CappedClient(
             self.nb,
             km=km,
             kernel_name=self.options.kernel_name,
@@ -359,28 +246,19 @@ class Session:
             startup_timeout=60,
             resources={"metadata": {"path": str(self.workdir)}},
         )
-        self.client.max_output_bytes = self.options.max_output_bytes
-        self.client.max_result_bytes = self.options.max_value_bytes + 100_000  # a result's JSON around its value
-        self.client.grader_cells_from = len(self.nb.cells)  # the grader's own cells go past the notebook's
-        # the kernel's own stdout and stderr go nowhere: what it prints reaches the grader only
-        # through the capped Jupyter channels
-        self.client.start_new_kernel(cwd=str(self.workdir), env=env, stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
-        self.client.start_new_kernel_client()
-        if self._guard is not None:
-            self._guard.watch()
-        self._call = None
-        self._install_harness()
+        client.max_output_bytes = self.options.max_output_bytes
+        client.max_result_bytes = self.options.max_value_bytes + 100_000  # a result's JSON around its value
+        client.result_mime = MIME
+        client.grader_cells_from = len(self.nb.cells)  # the grader's own cells go past the notebook's
+        return client
 
     def stop(self) -> None:
+        """Stop the kernel, then everything it left: its cgroup, its user's processes and files."""
         guard, self._guard = self._guard, None
         if guard is not None:
             guard.stop()  # stopping the kernel is not its memory running out
-        if self.client is not None and self.client.km is not None:
-            try:
-                self.client._cleanup_kernel()
-            except Exception:  # noqa: BLE001 - a kernel that is already gone is stopped
-                pass
+        if self.client is not None:
+            cleanup_kernel(self.client)
         self.client = None
         if guard is not None:  # and every process of its tree, in its cgroup
             guard.close()
@@ -391,9 +269,9 @@ class Session:
                 sandbox.remove_user_leftovers(self._user_to_end)
 
     def close(self) -> None:
+        """Stop the kernel and remove the session's folders."""
         self.stop()
-        for d in self._folders:
-            sandbox.remove_folder(d)
+        self._folders.remove()
 
     def __enter__(self) -> Session:
         """The session, its kernel started; closed (kernel stopped, folders removed) on leaving.
@@ -518,18 +396,22 @@ class Session:
             self.log.output_dropped |= self.client.output_dropped
         results = _results(cell)
         if lost is not None:
-            seen = {r["index"] for r in results}
-            reached = next((i for i in range(first, len(cases)) if i not in seen), len(cases))
-            if reached < len(cases):
-                message = {"timeout": f"the call did not return within {self.options.call_timeout:g} s and could not be stopped",
-                           "kernel_died": "the kernel died during this call",
-                           "bad_output": "the kernel sent a message that cannot be read"}[lost]
-                results.append({"index": reached, "status": lost, "message": message})
-            raise_after = KernelLost(lost)
-            raise_after.results = results  # type: ignore[attr-defined]
-            raise raise_after
+            raise self._lost(lost, results, len(cases), first)
         return results
 
+    def _lost(self, lost: str, results: list[dict], count: int, first: int) -> KernelLost:
+        """The ``KernelLost`` of a call that ended early, carrying ``results`` and, when a case
+        was left without one, the first such case's result with status ``lost``."""
+        seen = {r["index"] for r in results}
+        reached = next((i for i in range(first, count) if i not in seen), count)
+        if reached < count:
+            message = {"timeout": f"the call did not return within {self.options.call_timeout:g} s and could not be stopped",
+                       "kernel_died": "the kernel died during this call",
+                       "bad_output": "the kernel sent a message that cannot be read"}[lost]
+            results.append({"index": reached, "status": lost, "message": message})
+        error = KernelLost(lost)
+        error.results = results  # type: ignore[attr-defined]
+        return error
 
     def _install_harness(self) -> None:
         """Send the harness in before the notebook runs, so that it holds the real json, signal and

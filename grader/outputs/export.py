@@ -21,6 +21,7 @@ from exercises.catalog import EXERCISES
 
 from grader.results import SubmissionResult
 from grader.outputs.gradebook import latest_results, write_atomic
+from grader.outputs.numbers import score_csv
 from grader.untrusted import csv_cell, one_line
 
 FORMATS = ("canvas", "csv", "jsonl")
@@ -45,12 +46,12 @@ def canvas(results: list[SubmissionResult]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["Student", "ID", "SIS User ID", "SIS Login ID", "Section",
                 *[EXERCISES[n].title for n in notebooks]])
-    w.writerow(["    Points Possible", "", "", "", "", *[_num(EXERCISES[n].max_score) for n in notebooks]])
+    w.writerow(["    Points Possible", "", "", "", "", *[score_csv(EXERCISES[n].max_score) for n in notebooks]])
     for student in sorted({r.student for r in results}):
         row = [csv_cell(student), "", "", csv_cell(student), ""]
         for n in notebooks:
             r = by.get((student, n))
-            row.append("" if r is None else _num(r.score if r.graded else 0.0))
+            row.append("" if r is None else score_csv(r.score if r.graded else 0.0))
         w.writerow(row)
     return buf.getvalue()
 
@@ -60,14 +61,10 @@ def flat_csv(results: list[SubmissionResult]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["student", "notebook", "score", "max_score", "error"])
     for r in sorted(results, key=lambda r: (r.student, r.notebook)):
-        w.writerow([csv_cell(r.student), csv_cell(r.notebook), _num(r.score), _num(r.max_score),
+        w.writerow([csv_cell(r.student), csv_cell(r.notebook), score_csv(r.score), score_csv(r.max_score),
                     csv_cell(one_line(r.error or ""))])
     return buf.getvalue()
 
 
 def jsonl(results: list[SubmissionResult]) -> str:
     return "".join(json.dumps(r.to_json(), sort_keys=True) + "\n" for r in sorted(results, key=lambda r: (r.student, r.notebook)))
-
-
-def _num(x: float) -> str:
-    return str(int(x)) if float(x) == int(x) else f"{x:.4f}".rstrip("0")

@@ -8,16 +8,22 @@ only when it fits every case of the task (``grader.pipeline.name_task``).
 
 from __future__ import annotations
 
-import html
 import json
-import re
 from pathlib import Path
+
+import mistune
+from markupsafe import Markup
 
 from exercises.catalog import EXERCISES
 
+from grader.outputs import templates
 from grader.outputs.gradebook import write_atomic
+from grader.outputs.numbers import score_text as _num
 from grader.results import SubmissionResult
 from grader.untrusted import code_span
+
+#: Markdown to HTML: CommonMark with tables; raw HTML in the text is escaped, never passed through.
+_MARKDOWN = mistune.create_markdown(escape=True, plugins=["table"])
 
 STATUS_WORDS = {
     "passed": "passed",
@@ -77,79 +83,27 @@ def markdown(student: str, results: list[SubmissionResult]) -> str:
 
 
 def to_html(student: str, results: list[SubmissionResult]) -> str:
-    """The same feedback as a standalone HTML page (no scripts, no outside resources)."""
-    body = []
-    in_code = False
-    in_table = False
-    for line in markdown(student, results).splitlines():
-        if line.startswith("```"):
-            body.append("<pre><code>" if not in_code else "</code></pre>")
-            in_code = not in_code
-            continue
-        if in_code:
-            body.append(html.escape(line))
-            continue
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            if set("".join(cells)) <= set("- "):
-                continue
-            if not in_table:
-                body.append("<table>")
-                in_table = True
-                body.append("<tr>" + "".join(f"<th>{_inline(c)}</th>" for c in cells) + "</tr>")
-            else:
-                body.append("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in cells) + "</tr>")
-            continue
-        if in_table:
-            body.append("</table>")
-            in_table = False
-        if line.startswith("### "):
-            body.append(f"<h3>{_inline(line[4:])}</h3>")
-        elif line.startswith("## "):
-            body.append(f"<h2>{_inline(line[3:])}</h2>")
-        elif line.startswith("# "):
-            body.append(f"<h1>{_inline(line[2:])}</h1>")
-        elif line.startswith("> "):
-            body.append(f"<blockquote>{_inline(line[2:])}</blockquote>")
-        elif line.strip():
-            body.append(f"<p>{_inline(line)}</p>")
-    if in_table:
-        body.append("</table>")
-    style = ("body{font-family:sans-serif;max-width:50em;margin:2em auto;line-height:1.45}"
-             "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.2em .6em}"
-             "pre{background:#f4f4f4;padding:.6em;overflow-x:auto}blockquote{color:#555;border-left:3px solid #ccc;"
-             "margin-left:0;padding-left:1em}")
-    return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Feedback for {html.escape(student)}"
-            f"</title><style>{style}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+    """The same feedback as a standalone HTML page (no scripts, no outside resources).
+
+    :func:`markdown`'s text rendered by mistune (CommonMark, with tables) with raw HTML escaped,
+    in the page of ``templates/feedback.html.j2``: what a student wrote (an exception message, a
+    file name) shows as text, never as markup.
+
+    Examples
+    --------
+    >>> r = SubmissionResult("<b>ada</b>", "01_rigid_motion", 0.0, 4.0, [], error="<img src=x>")
+    >>> page = to_html("<b>ada</b>", [r])
+    >>> "<code>&lt;img src=x&gt;</code>" in page, "<img" in page, "<title>Feedback for &lt;b&gt;ada" in page
+    (True, False, True)
+    """
+    body = Markup(_MARKDOWN(markdown(student, results)))  # safe: mistune escaped every raw HTML and text
+    return templates.render("feedback.html.j2", student=student, body=body)
 
 
 def write_feedback(out: Path, student: str, results: list[SubmissionResult]) -> None:
     folder = Path(out) / student
     write_atomic(folder / "feedback.md", markdown(student, results))
     write_atomic(folder / "feedback.html", to_html(student, results))
-
-
-def _inline(text: str) -> str:
-    """One line of our Markdown as HTML: code spans (fenced by any run of backticks, their content
-    escaped and shown as it is) and ``**strong**``; everything else escaped."""
-    out, last = [], 0
-    for m in _CODE_SPAN.finditer(text):
-        out.append(_strong(html.escape(text[last:m.start()])))
-        inner = m.group(2)
-        if len(inner) >= 2 and inner.startswith(" ") and inner.endswith(" "):
-            inner = inner[1:-1]
-        out.append(f"<code>{html.escape(inner)}</code>")
-        last = m.end()
-    out.append(_strong(html.escape(text[last:])))
-    return "".join(out)
-
-
-_CODE_SPAN = re.compile(r"(?<!`)(`+)(?!`)(.+?)(?<!`)\1(?!`)")
-
-
-def _strong(text: str) -> str:
-    parts = text.split("**")
-    return "".join(f"<strong>{p}</strong>" if i % 2 else p for i, p in enumerate(parts))
 
 
 def _sentence(text: str) -> str:
@@ -160,6 +114,3 @@ def _sentence(text: str) -> str:
     text = text[0].upper() + text[1:]
     return text if text.endswith((".", "!", "?")) else text + "."
 
-
-def _num(x: float) -> str:
-    return str(int(x)) if float(x) == int(x) else f"{x:.2f}"

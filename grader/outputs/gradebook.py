@@ -16,6 +16,7 @@ from pathlib import Path
 
 from exercises.catalog import EXERCISES
 
+from grader.outputs.numbers import score_csv as _fmt
 from grader.results import SubmissionResult
 from grader.untrusted import csv_cell
 
@@ -153,7 +154,3 @@ def write_grades_csv(out: Path, students: list[str], results: list[SubmissionRes
     w.writerows(lines)
     write_atomic(path, buf.getvalue())
     return path
-
-
-def _fmt(x: float) -> str:
-    return f"{x:.4f}".rstrip("0").rstrip(".") if x != int(x) else str(int(x))

@@ -15,7 +15,8 @@ Layout, by default ``DIR/report/`` (``--out`` chooses another folder)::
 
 The page refers to its figures by relative path, so the folder can be moved or zipped whole.
 Every string that comes from a submission (student ids are folder names, error messages,
-mistake and notebook names) is escaped with :func:`html.escape`.
+mistake and notebook names) is escaped: the page is a Jinja2 template with autoescaping on
+(``templates/report.html.j2``).
 
 :func:`class_report` computes what the page shows (pure, no files); :func:`write_figures` and
 :func:`render_html` draw it.
@@ -24,7 +25,6 @@ mistake and notebook names) is escaped with :func:`html.escape`.
 from __future__ import annotations
 
 import datetime as _dt
-import html
 import io
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -35,7 +35,9 @@ from matplotlib.figure import Figure
 
 from exercises.catalog import EXERCISES
 
+from grader.outputs import templates
 from grader.outputs.gradebook import latest_results, write_atomic
+from grader.outputs.numbers import score_text
 from grader.results import SubmissionResult, TaskFeedback, TaskResult
 
 #: Case statuses that mean the kernel, not the answer, was in trouble.
@@ -220,7 +222,7 @@ def write_figures(data: dict, folder: Path) -> dict[str, str]:
             ax.bar(edges[:-1], nb["counts"], width=np.diff(edges), align="edge", color="#1f77b4", edgecolor="white")
             ax.set_xlim(0, nb["max_score"] or 1.0)
             ax.set_title(f"{nb['name'][:2]} {nb['title']}", fontsize=9)
-            ax.set_xlabel(f"score (of {_num(nb['max_score'])})", fontsize=8)
+            ax.set_xlabel(f"score (of {score_text(nb['max_score'])})", fontsize=8)
             ax.set_ylabel("submissions", fontsize=8)
             ax.yaxis.get_major_locator().set_params(integer=True)
             ax.tick_params(labelsize=8)
@@ -252,102 +254,17 @@ def _save_png(fig: Figure, path: Path) -> None:
     write_atomic(path, png.getvalue())
 
 
-STYLE = ("body{font-family:sans-serif;max-width:62em;margin:2em auto;padding:0 1em;line-height:1.45}"
-         "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:left}"
-         "td.n{text-align:right}img{max-width:100%;height:auto}.warn{color:#a40}code{font-size:.95em}")
-
-
-def _table(head: list[str], rows: list[list], numeric=()) -> str:
-    """An HTML table; ``rows`` hold cells already escaped, those in ``numeric`` columns right-aligned."""
-    numeric = set(numeric)
-    lines = ["<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>"]
-    for row in rows:
-        lines.append("<tr>" + "".join(f"<td class=\"n\">{c}</td>" if i in numeric else f"<td>{c}</td>"
-                                      for i, c in enumerate(row)) + "</tr>")
-    return "\n".join(lines) + "</table>"
-
-
 def render_html(data: dict, figures: dict[str, str]) -> str:
-    """The report page for ``data`` (from :func:`class_report`), showing ``figures`` (key: relative path)."""
-    e = _esc
-    versions = ", ".join(f"{e(v)} ({n})" for v, n in data["grader_versions"].items()) or "none"
-    out = [f"<header id=\"summary\"><h1>Class report</h1>",
-           f"<p>{data['students']} student(s), {data['submissions']} submission(s): {data['graded']} graded, "
-           f"{len(data['ungraded'])} could not be graded.</p>",
-           f"<p>Grader version(s): {versions}. Made {e(data['made_at'])}"
-           + (f" from <code>{e(data['source'])}</code>" if data["source"] else "") + ".</p>"]
-    if len(data["grader_versions"]) > 1:
-        out.append("<p class=\"warn\">These results come from more than one grader version.</p>")
-    if data["isolation_missing"]:
-        missing = ", ".join(f"{e(k)} ({n})" for k, n in data["isolation_missing"].items())
-        out.append(f"<p class=\"warn\">Some kernels ran without part of their isolation — feature (submissions): "
-                   f"{missing}. See SECURITY.md.</p>")
-    out.append("</header>")
+    """The report page for ``data`` (from :func:`class_report`), showing ``figures`` (key: relative path).
 
-    scores = []
-    if data["notebooks"]:
-        scores.append(_table(["notebook", "graded", "could not be graded", "mean", "median", "out of"],
-                             [[f"{e(nb['name'])} — {e(nb['title'])}", len(nb["scores"]), nb["ungraded"], _num(nb["mean"]),
-                               _num(nb["median"]), _num(nb["max_score"])] for nb in data["notebooks"]],
-                             numeric=range(1, 6)))
-    if "scores" in figures:
-        scores.append(f"<figure><img src=\"{e(figures['scores'])}\" alt=\"score distribution per notebook\">"
-                      "<figcaption>Scores of graded submissions; those that could not be graded are not counted."
-                      "</figcaption></figure>")
-    else:
-        scores.append("<p>No graded submissions.</p>")
-    out.append(_section("scores", "Scores per notebook", scores, ""))
+    The page is the template ``templates/report.html.j2``, autoescaped: every string of ``data``
+    is shown as text.
 
-    tasks = []
-    if data["tasks"]:
-        tasks.append("<p><em>Full marks</em>: the fraction of graded submissions of the notebook scoring the task's "
-                     "full points; <em>cases passed</em>: the mean fraction of its hidden cases passed.</p>")
-        if "pass_rates" in figures:
-            tasks.append(f"<figure><img src=\"{e(figures['pass_rates'])}\" alt=\"pass rate of every task\"></figure>")
-        tasks.append(_table(["notebook", "task", "graded", "full marks", "cases passed"],
-                            [[e(t["notebook"]), f"<code>{e(t['task'])}</code>", t["submissions"],
-                              f"{t['full_marks']} ({_pct(t['pass_rate'])})", _pct(t["mean_cases_passed"])]
-                             for t in data["tasks"]], numeric=range(2, 5)))
-    out.append(_section("tasks", "Pass rate of every task", tasks, "No graded tasks."))
-
-    mistakes = []
-    if data["mistakes"]:
-        mistakes.append(_table(["mistake", "task", "notebook", "students", "cases"],
-                               [[e(m["mistake"]), f"<code>{e(m['task'])}</code>", e(m["notebook"]), m["students"],
-                                 m["cases"]] for m in data["mistakes"][:TOP_MISTAKES]], numeric=(3, 4)))
-        if len(data["mistakes"]) > TOP_MISTAKES:
-            mistakes.append(f"<p>… and {len(data['mistakes']) - TOP_MISTAKES} more.</p>")
-    out.append(_section("mistakes", "Most frequent recognised mistakes", mistakes, "No recognised mistakes."))
-
-    ungraded = [_table(["student", "notebook", "why"],
-                       [[e(u["student"]), e(u["notebook"]), e(u["error"])] for u in data["ungraded"]])
-                ] if data["ungraded"] else []
-    out.append(_section("ungraded", "Submissions that could not be graded", ungraded, "Every submission was graded."))
-
-    kernels = [_table(["student", "notebook", "what happened"],
-                      [[e(k["student"]), e(k["notebook"]), "; ".join(e(p) for p in k["problems"])]
-                       for k in data["kernel_problems"]])] if data["kernel_problems"] else []
-    out.append(_section("kernels", "Kernel trouble", kernels,
-                        "No cell raised, timed out or killed its kernel; no kernel was restarted."))
-
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Class report</title>"
-            f"<style>{STYLE}</style></head><body>\n" + "\n".join(out) + "\n</body></html>\n")
-
-
-def _section(anchor: str, title: str, parts: list[str], empty: str) -> str:
-    """One section of the page: its parts, or the sentence ``empty`` when there is nothing to show."""
-    return "\n".join([f"<section id=\"{anchor}\"><h2>{title}</h2>", *(parts or [f"<p>{empty}</p>"]), "</section>"])
-
-
-def _esc(text: object) -> str:
-    return html.escape(str(text), quote=True)
-
-
-def _num(x: float | None) -> str:
-    if x is None:
-        return "–"
-    return str(int(x)) if float(x) == int(x) else f"{x:.2f}"
-
-
-def _pct(x: float) -> str:
-    return f"{100 * x:.0f}%"
+    Examples
+    --------
+    >>> ada = SubmissionResult("<b>ada</b>", "01_rigid_motion", 0.0, 4.0, [], error="not a notebook")
+    >>> page = render_html(class_report([ada]), {})
+    >>> "&lt;b&gt;ada&lt;/b&gt;" in page, "<b>" in page
+    (True, False)
+    """
+    return templates.render("report.html.j2", data=data, figures=figures, top_mistakes=TOP_MISTAKES)

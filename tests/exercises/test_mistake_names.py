@@ -20,6 +20,7 @@ import pytest
 import sympy as sp
 
 import reference as ref
+from exercises import wire
 from exercises.catalog import EXERCISES
 from exercises.spec import Exercise
 from grader.course import cells
@@ -65,6 +66,7 @@ def public_module(exercise_name: str):
     """The checks cell of a notebook, as its kernel defines it."""
     source = (cells.EXERCISES_DIR / "checks.py").read_text() + "\n" + (cells.EXERCISES_DIR / "public_checks.py").read_text()
     module = types.ModuleType("jacobian_public_checks")
+    module._wire = wire  # as the checks cell puts it there
     exec(compile(source, "jacobian_public_checks", "exec"), module.__dict__)  # noqa: S102 - our own source
     module._PUBLIC = json.loads(json.dumps(cells.public_data(EXERCISES[exercise_name]), allow_nan=False))
     return module

@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from exercises import wire
 from exercises.catalog import EXERCISES
 from exercises.checks import compare
-from exercises.encode import encode
+from exercises.wire import encode
 from grader.course import cells
 
 
@@ -25,6 +26,7 @@ def checks_module(public: dict | None = None, exercise: str = "01_rigid_motion")
     """The checks cell's namespace, with the public data of ``exercise`` or ``public``."""
     source = (cells.EXERCISES_DIR / "checks.py").read_text() + "\n" + (cells.EXERCISES_DIR / "public_checks.py").read_text()
     module = types.ModuleType("jacobian_public_checks")
+    module._wire = wire  # as the checks cell puts it there
     exec(compile(source, "jacobian_public_checks", "exec"), module.__dict__)  # noqa: S102 - our own source
     data = public if public is not None else cells.public_data(EXERCISES[exercise])
     module._PUBLIC = json.loads(json.dumps(data, allow_nan=False))

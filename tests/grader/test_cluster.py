@@ -95,8 +95,8 @@ def test_a_worker_that_dies_makes_an_infrastructure_failure_and_the_batch_goes_o
     nb.cells.insert(0, nbformat.v4.new_code_cell("import time\ntime.sleep(40)"))
     cells.write(nb, subs / "eve" / f"{NOTEBOOK}.ipynb")
     options = Options(scheduler=dask_cluster.scheduler_address)
-    summary: dict = {}
-    runner = threading.Thread(target=lambda: summary.update(batch.run(
+    done: dict = {}
+    runner = threading.Thread(target=lambda: done.update(summary=batch.run(
         paths=[subs], out=tmp_path / "out", secret=SECRET.encode(), options=options, progress=None)))
     runner.start()
     with distributed.Client(dask_cluster.scheduler_address, set_as_default=False) as watcher:
@@ -112,6 +112,7 @@ def test_a_worker_that_dies_makes_an_infrastructure_failure_and_the_batch_goes_o
         os.kill(pid, signal.SIGKILL)
         runner.join(60)
     assert not runner.is_alive()
+    summary = done["summary"]
     assert summary.infrastructure_failures == 1 and summary.submissions == 2
     eve = (tmp_path / "out" / "eve" / f"{NOTEBOOK}.json").read_text()
     assert "the grader's worker failed on this submission: KilledWorker" in eve
@@ -119,7 +120,7 @@ def test_a_worker_that_dies_makes_an_infrastructure_failure_and_the_batch_goes_o
     assert '"error": null' in ada
     book = Gradebook(tmp_path / "out" / "gradebook.sqlite")
     try:  # not stored: the next run grades eve again
-        assert [(r["student"], r["notebook"]) for r in book.latest()] == [("ada", NOTEBOOK)]
+        assert [(r.student, r.notebook) for r in book.latest()] == [("ada", NOTEBOOK)]
     finally:
         book.close()
 

@@ -56,3 +56,21 @@ def test_plain_csv_and_json_lines(results_dir):
 def test_no_gradebook_is_a_clear_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="no gradebook"):
         export.main(results_dir=tmp_path, format="csv")
+
+
+def test_a_score_is_written_as_grades_csv_writes_it(tmp_path):
+    from grader.outputs.gradebook import write_grades_csv
+
+    # 1/3 of a point, and a sum of floats a hair under 3 (once written "3." here, "3" in grades.csv)
+    results = [_result("ada", "01_rigid_motion", 1 / 3), _result("ben", "01_rigid_motion", 0.7 + 0.7 + 0.7 + 0.9)]
+    assert results[1].score != 3.0
+    book = Gradebook(tmp_path / "gradebook.sqlite")
+    for i, r in enumerate(results):
+        book.store(r, f"h{i}")
+    book.close()
+    export.main(results_dir=tmp_path, format="csv")
+    exported = {r["student"]: r["score"] for r in csv.DictReader(open(tmp_path / "export-csv.csv", newline=""))}
+    assert exported == {"ada": "0.3333", "ben": "3"}
+    grades_csv = write_grades_csv(tmp_path, ["ada", "ben"], results)
+    grades = {r["student"]: r["01_rigid_motion"] for r in csv.DictReader(open(grades_csv, newline=""))}
+    assert grades == exported

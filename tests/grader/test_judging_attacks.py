@@ -106,7 +106,7 @@ def test_a_case_is_judged_once_however_often_its_result_is_sent():
     task = ex.task("skew")
     options = Options(cases={"skew": 10}, max_restarts=3)
     items = plan(ex, SECRET, "mallory", options)["skew"]
-    from exercises.encode import encode
+    from exercises.wire import encode
 
     session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)), items)
     got: dict = {}
@@ -154,7 +154,7 @@ def test_a_death_is_blamed_on_the_case_that_caused_it_though_the_last_results_di
     task = ex.task("skew")
     options = Options(cases={"skew": 10}, max_restarts=3)
     items = plan(ex, SECRET, "mallory", options)["skew"]
-    from exercises.encode import encode
+    from exercises.wire import encode
 
     session = _LossyKernel(lambda i: encode(task.reference(*items[i].case.args)), items, deadly=6)
     got: dict = {}
@@ -170,7 +170,7 @@ def test_once_the_submissions_time_budget_is_spent_no_kernel_is_restarted():
     task = ex.task("skew")
     options = Options(cases={"skew": 6}, max_restarts=3)
     items = plan(ex, SECRET, "mallory", options)["skew"]
-    from exercises.encode import encode
+    from exercises.wire import encode
 
     session = _StubSession(lambda i: encode(task.reference(*items[i].case.args)), items)
     got: dict = {}

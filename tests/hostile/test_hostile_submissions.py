@@ -71,7 +71,7 @@ def grade(path, options=FAST):
         shutil.rmtree(scratch, ignore_errors=True)
     if parent is not None:
         assert os.listdir(parent.sessions) == [], "session folders left behind"
-    if r.get("run", {}).get("isolation", {}).get("unprivileged_user"):
+    if r.run is not None and (r.run.isolation or {}).get("unprivileged_user"):
         for _ in range(50):  # a killed kernel's last process may take a moment to be reaped
             left = kernel_processes()
             if not left:

@@ -14,7 +14,6 @@ from grader.course import cells, solve
 from nbrun import errors_of, execute, text_of
 
 REPO = Path(__file__).resolve().parents[2]
-pytestmark = pytest.mark.kernel
 
 
 def test_every_exercise_has_its_notebook_with_one_answer_and_one_check_per_task():
@@ -48,6 +47,7 @@ def test_committed_notebooks_are_current_with_the_given_helpers_and_public_data(
             assert a.source == b.source, f"{path.name}: {cells.role(a)} cell is stale; run `make notebooks`"
 
 
+@pytest.mark.kernel
 def test_released_notebooks_run_to_the_end_and_every_check_says_not_implemented(executed_released):
     assert sorted(executed_released) == sorted(EXERCISES)
     for name, nb in executed_released.items():
@@ -57,6 +57,7 @@ def test_released_notebooks_run_to_the_end_and_every_check_says_not_implemented(
                 assert "not implemented yet" in text_of(cell), (name, cells.function_of(cell), text_of(cell))
 
 
+@pytest.mark.kernel
 def test_solved_notebooks_pass_every_public_check(executed_solved):
     assert sorted(executed_solved) == sorted(EXERCISES)
     for name, nb in executed_solved.items():
@@ -77,6 +78,7 @@ def test_solution_cells_are_the_reference_source():
         assert inspect.getsource(getattr(reference, name)) in src
 
 
+@pytest.mark.kernel
 def test_a_known_mistake_is_named_by_the_public_check(bundle, tmp_path):
     nb = cells.read(bundle / "01_rigid_motion.ipynb")
     for cell in nb.cells:
@@ -113,6 +115,7 @@ def test_bundle_reveals_no_reference_source_and_no_hidden_data(bundle):
             assert leaked == [], f"{p.name} holds reference code: {leaked[:3]}"
 
 
+@pytest.mark.kernel
 def test_released_notebooks_render_to_html_with_their_figures(executed_released):
     from nbconvert import HTMLExporter
 
@@ -123,6 +126,7 @@ def test_released_notebooks_render_to_html_with_their_figures(executed_released)
         assert html.count("data:image/png;base64") >= figures, name
 
 
+@pytest.mark.kernel
 def test_a_solved_notebook_never_asks_for_an_answer_it_has(executed_solved):
     prompt = re.compile(r"(?i)\b(write|paste)\b[^\n]*\b(below|above|first|then run)\b|not ready yet|not implemented yet")
     for name, nb in executed_solved.items():

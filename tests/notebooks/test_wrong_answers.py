@@ -28,7 +28,7 @@ import pytest
 import sympy as sp
 
 from exercises.catalog import EXERCISES
-from exercises.encode import encode
+from exercises.wire import encode
 from grader.course import cells
 from grader.kernels.session import call_in_process
 from grader.options import Options

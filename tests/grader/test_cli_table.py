@@ -1,0 +1,104 @@
+"""``jgrade``'s command table: every subcommand has its help, and reaches its own module's ``main``
+with the arguments translated (each module's ``main`` is replaced: no kernel starts)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+
+import pytest
+
+from grader import cli
+
+COMMANDS = ["demo", "release", "solve", "grade", "export", "report", "gradescope", "bench", "validate"]
+
+# (argv, the module whose main it calls, the keyword arguments expected)
+ROUTES = [
+    (["demo"], "grader.course.demo", {}),
+    (["release", "--out", "b"], "grader.course.release", {"out": Path("b")}),
+    (["solve", "--out", "s"], "grader.course.solve", {"out": Path("s")}),
+    (["export", "r", "--format", "jsonl", "--out", "e.jsonl", "--gradebook", "g.sqlite"], "grader.outputs.export",
+     {"results_dir": Path("r"), "format": "jsonl", "out": Path("e.jsonl"), "gradebook": Path("g.sqlite")}),
+    (["export", "r"], "grader.outputs.export", {"results_dir": Path("r"), "format": "canvas", "out": None,
+                                                "gradebook": None}),
+    (["report", "r", "--out", "page"], "grader.outputs.report",
+     {"results_dir": Path("r"), "out": Path("page"), "gradebook": None}),
+    (["gradescope", "--out", "a.zip", "--secret-file", "k", "--notebook", "01_a", "--notebook", "02_b",
+      "--cases", "t=3", "--visibility", "hidden", "--student-key", "id"], "grader.gradescope.build",
+     {"out": Path("a.zip"), "secret_file": Path("k"), "notebooks": ["01_a", "02_b"], "cases": {"t": 3},
+      "visibility": "hidden", "student_key": "id"}),
+    (["gradescope", "--out", "a.zip"], "grader.gradescope.build",
+     {"out": Path("a.zip"), "secret_file": None, "notebooks": None, "cases": {}, "visibility": "visible",
+      "student_key": "email"}),
+    (["bench", "--students", "5", "--repeat", "2"], "grader.bench", {"students": 5, "repeat": 2}),
+    (["validate", "--students", "4"], "grader.course.validate", {"students": 4}),
+]
+
+
+def _record(monkeypatch, module: str) -> dict:
+    seen: dict = {}
+
+    def fake_main(**kwargs):
+        seen.update(kwargs, called=True)
+        return 7
+
+    monkeypatch.setattr(importlib.import_module(module), "main", fake_main)
+    return seen
+
+
+def test_the_table_holds_every_command():
+    subparsers = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert list(subparsers.choices) == COMMANDS
+    assert {argv[0] for argv, _, _ in ROUTES} | {"grade"} == set(COMMANDS)
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_each_command_has_its_help(command, capsys):
+    with pytest.raises(SystemExit) as stop:
+        cli.main([command, "--help"])
+    out = capsys.readouterr().out
+    assert stop.value.code == 0 and out.startswith(f"usage: jgrade {command}")
+
+
+@pytest.mark.parametrize(("argv", "module", "expected"), ROUTES, ids=[" ".join(r[0]) for r in ROUTES])
+def test_each_command_reaches_its_modules_main(argv, module, expected, monkeypatch):
+    seen = _record(monkeypatch, module)
+    assert cli.main(argv) == 7  # the module's exit code is the command's
+    assert seen.pop("called") and seen == expected
+
+
+def test_grade_translates_every_option(monkeypatch):
+    seen = _record(monkeypatch, "grader.batch.command")
+    argv = ["grade", "a.ipynb", "b", "--out", "o", "--secret-file", "k", "--student", "zoe", "--attempt", "42",
+            "--workers", "3", "--no-pin", "--force", "--cases", "t=2", "--cases", "u=1", "--cell-timeout", "5",
+            "--call-timeout", "1.5", "--gradebook", "g.sqlite", "--no-sandbox", "--memory-mib", "512",
+            "--max-processes", "9", "--scheduler", "tcp://h:1"]
+    assert cli.main(argv) == 7
+    assert (seen["paths"], seen["out"], seen["secret_file"], seen["student"]) == \
+        ([Path("a.ipynb"), Path("b")], Path("o"), Path("k"), "zoe")
+    o = seen["options"]
+    assert (o.attempt, o.workers, o.pin_workers, o.force, o.cases, o.cell_timeout, o.call_timeout, o.gradebook,
+            o.sandbox, o.memory_mib, o.max_processes, o.scheduler) == \
+        ("42", 3, False, True, {"t": 2, "u": 1}, 5.0, 1.5, Path("g.sqlite"), False, 512, 9, "tcp://h:1")
+
+
+@pytest.mark.parametrize("command", ["grade", "gradescope"])
+def test_a_malformed_case_count_is_a_usage_error(command, monkeypatch, capsys):
+    seen = _record(monkeypatch, {"grade": "grader.batch.command", "gradescope": "grader.gradescope.build"}[command])
+    argv = ["grade", "x.ipynb", "--out", "o"] if command == "grade" else ["gradescope", "--out", "a.zip"]
+    with pytest.raises(SystemExit) as stop:
+        cli.main([*argv, "--cases", "t=0"])
+    assert stop.value.code == 2 and "--cases: expected TASK=K with K a positive integer, got 't=0'" in \
+        capsys.readouterr().err
+    assert seen == {}
+
+
+@pytest.mark.parametrize("command", ["export", "report"])
+def test_a_missing_gradebook_is_a_message_and_exit_code_2(command, monkeypatch, capsys):
+    def fail(**kwargs):
+        raise FileNotFoundError("no gradebook here")
+
+    monkeypatch.setattr(importlib.import_module(f"grader.outputs.{command}"), "main", fail)
+    assert cli.main([command, "r"]) == 2
+    assert capsys.readouterr().err == f"jgrade {command}: no gradebook here\n"
