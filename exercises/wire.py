@@ -411,6 +411,53 @@ def _ints(args: list, count: int, limits: Limits) -> list[int]:
     return out
 
 
+# --- arguments after a call --------------------------------------------------------------------
+
+
+def unchanged(value: Any, sent: Any, depth: int = 0) -> bool:
+    """Whether an argument is as it was when it crossed (``sent``: a second decode of the same wire).
+
+    >>> a = np.zeros(2); b = a.copy(); a[0] = 1.0
+    >>> unchanged(b.copy(), b), unchanged(a, b), unchanged([float("nan")], [float("nan")])
+    (True, False, True)
+    """
+    if depth > 50:
+        return True
+    if isinstance(sent, np.ndarray):
+        return isinstance(value, np.ndarray) and value.shape == sent.shape and bool(
+            np.array_equal(value, sent, equal_nan=True))
+    if isinstance(sent, (list, tuple)):
+        return type(value) is type(sent) and len(value) == len(sent) and all(
+            unchanged(x, y, depth + 1) for x, y in zip(value, sent))
+    if isinstance(sent, dict):
+        return isinstance(value, dict) and value.keys() == sent.keys() and all(
+            unchanged(value[k], sent[k], depth + 1) for k in sent)
+    if isinstance(sent, (int, float)) and not isinstance(sent, bool):  # a list's entry, say
+        return isinstance(value, (int, float)) and (value == sent or (value != value and sent != sent))
+    if hasattr(sent, "shape") and hasattr(sent, "applyfunc"):  # a SymPy Matrix, which is mutable
+        try:
+            return value.shape == sent.shape and bool(value == sent)
+        except Exception:  # noqa: BLE001
+            return False
+    return True  # strings and SymPy expressions cannot be changed in place
+
+
+def changed_in_place(args: tuple, kwargs: dict, sent: tuple, parameters: Callable[[], list]) -> list:
+    """The names of the arguments a call changed in place: ``sent`` is ``(args, kwargs)`` decoded a
+    second time before the call; ``parameters()`` the function's parameter names (asked only when a
+    positional argument changed).
+
+    >>> changed_in_place((np.ones(1),), {"k": [2]}, ((np.zeros(1),), {"k": [2]}), lambda: ["w"])
+    ['w']
+    """
+    moved = [k for k, (a, b) in enumerate(zip(args, sent[0])) if not unchanged(a, b)]
+    named = [k for k in kwargs if not unchanged(kwargs[k], sent[1].get(k))]
+    if not moved:
+        return named
+    names = parameters()
+    return [names[k] if k < len(names) else f"argument {k + 1}" for k in moved] + named
+
+
 # --- the cost of decoding and comparing, before decoding ----------------------------------------
 
 #: What a SymPy value may hold to be decoded and compared in the grader's own process (see

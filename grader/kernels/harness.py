@@ -27,36 +27,15 @@ def __jgrade_install(mime, max_bytes, call_timeout, wire_source=globals().get("_
     def _on_alarm(signum, frame):
         raise _CallTimeout()
 
-    def _same(a, b, depth=0):
-        """Whether an argument is as it was before the call (``b`` is the copy taken then)."""
-        if depth > 50:
-            return True
-        if _np is not None and isinstance(b, _np.ndarray):
-            return isinstance(a, _np.ndarray) and a.shape == b.shape and bool(_np.array_equal(a, b, equal_nan=True))
-        if isinstance(b, (list, tuple)):
-            return type(a) is type(b) and len(a) == len(b) and all(_same(x, y, depth + 1) for x, y in zip(a, b))
-        if isinstance(b, dict):
-            return isinstance(a, dict) and a.keys() == b.keys() and all(_same(a[k], b[k], depth + 1) for k in b)
-        if isinstance(b, (int, float)) and not isinstance(b, bool):  # a list's entry, say
-            return isinstance(a, (int, float)) and (a == b or (a != a and b != b))
-        if hasattr(b, "shape") and hasattr(b, "applyfunc"):  # a SymPy Matrix, which is mutable
-            try:
-                return a.shape == b.shape and bool(a == b)
-            except Exception:  # noqa: BLE001
-                return False
-        return True  # strings and SymPy expressions cannot be changed in place
+    def _parameters(func):
+        try:
+            return list(inspect.signature(func).parameters)
+        except Exception:  # noqa: BLE001
+            return []
 
     def _changed(func, args, kwargs, before):
         """The names of the arguments the call changed in place."""
-        moved = [k for k, (a, b) in enumerate(zip(args, before[0])) if not _same(a, b)]
-        named = [k for k in kwargs if not _same(kwargs[k], before[1].get(k))]
-        if not moved:
-            return named
-        try:
-            names = list(inspect.signature(func).parameters)
-        except Exception:  # noqa: BLE001
-            names = []
-        return [names[k] if k < len(names) else f"argument {k + 1}" for k in moved] + named
+        return wire.changed_in_place(args, kwargs, before, lambda: _parameters(func))
 
     def _send(payload):
         _publish(data={mime: payload}, metadata={})
