@@ -1,6 +1,8 @@
 # Public checks: run a few fixed cases on your function and say what is right and what is not.
 # The expected values were computed when this notebook was released; nothing here needs the
-# course's reference implementation. A check never raises, so "Run All" reaches the end.
+# course's reference implementation. A check that finds a problem prints its report, then raises
+# PublicCheckFailed: the cell fails, as any test cell of an nbgrader course fails (its Validate
+# button and its autograder count such a cell as failed), and "Run All" stops there.
 import copy as _copy
 import inspect as _inspect
 import json as _json
@@ -62,16 +64,25 @@ def _ring(signum, frame):
     raise _TooLong()
 
 
+class PublicCheckFailed(AssertionError):
+    """A public check did not pass: its report, printed just above, says why."""
+
+
 def check(name, func):
-    """Run the public cases of ``name`` on ``func`` and print a short report.
+    """Run the public cases of ``name`` on ``func``, print a short report, and raise
+    ``PublicCheckFailed`` unless every case passed.
 
     The first line starts with ``✓`` when every case passes, else with ``✗ name:``. When the
     answer is wrong on the cases in one recognisable way (a known mistake, a transposed matrix,
     ...), the report names it; it names nothing when unsure."""
+    __tracebackhide__ = True  # IPython shows the cell that called check, not check's own frame
     try:
-        print(_report(name, func))
-    except Exception as exc:  # a check must never stop the notebook
-        print(f"✗ {name}: the check itself failed ({type(exc).__name__}: {_one_line(exc, 200)})")
+        report = _report(name, func)
+    except Exception as exc:  # noqa: BLE001 - the check's own failure is reported like a failed case
+        report = f"✗ {name}: the check itself failed ({type(exc).__name__}: {_one_line(exc, 200)})"
+    print(report)
+    if not report.startswith("✓"):
+        raise PublicCheckFailed(report.splitlines()[0].lstrip("✗ ")) from None
 
 
 def _report(name, func):

@@ -44,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="folder to write report.html and figures/ to (default: DIR/report)")
     p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
     p.set_defaults(func=_report)
+    _add_nbgrader(sub.add_parser("nbgrader", help="work inside an nbgrader course: its source notebooks, and "
+                                                  "hidden-case scores in its gradebook"))
     _add_gradescope(sub.add_parser("gradescope", help="build a Gradescope autograder zip (it carries the secret: "
                                                       "keep it private)"))
     p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
@@ -60,8 +62,32 @@ def _add_grade(p: argparse.ArgumentParser) -> None:
     p.add_argument("paths", nargs="+", type=Path, metavar="PATH",
                    help="a notebook, or a folder of <student>/<notebook>.ipynb")
     p.add_argument("--out", type=Path, required=True, help="results folder")
-    p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
     p.add_argument("--student", help="student id for a lone notebook (default: its folder's name)")
+    _add_grading_options(p)
+    p.set_defaults(func=_grade)
+
+
+def _add_nbgrader(p: argparse.ArgumentParser) -> None:
+    sub = p.add_subparsers(dest="nbgrader_command", required=True)
+    q = sub.add_parser("source", help="write the course's nbgrader source notebooks (the reference's answers "
+                                      "between solution markers) and its nbgrader_config.py")
+    q.add_argument("course", type=Path, metavar="COURSE", help="the nbgrader course folder")
+    q.set_defaults(func=_nbgrader_source)
+    q = sub.add_parser("grade", help="grade what nbgrader collected on hidden cases and write the scores into "
+                                     "its gradebook")
+    q.add_argument("course", type=Path, metavar="COURSE", help="the nbgrader course folder")
+    q.add_argument("assignments", nargs="*", metavar="ASSIGNMENT", help="the assignments to grade (default: all)")
+    q.add_argument("--from", dest="folder", choices=("submitted", "autograded"), default="submitted",
+                   help="grade COURSE/submitted/ (default) or COURSE/autograded/")
+    q.add_argument("--out", type=Path, help="jgrade's results folder (default: COURSE/jgrade)")
+    q.add_argument("--db", help="nbgrader's gradebook (default: sqlite:///COURSE/gradebook.db)")
+    _add_grading_options(q)
+    q.set_defaults(func=_nbgrader_grade)
+
+
+def _add_grading_options(p: argparse.ArgumentParser) -> None:
+    """The options of a batch: ``jgrade grade``'s and ``jgrade nbgrader grade``'s."""
+    p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
     p.add_argument("--attempt", default=DEFAULT.attempt, metavar="ID",
                    help="the attempt to grade (a Gradescope submission id: each attempt has hidden cases of its own; "
                         "default: none, the first)")
@@ -79,7 +105,6 @@ def _add_grade(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
     p.add_argument("--scheduler", metavar="ADDRESS", default=DEFAULT.scheduler,
                    help="grade on the workers of this Dask scheduler, e.g. tcp://host:8786 (needs the 'cluster' extra)")
-    p.set_defaults(func=_grade)
 
 
 def _add_gradescope(p: argparse.ArgumentParser) -> None:
@@ -125,13 +150,29 @@ def _solve(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
 def _grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from grader.batch import command as grade
 
-    options = DEFAULT.with_(workers=args.workers, pin_workers=not args.no_pin, force=args.force,
-                            cases=_cases(args, parser), cell_timeout=args.cell_timeout,
-                            call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
-                            memory_mib=args.memory_mib, max_processes=args.max_processes,
-                            scheduler=args.scheduler, attempt=args.attempt)
     return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
-                      options=options)
+                      options=_grading_options(args, parser))
+
+
+def _grading_options(args: argparse.Namespace, parser: argparse.ArgumentParser):
+    return DEFAULT.with_(workers=args.workers, pin_workers=not args.no_pin, force=args.force,
+                         cases=_cases(args, parser), cell_timeout=args.cell_timeout,
+                         call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
+                         memory_mib=args.memory_mib, max_processes=args.max_processes,
+                         scheduler=args.scheduler, attempt=args.attempt)
+
+
+def _nbgrader_source(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.nbgrader_course import source
+
+    return source.main(course=args.course)
+
+
+def _nbgrader_grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.nbgrader_course import grade
+
+    return grade.main(course=args.course, assignments=args.assignments, folder=args.folder, out=args.out,
+                      db_url=args.db, secret_file=args.secret_file, options=_grading_options(args, parser))
 
 
 def _export(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

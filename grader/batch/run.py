@@ -50,12 +50,17 @@ class Summary:
 
 
 def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, student: str | None = None,
-        progress=sys.stderr) -> Summary:
-    """Grade everything in ``paths`` into ``out``; return a summary."""
+        progress=sys.stderr, found: tuple[list[Submission], list[str]] | None = None) -> Summary:
+    """Grade everything in ``paths`` into ``out``; return a summary.
+
+    ``found``, when given, is what to grade instead of what ``discover`` finds in ``paths``: the
+    submissions and every student id (an nbgrader course's layout, say).
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with _only_grader(out):
-        return _run(paths=paths, out=out, secret=secret, options=options, student=student, progress=progress)
+        return _run(found=found or discover(paths, student), out=out, secret=secret, options=options,
+                    progress=progress)
 
 
 @contextlib.contextmanager
@@ -80,8 +85,8 @@ def _only_grader(out: Path):
         lock.close()
 
 
-def _run(*, paths, out, secret, options, student, progress) -> Summary:
-    subs, students = discover(paths, student)
+def _run(*, found, out, secret, options, progress) -> Summary:
+    subs, students = found
     # a student id that would land on the grader's own files (grades.csv, the gradebook) is refused
     refused = {who: why for who in students if (why := untrusted.clashing_id(who))}
     subs = [sub for sub in subs if sub.student not in refused]

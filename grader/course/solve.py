@@ -28,6 +28,50 @@ def solution_source(name: str, defined: set[str]) -> str:
     ``defined`` holds names the notebook already has (the given helpers and the notebook's
     graded functions); everything else the reference function needs is included.
     """
+    imports, blocks = _dependencies(name, defined)
+    body = textwrap.dedent(inspect.getsource(getattr(reference, name)))
+    parts = [
+        f"# YOUR ANSWER: {name}\n# Solution: the reference implementation, with the helpers it uses.\n",
+        "from __future__ import annotations\n",
+        "\n".join(imports) + "\n",
+        *(b + "\n" for b in blocks),
+        body,
+    ]
+    return "\n".join(p.rstrip("\n") + "\n" for p in parts if p.strip()).rstrip() + "\n"
+
+
+def solution_region(name: str, defined: set[str]) -> str:
+    """The reference's answer for ``name`` as the inside of an answer cell's own function.
+
+    The body of the reference function (what follows its docstring, comments kept), indented as
+    the body of the answer cell's ``def``; then, at the cell's top level, the imports, constants
+    and helpers it uses (``defined`` as for :func:`solution_source`), their type annotations
+    removed, since a notebook cell cannot start with ``from __future__ import annotations``
+    where the answer's signature and docstring come first. This is what an nbgrader source
+    notebook holds between its solution markers.
+
+    Examples
+    --------
+    >>> print(solution_region("unskew", {"unskew"}).splitlines()[0])
+        S = as_array(S, "S", (3, 3))
+    """
+    imports, blocks = _dependencies(name, defined)
+    source = textwrap.dedent(inspect.getsource(getattr(reference, name)))
+    node = ast.parse(source).body[0]
+    first = node.body[1] if ast.get_docstring(node) is not None and len(node.body) > 1 else node.body[0]
+    start = node.body[0].end_lineno if first is not node.body[0] else first.lineno - 1
+    body = "\n".join(source.splitlines()[start:]).strip("\n")
+    helpers = [_without_annotations(b).rstrip("\n") for b in blocks]
+    if not imports and not helpers:
+        return body + "\n"
+    used = [f"# What {name} uses from the reference implementation:", *(["\n".join(imports)] if imports else []),
+            *helpers]
+    return body + "\n\n\n" + "\n\n\n".join(used) + "\n"
+
+
+def _dependencies(name: str, defined: set[str]) -> tuple[list[str], list[str]]:
+    """The import lines and the blocks (helper functions, constants) that the reference's ``name``
+    needs beyond ``defined``, helpers before the functions that use them."""
     func = getattr(reference, name)
     imports: dict[str, str] = {}
     blocks: list[str] = []
@@ -65,15 +109,44 @@ def solution_source(name: str, defined: set[str]) -> str:
 
     seen.add(name)
     visit(func)
-    body = textwrap.dedent(inspect.getsource(func))
-    parts = [
-        f"# YOUR ANSWER: {name}\n# Solution: the reference implementation, with the helpers it uses.\n",
-        "from __future__ import annotations\n",
-        "\n".join(imports[k] for k in sorted(imports)) + "\n",
-        *(b + "\n" for b in blocks),
-        body,
-    ]
-    return "\n".join(p.rstrip("\n") + "\n" for p in parts if p.strip()).rstrip() + "\n"
+    return [imports[k] for k in sorted(imports)], blocks
+
+
+def _without_annotations(source: str) -> str:
+    r"""``source`` with the type annotations of its functions' parameters and results removed,
+    everything else (comments, layout) as it was.
+
+    Examples
+    --------
+    >>> print(_without_annotations("def f(x: int, *a: str, k: float = 1.0) -> bool:  # f\n    return x"))
+    def f(x, *a, k=1.0):  # f
+        return x
+    """
+    lines = source.splitlines(keepends=True)
+    starts = [0]
+    for line in lines:
+        starts.append(starts[-1] + len(line))
+
+    def at(lineno: int, col: int) -> int:
+        return starts[lineno - 1] + len(lines[lineno - 1].encode()[:col].decode())
+
+    cuts: list[tuple[int, int, str]] = []  # (begin, end, what replaces source[begin:end])
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            continue
+        a = node.args
+        for arg in [*a.posonlyargs, *a.args, *a.kwonlyargs, *(x for x in (a.vararg, a.kwarg) if x)]:
+            if arg.annotation is not None:
+                end = at(arg.annotation.end_lineno, arg.annotation.end_col_offset)
+                default = source.startswith(" = ", end)  # "k: float = 1.0" becomes "k=1.0"
+                cuts.append((at(arg.lineno, arg.col_offset) + len(arg.arg), end + 3 * default, "=" * default))
+        if getattr(node, "returns", None) is not None:
+            end = at(node.returns.end_lineno, node.returns.end_col_offset)
+            arrow = source.rindex("->", 0, at(node.returns.lineno, node.returns.col_offset))
+            cuts.append((len(source[:arrow].rstrip()), end, ""))
+    for begin, end, instead in sorted(cuts, reverse=True):
+        source = source[:begin] + instead + source[end:]
+    return source
 
 
 def solve_notebook(nb, exercise) -> object:

@@ -330,7 +330,7 @@ class Session:
         try:
             client.execute_cell(cell, index)
             self.log.cells_run += 1
-            if any(o.get("output_type") == "error" for o in cell.get("outputs", [])):
+            if any(o.get("output_type") == "error" for o in cell.get("outputs", [])) and not _is_check(cell):
                 self.log.cells_raised.append(index)
         except CellTimeoutError:
             self.log.cells_timed_out.append(index)
@@ -483,6 +483,13 @@ def _results(cell) -> list[dict]:
             seen.add(r["index"])
             ordered.append(r)
     return ordered
+
+
+def _is_check(cell) -> bool:
+    """Whether ``cell`` is a public check cell, whose error is the check's verdict (the grader
+    judges the same function on its own cases), not a problem of the run."""
+    meta = cell.get("metadata", {}).get("jacobian", {})
+    return isinstance(meta, dict) and meta.get("role") == "check"
 
 
 def _cell(source: str):

@@ -19,7 +19,7 @@ from exercises.catalog import EXERCISES
 from grader.outputs import templates
 from grader.outputs.gradebook import write_atomic
 from grader.outputs.numbers import score_text as _num
-from grader.results import SubmissionResult
+from grader.results import SubmissionResult, TaskResult
 from grader.untrusted import code_span
 
 #: Markdown to HTML: CommonMark with tables; raw HTML in the text is escaped, never passed through.
@@ -59,27 +59,32 @@ def markdown(student: str, results: list[SubmissionResult]) -> str:
             lines.append(f"| `{t.name}` | {t.passed} of {t.total} | {_num(t.score)} / {_num(t.max_score)} |")
         lines.append("")
         for t in r.tasks:
-            first = t.feedback.first_failure
-            if first is None:
-                continue
-            lines += [f"### `{t.name}`", ""]
-            counts = ", ".join(f"{n} {STATUS_WORDS.get(s, s)}" for s, n in t.feedback.statuses.items() if s != "passed")
-            lines += [f"Cases not passed: {counts}.", ""]
-            lines += [f"First failing case (case {first.case}): {first.label} — "
-                      f"{STATUS_WORDS.get(first.status, first.status)}."]
-            if first.message:
-                lines += ["", f"> {code_span(first.message)}"]
-            if first.mistake and first.diagnosis:
-                lines += ["", f"**What it looks like:** {_sentence(first.hint or '')}"]
-            elif first.mistake:
-                lines += ["", f"**This looks like a known mistake: {first.mistake}.** {first.hint or ''}"]
-            if first.inputs:
-                lines += ["", "Inputs, to try it yourself:", "", "```python"]
-                for k, v in first.inputs.items():
-                    lines.append(f"{k} = {json.dumps(v) if not isinstance(v, str) else repr(v)}")
-                lines += ["```"]
-            lines.append("")
+            if t.feedback.first_failure is not None:
+                lines += [f"### `{t.name}`", "", *task_markdown(t), ""]
     return "\n".join(lines).rstrip() + "\n"
+
+
+def task_markdown(t: TaskResult) -> list[str]:
+    """The lines that explain a task's first failing case (empty when every case passed): Markdown
+    in which whatever the student's code produced is in a code span, never markup."""
+    first = t.feedback.first_failure
+    if first is None:
+        return []
+    counts = ", ".join(f"{n} {STATUS_WORDS.get(s, s)}" for s, n in t.feedback.statuses.items() if s != "passed")
+    lines = [f"Cases not passed: {counts}.", ""]
+    lines += [f"First failing case (case {first.case}): {first.label} — {STATUS_WORDS.get(first.status, first.status)}."]
+    if first.message:
+        lines += ["", f"> {code_span(first.message)}"]
+    if first.mistake and first.diagnosis:
+        lines += ["", f"**What it looks like:** {_sentence(first.hint or '')}"]
+    elif first.mistake:
+        lines += ["", f"**This looks like a known mistake: {first.mistake}.** {first.hint or ''}"]
+    if first.inputs:
+        lines += ["", "Inputs, to try it yourself:", "", "```python"]
+        for k, v in first.inputs.items():
+            lines.append(f"{k} = {json.dumps(v) if not isinstance(v, str) else repr(v)}")
+        lines += ["```"]
+    return lines
 
 
 def to_html(student: str, results: list[SubmissionResult]) -> str:

@@ -41,8 +41,18 @@ def one_case(expected, args=((),), compare_kind="allclose", label="a case", mist
 
 
 def report(module, name, func, capsys):
-    module.check(name, func)
-    return capsys.readouterr().out
+    """What ``check`` printed. It raised ``PublicCheckFailed``, whose message is the report's first
+    line, exactly when the report is not a pass."""
+    error = None
+    try:
+        module.check(name, func)
+    except module.PublicCheckFailed as exc:
+        error = exc
+    out = capsys.readouterr().out
+    assert (error is None) is out.startswith("✓"), (error, out)
+    if error is not None:
+        assert out.splitlines()[0] == f"✗ {error}", (error, out)
+    return out
 
 
 def test_tiny_numbers_are_shown_as_zero(capsys):

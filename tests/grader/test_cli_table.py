@@ -11,7 +11,7 @@ import pytest
 
 from grader import cli
 
-COMMANDS = ["demo", "release", "solve", "grade", "export", "report", "gradescope", "bench", "validate"]
+COMMANDS = ["demo", "release", "solve", "grade", "export", "report", "nbgrader", "gradescope", "bench", "validate"]
 
 # (argv, the module whose main it calls, the keyword arguments expected)
 ROUTES = [
@@ -32,6 +32,7 @@ ROUTES = [
      {"out": Path("a.zip"), "secret_file": None, "notebooks": None, "cases": {}, "visibility": "visible",
       "student_key": "email"}),
     (["bench", "--students", "5", "--repeat", "2"], "grader.bench", {"students": 5, "repeat": 2}),
+    (["nbgrader", "source", "c"], "grader.nbgrader_course.source", {"course": Path("c")}),
     (["validate", "--students", "4"], "grader.course.validate", {"students": 4}),
 ]
 
@@ -51,6 +52,20 @@ def test_the_table_holds_every_command():
     subparsers = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     assert list(subparsers.choices) == COMMANDS
     assert {argv[0] for argv, _, _ in ROUTES} | {"grade"} == set(COMMANDS)
+
+
+def test_nbgrader_grade_translates_its_own_options_and_the_batchs(monkeypatch):
+    seen = _record(monkeypatch, "grader.nbgrader_course.grade")
+    argv = ["nbgrader", "grade", "course", "a1", "a2", "--from", "autograded", "--out", "o", "--db", "sqlite:///x.db",
+            "--secret-file", "k", "--workers", "1", "--cases", "t=2", "--no-sandbox"]
+    assert cli.main(argv) == 7
+    o = seen.pop("options")
+    assert seen == {"called": True, "course": Path("course"), "assignments": ["a1", "a2"], "folder": "autograded",
+                    "out": Path("o"), "db_url": "sqlite:///x.db", "secret_file": Path("k")}
+    assert (o.workers, o.cases, o.sandbox) == (1, {"t": 2}, False)
+    seen = _record(monkeypatch, "grader.nbgrader_course.grade")
+    assert cli.main(["nbgrader", "grade", "course"]) == 7
+    assert (seen["assignments"], seen["folder"], seen["out"], seen["db_url"]) == ([], "submitted", None, None)
 
 
 @pytest.mark.parametrize("command", COMMANDS)

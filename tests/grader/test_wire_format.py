@@ -144,7 +144,10 @@ def check_with(ns: dict, args: list, kwargs: dict, func) -> None:
     """Run the checks cell of ``ns`` on ``func``, with one case of these (already encoded) arguments."""
     ns["_checks_"]._PUBLIC = {"t": {"compare": "allclose", "options": {}, "cases": [
         {"label": "a case", "args": args, "kwargs": kwargs, "expected": 0.0, "mistakes": []}]}}
-    ns["check"]("t", func)
+    try:
+        ns["check"]("t", func)
+    except ns["_checks_"].PublicCheckFailed:  # the function's answer is not what matters here
+        pass
 
 
 # --- the grader encodes, the kernel decodes ---------------------------------------------------

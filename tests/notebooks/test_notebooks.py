@@ -51,7 +51,9 @@ def test_committed_notebooks_are_current_with_the_given_helpers_and_public_data(
 def test_released_notebooks_run_to_the_end_and_every_check_says_not_implemented(executed_released):
     assert sorted(executed_released) == sorted(EXERCISES)
     for name, nb in executed_released.items():
-        assert errors_of(nb) == [], name
+        failed = [f"cell {k} (check): PublicCheckFailed: {cells.function_of(c)}: not implemented yet (it raises "
+                  "NotImplementedError)" for k, c in enumerate(nb.cells) if cells.role(c) == "check"]
+        assert errors_of(nb) == failed, name  # every check fails, nothing else does
         for cell in nb.cells:
             if cells.role(cell) == "check":
                 assert "not implemented yet" in text_of(cell), (name, cells.function_of(cell), text_of(cell))

@@ -99,8 +99,10 @@ def test_the_scaffolded_cells_run_with_the_public_check(course):
     exec(compile(checks.source, "checks", "exec"), ns)  # noqa: S102 - the course's own cells
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        for cell in nb.cells[-2:]:
-            exec(compile(cell.source, cells.role(cell), "exec"), ns)  # noqa: S102
+        answer, check = nb.cells[-2:]
+        exec(compile(answer.source, "answer", "exec"), ns)  # noqa: S102
+        with pytest.raises(AssertionError, match="tool_jacobian does not pass its public check"):
+            exec(compile(check.source, "check", "exec"), ns)  # noqa: S102
     assert "not implemented yet" in out.getvalue()
     assert "tool_jacobian" in out.getvalue()
 

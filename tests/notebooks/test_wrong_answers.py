@@ -61,11 +61,17 @@ def checks_module(exercise_name: str) -> dict:
 
 
 def public_report(task_name: str, func) -> str:
-    """What the check cell prints for ``func``."""
-    check = checks_module(EXERCISE_OF[task_name].name)["check"]
+    """What the check cell prints for ``func``; the cell fails (raises ``PublicCheckFailed``) exactly
+    when the report is not a pass."""
+    ns = checks_module(EXERCISE_OF[task_name].name)
     out = io.StringIO()
+    failed = False
     with contextlib.redirect_stdout(out):
-        check(task_name, func)
+        try:
+            ns["check"](task_name, func)
+        except ns["_checks_"].PublicCheckFailed:
+            failed = True
+    assert failed is not out.getvalue().startswith("✓"), out.getvalue()
     return out.getvalue()
 
 
