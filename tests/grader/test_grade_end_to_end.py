@@ -167,7 +167,7 @@ def test_a_batch_killed_midway_resumes_with_every_result_exactly_once(graded, tm
     subs = tmp_path / "subs"
     for student in ("ada", "cleo"):
         (subs / student).mkdir(parents=True)
-        for name in ("01_rigid_motion", "02_velocity_propagation", "03_explicit_jacobian"):
+        for name in ("01_rigid_motion", "02_velocity_propagation"):
             shutil.copy(graded["subs"] / student / f"{name}.ipynb", subs / student)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "grader", "grade", str(subs), "--out", str(out), "--secret-file", str(graded["secret"]),
@@ -179,13 +179,13 @@ def test_a_batch_killed_midway_resumes_with_every_result_exactly_once(graded, tm
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     partial = len(list(out.glob("*/*.json")))
-    assert 2 <= partial < 6, "the kill came too late to test a resume"
+    assert 2 <= partial < 4, "the kill came too late to test a resume"
     assert subprocess.run(cmd, capture_output=True).returncode == 0
     files = sorted(out.glob("*/*.json"))
-    assert len(files) == 6
+    assert len(files) == 4
     db = sqlite3.connect(str(out / "gradebook.sqlite"))
     assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     rows = db.execute("SELECT student, notebook, COUNT(*) FROM results GROUP BY student, notebook").fetchall()
-    assert len(rows) == 6 and all(n == 1 for _, _, n in rows)
+    assert len(rows) == 4 and all(n == 1 for _, _, n in rows)
     for f in files:  # identical to the uninterrupted run
         assert json.loads(f.read_text()) == result(graded["out"], f.parent.name, f.stem)

@@ -1,23 +1,8 @@
-"""Running notebooks for the tests: execute one, read its outputs and errors."""
+"""Reading executed notebooks in the tests: their printed text and their errors."""
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
-import nbformat
-from nbclient import NotebookClient
-
 from grader.course import cells
-
-
-def execute(path: Path):
-    """Execute a notebook in a fresh kernel, in its own folder; return the executed notebook."""
-    nb = nbformat.read(str(path), as_version=4)
-    os.environ.setdefault("MPLBACKEND", "agg")
-    NotebookClient(nb, timeout=180, kernel_name="python3", allow_errors=True,
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
-    return nb
 
 
 def text_of(cell) -> str:

@@ -101,7 +101,7 @@ def test_the_scaffolded_cells_run_with_the_public_check(course):
     with contextlib.redirect_stdout(out):
         answer, check = nb.cells[-2:]
         exec(compile(answer.source, "answer", "exec"), ns)  # noqa: S102
-        with pytest.raises(AssertionError, match="tool_jacobian does not pass its public check"):
+        with pytest.raises(AssertionError, match="tool_jacobian: not implemented yet"):
             exec(compile(check.source, "check", "exec"), ns)  # noqa: S102
     assert "not implemented yet" in out.getvalue()
     assert "tool_jacobian" in out.getvalue()

@@ -1,0 +1,279 @@
+"""The course inside a real nbgrader course, and the notebooks as nbgrader runs them.
+
+One temporary course, built once for the module: ``jgrade nbgrader source``, nbgrader's own
+``generate_assignment`` (its command line once, for the config file it reads; its Python API for
+the rest), three students' submissions, ``nbgrader autograde`` (whose executed notebooks the
+notebook tests below read: every notebook is run once, by nbgrader), ``nbgrader validate``,
+``jgrade nbgrader grade`` into nbgrader's gradebook, and ``nbgrader generate_feedback``.
+
+The students: ``blank`` hands in every released notebook as it is; ``solved`` fills every answer
+with the reference's code; ``mallory`` (notebook 01 only) transposes ``skew``, makes ``unskew``
+raise an exception whose message is HTML, answers ``point_velocity`` right, and replaces the
+check cell of the unanswered ``point_velocity_in_base`` by ``pass``.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import nbformat
+import nbgrader.api as nbgrader_api  # in the test extra: the real nbgrader, not a stand-in
+import pytest
+
+from exercises.catalog import EXERCISES
+from grader.course import cells, release, solve
+from grader.nbgrader_course import grade, source
+from grader.options import DEFAULT
+
+from nbrun import errors_of, text_of
+
+pytestmark = pytest.mark.kernel
+
+
+GRADED = ["01_rigid_motion"]  # the assignment jgrade grades here (blank, solved and mallory hand it in)
+PAYLOAD = '<img src=x onerror="alert(1)">'
+
+
+def _bin_on_path():
+    """nbgrader runs ``alembic`` (its database migrations) from PATH: this environment's bin first."""
+    here = str(Path(sys.executable).parent)
+    return {**os.environ, "PATH": here + os.pathsep + os.environ.get("PATH", ""), "MPLBACKEND": "agg"}
+
+
+def _api(course: Path):
+    from nbgrader.apps import NbGraderAPI
+    from nbgrader.coursedir import CourseDirectory
+    from traitlets.config.loader import PyFileConfigLoader
+
+    config = PyFileConfigLoader("nbgrader_config.py", path=str(course)).load_config()  # as nbgrader reads it
+    config.CourseDirectory.root = str(course)
+    return NbGraderAPI(CourseDirectory(config=config), config=config)
+
+
+def _ok(result: dict) -> dict:
+    assert result["success"], result.get("error") or result.get("log")
+    return result
+
+
+def _mallory(nb):
+    for cell in nb.cells:
+        name = cells.function_of(cell)
+        if cells.role(cell) == "answer" and name == "skew":
+            cell.source = ("def skew(w):\n    w1, w2, w3 = w\n"
+                           "    return np.array([[0, w3, -w2], [-w3, 0, w1], [w2, -w1, 0.0]])\n")
+        elif cells.role(cell) == "answer" and name == "unskew":
+            cell.source = f"def unskew(S):\n    raise ValueError({PAYLOAD!r})\n"
+        elif cells.role(cell) == "answer" and name == "point_velocity":
+            cell.source = solve.solution_source("point_velocity", set(solve.GIVEN) | {"skew", "unskew", name})
+        elif cells.role(cell) == "check" and name == "point_velocity_in_base":
+            cell.source = "pass"
+    return nb
+
+
+def _scores(db: str, assignment: str, student: str) -> dict:
+    with nbgrader_api.Gradebook(db) as gb:
+        nb = gb.find_submission_notebook(assignment, assignment, student)
+        return {"grades": {g.name: (g.auto_score, g.max_score) for g in nb.grades},
+                "comments": {c.name: c.comment for c in nb.comments},
+                "score": gb.find_submission(assignment, student).score}
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    root = tmp_path_factory.mktemp("course")
+    env = _bin_on_path()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("PATH", env["PATH"])
+        mp.setenv("MPLBACKEND", "agg")
+        mp.chdir(root)
+        assert source.main(course=root) == 0
+        # the command line, as the README gives it, once: it reads the course's nbgrader_config.py
+        cli = subprocess.run([str(Path(sys.executable).parent / "nbgrader"), "generate_assignment", EXERCISES_FIRST],
+                             cwd=root, env=env, capture_output=True, text=True, timeout=300)
+        assert cli.returncode == 0, cli.stderr[-3000:]
+        api = _api(root)
+        for name in EXERCISES:
+            if name != EXERCISES_FIRST:
+                _ok(api.generate_assignment(name))
+        released = {name: cells.read(root / "release" / name / f"{name}.ipynb") for name in EXERCISES}
+        for name, nb in released.items():
+            for student, make in (("blank", lambda nb: nb), ("solved", lambda nb: solve.solve_notebook(nb, EXERCISES[name]))):
+                cells.write(make(nbformat.from_dict(nb)), root / "submitted" / student / name / f"{name}.ipynb")
+        cells.write(_mallory(nbformat.from_dict(released[EXERCISES_FIRST])),
+                    root / "submitted" / "mallory" / EXERCISES_FIRST / f"{EXERCISES_FIRST}.ipynb")
+        for name in EXERCISES:
+            for student in ("blank", "solved", "mallory"):
+                if (root / "submitted" / student / name).is_dir():
+                    _ok(api.autograde(name, student))
+        db = f"sqlite:///{root}/gradebook.db"
+        by_nbgrader = {(s, a): _scores(db, a, s)["score"] for s, a in
+                       [("blank", n) for n in EXERCISES] + [("solved", n) for n in EXERCISES] +
+                       [("mallory", EXERCISES_FIRST)]}
+        from nbgrader.validator import Validator
+
+        validated = {s: Validator().validate(str(root / "submitted" / s / EXERCISES_FIRST / f"{EXERCISES_FIRST}.ipynb"))
+                     for s in ("blank", "solved")}
+        status = grade.main(course=root, assignments=GRADED, secret_file=root / "secret",
+                            options=DEFAULT.with_(workers=1))
+        jgraded = {(s, a): _scores(db, a, s) for s, a in
+                   [("blank", a) for a in GRADED] + [("solved", a) for a in GRADED] + [("mallory", EXERCISES_FIRST)]}
+        _ok(api.generate_feedback(EXERCISES_FIRST, "mallory"))
+    autograded = {(s, a): cells.read(p) for s in ("blank", "solved", "mallory")
+                  for a in EXERCISES if (p := root / "autograded" / s / a / f"{a}.ipynb").exists()}
+    return SimpleNamespace(root=root, db=db, released=released, by_nbgrader=by_nbgrader, validated=validated,
+                           status=status, jgraded=jgraded, autograded=autograded, api=api)
+
+
+EXERCISES_FIRST = next(iter(EXERCISES))
+
+
+# --- nbgrader's own commands --------------------------------------------------------------------
+
+
+def test_generate_assignment_from_the_source_gives_the_notebook_jgrade_releases(course, tmp_path):
+    release.main(out=tmp_path)
+    for name, nb in course.released.items():
+        ours = cells.read(tmp_path / f"{name}.ipynb")
+        assert [c.source for c in nb.cells] == [c.source for c in ours.cells], name
+        assert [c.metadata.get("jacobian") for c in nb.cells] == [c.metadata.get("jacobian") for c in ours.cells]
+        for a, b in zip(nb.cells, ours.cells):  # nbgrader adds its checksums and locks; the rest is ours
+            mine = b.metadata.get("nbgrader", {})
+            assert {k: v for k, v in a.metadata.get("nbgrader", {}).items() if k in mine} == mine, name
+        assert cells.exercise_name(nb) == name
+
+
+def test_the_source_holds_the_reference_answer_between_solution_markers(course):
+    nb = cells.read(course.root / "source" / "03_explicit_jacobian" / "03_explicit_jacobian.ipynb")
+    answer = next(c for c in nb.cells if cells.role(c) == "answer" and cells.function_of(c) == "basic_jacobian")
+    assert answer.source.startswith("# YOUR ANSWER: basic_jacobian\ndef basic_jacobian(dh, joint_types, q):")
+    assert "    ### BEGIN SOLUTION\n" in answer.source and answer.source.rstrip().endswith("### END SOLUTION")
+    assert "raise NotImplementedError" not in answer.source
+
+
+def test_autograde_gives_a_blank_notebook_nothing_and_a_solved_one_full_marks(course):
+    for name, exercise in EXERCISES.items():
+        assert course.by_nbgrader[("blank", name)] == 0, name
+        assert course.by_nbgrader[("solved", name)] == exercise.max_score, name
+
+
+def test_validate_fails_every_unanswered_check_and_passes_a_solved_notebook(course):
+    blank, solved = course.validated["blank"], course.validated["solved"]
+    names = [t.name for t in EXERCISES[EXERCISES_FIRST].tasks]
+    assert [f["source"] for f in blank["failed"]] == [f'check("{n}", {n})' for n in names]
+    assert all("PublicCheckFailed" in f["raw_error"] and "not implemented yet" in f["raw_error"] for f in blank["failed"])
+    assert solved == {}
+
+
+def test_autograde_restores_a_check_cell_a_student_replaced_and_fails_it(course):
+    nb = course.autograded[("mallory", EXERCISES_FIRST)]
+    check = next(c for c in nb.cells if cells.role(c) == "check" and cells.function_of(c) == "point_velocity_in_base")
+    assert check.source == 'check("point_velocity_in_base", point_velocity_in_base)'
+    assert "not implemented yet" in text_of(check)
+    assert course.by_nbgrader[("mallory", EXERCISES_FIRST)] == 1  # point_velocity only
+
+
+# --- jgrade's hidden cases in nbgrader's gradebook -------------------------------------------
+
+
+def test_jgrade_writes_hidden_case_scores_for_every_student_into_nbgraders_gradebook(course):
+    assert course.status == 0
+    for assignment in GRADED:
+        exercise = EXERCISES[assignment]
+        blank, solved = course.jgraded[("blank", assignment)], course.jgraded[("solved", assignment)]
+        assert blank["score"] == 0 and solved["score"] == exercise.max_score
+        for task in exercise.tasks:
+            assert solved["grades"][task.name] == (task.points, task.points)
+            assert blank["grades"][task.name] == (0, task.points)
+            assert solved["comments"][f"answer_{task.name}"].startswith("jgrade, hidden cases drawn for you: ")
+            assert "raised an exception" in blank["comments"][f"answer_{task.name}"]
+
+
+def test_a_known_mistake_costs_hidden_points_and_is_named_in_the_comment(course):
+    mallory = course.jgraded[("mallory", EXERCISES_FIRST)]
+    assert mallory["grades"]["skew"][0] < 1 and mallory["grades"]["point_velocity"] == (1, 1)
+    assert mallory["grades"]["point_velocity_in_base"] == (0, 1) and mallory["grades"]["unskew"] == (0, 1)
+    assert "skew transposed" in mallory["comments"]["answer_skew"]
+    assert f"`ValueError: {PAYLOAD}`" in mallory["comments"]["answer_unskew"]  # in a code span: shown as text
+
+
+def test_the_students_html_in_a_comment_is_text_in_nbgraders_feedback_page(course):
+    page = (course.root / "feedback" / "mallory" / EXERCISES_FIRST / f"{EXERCISES_FIRST}.html").read_text()
+    assert "jgrade, hidden cases drawn for you" in page
+    assert "<img src=x" not in page and "&lt;img src=x" in page
+
+
+def test_a_second_run_reuses_every_result_and_writes_the_same_scores(course):
+    said = io.StringIO()
+    assert grade.main(course=course.root, assignments=GRADED, secret_file=course.root / "secret",
+                      options=DEFAULT.with_(workers=1), stream=said) == 0
+    assert "graded 0 submission(s), reused 3 unchanged" in said.getvalue()
+    for (student, assignment), before in course.jgraded.items():
+        assert _scores(course.db, assignment, student) == before
+
+
+def test_a_course_without_submissions_is_a_usage_error(tmp_path, capsys):
+    assert grade.main(course=tmp_path, secret_file=tmp_path / "secret") == 2
+    assert "submitted: no such folder; collect the submissions first" in capsys.readouterr().err
+
+
+# --- the notebooks as nbgrader ran them -----------------------------------------------------
+
+
+def test_released_notebooks_run_to_the_end_and_every_check_says_not_implemented(course):
+    for name in EXERCISES:
+        nb = course.autograded[("blank", name)]
+        failed = [f"cell {k} (check): PublicCheckFailed: {cells.function_of(c)}: not implemented yet (it raises "
+                  "NotImplementedError)" for k, c in enumerate(nb.cells) if cells.role(c) == "check"]
+        assert errors_of(nb) == failed, name  # every check fails; nothing else does
+        for cell in nb.cells:
+            if cells.role(cell) == "check":
+                assert "not implemented yet" in text_of(cell), (name, cells.function_of(cell), text_of(cell))
+            if cells.role(cell) == "figure":
+                assert any(o.get("output_type") == "display_data" for o in cell.outputs), (name, "figure not drawn")
+
+
+def test_solved_notebooks_pass_every_public_check(course):
+    for name in EXERCISES:
+        nb = course.autograded[("solved", name)]
+        assert errors_of(nb) == [], name
+        for cell in nb.cells:
+            if cells.role(cell) == "check":
+                assert text_of(cell).startswith("✓"), (name, cells.function_of(cell), text_of(cell))
+
+
+def test_a_known_mistake_is_named_by_the_public_check(course):
+    nb = course.autograded[("mallory", EXERCISES_FIRST)]
+    out = next(text_of(c) for c in nb.cells if cells.role(c) == "check" and cells.function_of(c) == "skew")
+    assert out.startswith("✗ skew: case 1")
+    assert "skew transposed" in out
+    assert "expected:" in out and "got:" in out
+
+
+def test_released_notebooks_render_to_html_with_their_figures(course):
+    from nbconvert import HTMLExporter
+
+    exporter = HTMLExporter()
+    for name in EXERCISES:
+        nb = nbformat.from_dict(course.autograded[("blank", name)])
+        # without the given and checks cells: highlighting their code is most of the cost, and no figure is there
+        nb.cells = [c for c in nb.cells if cells.role(c) not in ("given", "checks")]
+        html, _ = exporter.from_notebook_node(nb)
+        figures = sum(1 for c in nb.cells if cells.role(c) == "figure")
+        assert figures >= 2, name
+        assert html.count("data:image/png;base64") >= figures, name
+
+
+def test_a_solved_notebook_never_asks_for_an_answer_it_has(course):
+    prompt = re.compile(r"(?i)\b(write|paste)\b[^\n]*\b(below|above|first|then run)\b|not ready yet|not implemented yet")
+    for name in EXERCISES:
+        nb = course.autograded[("solved", name)]
+        for k, cell in enumerate(nb.cells):
+            if cell.cell_type == "code":
+                out = text_of(cell)
+                assert not prompt.search(out), f"{name}: cell {k} ({cells.role(cell)}) printed {out[:300]!r}"
