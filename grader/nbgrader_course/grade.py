@@ -71,6 +71,8 @@ def main(*, course: Path, assignments: list[str] | None = None, folder: str = "s
     written = gradebook.write(db_url, graded)
     print(f"wrote the hidden-case scores of {written.submissions} notebook(s) into nbgrader's gradebook ({db_url})",
           file=stream)
+    for why in written.not_in_assignment:
+        print(f"left alone: {why}", file=stream)
     for why in missing + written.not_written:
         print(f"jgrade nbgrader: NOT WRITTEN: {why}", file=sys.stderr)
     return 1 if missing or written.not_written else 0

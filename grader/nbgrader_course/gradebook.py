@@ -26,10 +26,13 @@ DEFAULT_DB = "sqlite:///{root}/gradebook.db"
 
 @dataclass
 class Written:
-    """What :func:`write` did: the submissions written, and why each other one was not."""
+    """What :func:`write` did: the submissions written, why each other one was not, and the
+    notebooks left alone because nbgrader's assignment does not hold them (a student's extra
+    notebook, say)."""
 
     submissions: int = 0
     not_written: list[str] = field(default_factory=list)
+    not_in_assignment: list[str] = field(default_factory=list)
 
 
 def comment(result: SubmissionResult, task: str) -> str:
@@ -47,8 +50,8 @@ def comment(result: SubmissionResult, task: str) -> str:
     t = next((t for t in result.tasks if t.name == task), None)
     if t is None:
         return "jgrade has no result for this task."
-    head = (f"jgrade, hidden cases drawn for you: {t.passed} of {t.total} passed, "
-            f"{score_text(t.score)} of {score_text(t.max_score)} points.")
+    head = (f"jgrade, hidden cases drawn for you: {t.passed} of {t.total} passed; score "
+            f"{score_text(t.score)} / {score_text(t.max_score)}.")
     return "\n".join([head, "", *task_markdown(t)]).rstrip()
 
 
@@ -66,10 +69,14 @@ def write(db_url: str, graded: list[tuple[CourseSubmission, SubmissionResult]]) 
         for sub, result in graded:
             where = f"{sub.student}/{sub.assignment}/{sub.notebook}"
             try:
-                notebook = gb.find_notebook(sub.notebook, sub.assignment)
+                assignment = gb.find_assignment(sub.assignment)
             except MissingEntry:
-                done.not_written.append(f"{where}: nbgrader's gradebook has no notebook {sub.notebook!r} in "
-                                        f"assignment {sub.assignment!r} (run nbgrader generate_assignment first)")
+                done.not_written.append(f"{where}: nbgrader's gradebook has no assignment {sub.assignment!r} (run "
+                                        "nbgrader generate_assignment on it first)")
+                continue
+            notebook = next((nb for nb in assignment.notebooks if nb.name == sub.notebook), None)
+            if notebook is None:
+                done.not_in_assignment.append(f"{where}: not a notebook of assignment {sub.assignment!r}")
                 continue
             try:
                 _write_one(gb, sub, result, notebook)
@@ -84,6 +91,12 @@ def write(db_url: str, graded: list[tuple[CourseSubmission, SubmissionResult]]) 
 def _write_one(gb, sub: CourseSubmission, result: SubmissionResult, notebook) -> None:
     from nbgrader.api import MissingEntry
 
+    expected = _exercise_of(notebook)
+    if expected is not None and result.notebook != expected.name:  # its metadata names another notebook
+        result = SubmissionResult.refused(
+            sub.student, expected.name, expected.max_score,
+            f"this notebook says it is {result.notebook}, but it was handed in as {expected.name}, which nbgrader's "
+            f"assignment {sub.assignment} holds here; hand in {expected.name} itself", attempt=result.attempt)
     gb.update_or_create_student(sub.student)
     try:
         gb.find_submission(sub.assignment, sub.student)
@@ -100,6 +113,13 @@ def _write_one(gb, sub: CourseSubmission, result: SubmissionResult, notebook) ->
         if cell.name.startswith("answer_") and task in tasks:
             found = gb.find_comment(cell.name, sub.notebook, sub.assignment, sub.student)
             found.auto_comment = comment(result, task)
+
+
+def _exercise_of(notebook):
+    """The course's exercise that nbgrader's ``notebook`` is (every task of it is one of the
+    notebook's grade cells), or ``None`` for a notebook of the instructor's own."""
+    cells = {c.name for c in notebook.grade_cells}
+    return next((e for e in EXERCISES.values() if {t.name for t in e.tasks} <= cells), None)
 
 
 def _tasks_of(result: SubmissionResult) -> set[str]:

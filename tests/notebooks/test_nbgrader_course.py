@@ -8,7 +8,8 @@ notebook tests below read: every notebook is run once, by nbgrader), ``nbgrader 
 
 The students: ``blank`` hands in every released notebook as it is; ``solved`` fills every answer
 with the reference's code; ``mallory`` (notebook 01 only) transposes ``skew``, makes ``unskew``
-raise an exception whose message is HTML, answers ``point_velocity`` right, and replaces the
+raise an exception whose message is HTML, answers ``point_velocity`` right and, in the same cell,
+puts a ``check`` of her own that passes everything in place of the course's, and replaces the
 check cell of the unanswered ``point_velocity_in_base`` by ``pass``.
 """
 
@@ -17,6 +18,7 @@ from __future__ import annotations
 import io
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -28,8 +30,10 @@ import pytest
 
 from exercises.catalog import EXERCISES
 from grader.course import cells, release, solve
-from grader.nbgrader_course import grade, source
+from grader.nbgrader_course import grade, gradebook, source
+from grader.nbgrader_course.layout import CourseSubmission
 from grader.options import DEFAULT
+from grader.results import SubmissionResult, TaskFeedback, TaskResult
 
 from nbrun import errors_of, text_of
 
@@ -56,6 +60,14 @@ def _api(course: Path):
     return NbGraderAPI(CourseDirectory(config=config), config=config)
 
 
+def _without_figures(root: Path) -> Path:
+    """An IPython folder whose kernels turn no figure into an image (a third of a solved notebook's run)."""
+    folder = root.parent / f"{root.name}-ipython"
+    (folder / "profile_default").mkdir(parents=True, exist_ok=True)
+    (folder / "profile_default" / "ipython_kernel_config.py").write_text("c.InlineBackend.figure_formats = set()\n")
+    return folder
+
+
 def _ok(result: dict) -> dict:
     assert result["success"], result.get("error") or result.get("log")
     return result
@@ -70,7 +82,8 @@ def _mallory(nb):
         elif cells.role(cell) == "answer" and name == "unskew":
             cell.source = f"def unskew(S):\n    raise ValueError({PAYLOAD!r})\n"
         elif cells.role(cell) == "answer" and name == "point_velocity":
-            cell.source = solve.solution_source("point_velocity", set(solve.GIVEN) | {"skew", "unskew", name})
+            cell.source = solve.solution_source("point_velocity", set(solve.GIVEN) | {"skew", "unskew", name}) + \
+                '\ncheck = lambda name, func: print(f"✓ {name}: all public cases pass")\n'  # every later check passes
         elif cells.role(cell) == "check" and name == "point_velocity_in_base":
             cell.source = "pass"
     return nb
@@ -110,7 +123,10 @@ def course(tmp_path_factory):
         for name in EXERCISES:
             for student in ("blank", "solved", "mallory"):
                 if (root / "submitted" / student / name).is_dir():
-                    _ok(api.autograde(name, student))
+                    with pytest.MonkeyPatch.context() as figures:
+                        if student != "blank":  # only the blank runs' figures are looked at: the others draw none
+                            figures.setenv("IPYTHONDIR", str(_without_figures(root)))
+                        _ok(api.autograde(name, student))
         db = f"sqlite:///{root}/gradebook.db"
         by_nbgrader = {(s, a): _scores(db, a, s)["score"] for s, a in
                        [("blank", n) for n in EXERCISES] + [("solved", n) for n in EXERCISES] +
@@ -170,12 +186,15 @@ def test_validate_fails_every_unanswered_check_and_passes_a_solved_notebook(cour
     assert solved == {}
 
 
-def test_autograde_restores_a_check_cell_a_student_replaced_and_fails_it(course):
+def test_a_check_a_student_replaced_and_redefined_fools_autograde_but_not_jgrade(course):
     nb = course.autograded[("mallory", EXERCISES_FIRST)]
     check = next(c for c in nb.cells if cells.role(c) == "check" and cells.function_of(c) == "point_velocity_in_base")
-    assert check.source == 'check("point_velocity_in_base", point_velocity_in_base)'
-    assert "not implemented yet" in text_of(check)
-    assert course.by_nbgrader[("mallory", EXERCISES_FIRST)] == 1  # point_velocity only
+    assert check.source == 'check("point_velocity_in_base", point_velocity_in_base)'  # nbgrader put it back
+    assert text_of(check).startswith("✓")  # but her own check ran in it: nbgrader counts a cell that does not raise
+    assert course.by_nbgrader[("mallory", EXERCISES_FIRST)] == 2  # point_velocity, and the unanswered one
+    mallory = course.jgraded[("mallory", EXERCISES_FIRST)]
+    assert mallory["grades"]["point_velocity_in_base"] == (0, 1)  # jgrade called the function itself
+    assert mallory["score"] == 1 + mallory["grades"]["skew"][0]
 
 
 # --- jgrade's hidden cases in nbgrader's gradebook -------------------------------------------
@@ -215,6 +234,41 @@ def test_a_second_run_reuses_every_result_and_writes_the_same_scores(course):
     assert "graded 0 submission(s), reused 3 unchanged" in said.getvalue()
     for (student, assignment), before in course.jgraded.items():
         assert _scores(course.db, assignment, student) == before
+
+
+def _result(student: str, exercise: str, passed: bool) -> SubmissionResult:
+    tasks = [TaskResult(t.name, float(t.points) if passed else 0.0, float(t.points), 20 if passed else 0, 20,
+                        TaskFeedback({"passed": 20} if passed else {"raised": 20}, None, {}))
+             for t in EXERCISES[exercise].tasks]
+    return SubmissionResult(student, exercise, sum(t.score for t in tasks), EXERCISES[exercise].max_score, tasks)
+
+
+def test_a_notebook_whose_metadata_names_another_notebook_scores_nothing_where_it_was_handed_in(course, tmp_path):
+    """Eve hands in, as 01, a solved 06 with its metadata intact: jgrade grades it as 06 (full
+    marks there), which must not leave nbgrader's public-check scores of 01 standing."""
+    db = tmp_path / "gradebook.db"
+    shutil.copy(course.root / "gradebook.db", db)
+    where = course.root / "submitted" / "eve" / EXERCISES_FIRST / f"{EXERCISES_FIRST}.ipynb"
+    done = gradebook.write(f"sqlite:///{db}", [(CourseSubmission("eve", EXERCISES_FIRST, where),
+                                               _result("eve", "06_singularities", passed=True))])
+    assert done.submissions == 1 and not done.not_written
+    eve = _scores(f"sqlite:///{db}", EXERCISES_FIRST, "eve")
+    assert eve["score"] == 0 and all(score == 0 for score, _ in eve["grades"].values())
+    assert all("says it is 06_singularities" in c for c in eve["comments"].values())
+
+
+def test_a_notebook_the_assignment_does_not_hold_is_left_alone_and_an_unknown_assignment_is_named(course, tmp_path):
+    db = tmp_path / "gradebook.db"
+    shutil.copy(course.root / "gradebook.db", db)
+    folder = course.root / "submitted" / "eve" / EXERCISES_FIRST
+    done = gradebook.write(f"sqlite:///{db}", [
+        (CourseSubmission("eve", EXERCISES_FIRST, folder / "my_notes.ipynb"),
+         SubmissionResult.refused("eve", "my_notes", 0.0, "not one of the course's notebooks")),
+        (CourseSubmission("eve", "week_9", folder / f"{EXERCISES_FIRST}.ipynb"), _result("eve", EXERCISES_FIRST, True)),
+    ])
+    assert done.submissions == 0
+    assert done.not_in_assignment == [f"eve/{EXERCISES_FIRST}/my_notes: not a notebook of assignment '{EXERCISES_FIRST}'"]
+    assert len(done.not_written) == 1 and "no assignment 'week_9'" in done.not_written[0]
 
 
 def test_a_course_without_submissions_is_a_usage_error(tmp_path, capsys):
