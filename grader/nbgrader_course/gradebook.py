@@ -10,6 +10,7 @@ checks; run jgrade after it.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 from exercises.catalog import EXERCISES
@@ -65,7 +66,9 @@ def write(db_url: str, graded: list[tuple[CourseSubmission, SubmissionResult]]) 
     from nbgrader.api import Gradebook, MissingEntry
 
     done = Written()
-    with Gradebook(db_url) as gb:
+    with warnings.catch_warnings(), Gradebook(db_url) as gb:
+        # nbgrader's add_submission warns about its own SQLAlchemy session (as in nbgrader autograde)
+        warnings.filterwarnings("ignore", message="Object of type .* not in session", module="nbgrader")
         for sub, result in graded:
             where = f"{sub.student}/{sub.assignment}/{sub.notebook}"
             try:

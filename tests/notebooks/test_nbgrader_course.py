@@ -41,7 +41,7 @@ pytestmark = pytest.mark.kernel
 
 
 GRADED = ["01_rigid_motion"]  # the assignment jgrade grades here (blank, solved and mallory hand it in)
-PAYLOAD = '<img src=x onerror="alert(1)">'
+PAYLOAD = '`` <img src=x onerror="alert(1)"> ``'  # HTML, and backticks that try to close a code span
 
 
 def _bin_on_path():
@@ -218,7 +218,7 @@ def test_a_known_mistake_costs_hidden_points_and_is_named_in_the_comment(course)
     assert mallory["grades"]["skew"][0] < 1 and mallory["grades"]["point_velocity"] == (1, 1)
     assert mallory["grades"]["point_velocity_in_base"] == (0, 1) and mallory["grades"]["unskew"] == (0, 1)
     assert "skew transposed" in mallory["comments"]["answer_skew"]
-    assert f"`ValueError: {PAYLOAD}`" in mallory["comments"]["answer_unskew"]  # in a code span: shown as text
+    assert f"``` ValueError: {PAYLOAD} ```" in mallory["comments"]["answer_unskew"]  # a span it cannot close
 
 
 def test_the_students_html_in_a_comment_is_text_in_nbgraders_feedback_page(course):
