@@ -10,10 +10,6 @@ from pathlib import Path
 
 from grader.submissions import Submission, UsageError
 
-#: nbgrader's default folders (its ``CourseDirectory.submitted_directory`` and ``autograded_directory``).
-FOLDERS = ("submitted", "autograded")
-
-
 @dataclass(frozen=True)
 class CourseSubmission:
     """One notebook a student handed in for one of nbgrader's assignments."""

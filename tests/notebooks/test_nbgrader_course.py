@@ -30,7 +30,7 @@ import pytest
 
 from exercises.catalog import EXERCISES
 from grader.course import cells, release, solve
-from grader.nbgrader_course import grade, gradebook, source
+from grader.nbgrader_course import grade, gradebook, layout, source
 from grader.nbgrader_course.layout import CourseSubmission
 from grader.options import DEFAULT
 from grader.results import SubmissionResult, TaskFeedback, TaskResult
@@ -269,6 +269,29 @@ def test_a_notebook_the_assignment_does_not_hold_is_left_alone_and_an_unknown_as
     assert done.submissions == 0
     assert done.not_in_assignment == [f"eve/{EXERCISES_FIRST}/my_notes: not a notebook of assignment '{EXERCISES_FIRST}'"]
     assert len(done.not_written) == 1 and "no assignment 'week_9'" in done.not_written[0]
+
+
+def test_the_layout_follows_no_link_and_a_notebook_handed_in_twice_is_a_usage_error(tmp_path, capsys):
+    """nbgrader's submitted/<student>/<assignment>/ folders, read as hostile input."""
+    released = tmp_path / "released"
+    release.main(out=released)
+    one = released / f"{EXERCISES_FIRST}.ipynb"
+    sub = tmp_path / "course" / "submitted"
+    for student, assignment in (("ann", EXERCISES_FIRST), ("ann", "week_2"), ("bob", EXERCISES_FIRST)):
+        (sub / student / assignment).mkdir(parents=True)
+    shutil.copy(one, sub / "ann" / EXERCISES_FIRST / one.name)
+    (sub / "bob" / EXERCISES_FIRST / one.name).symlink_to("/etc/passwd")  # found, then refused when read
+    (sub / "eve").symlink_to(sub / "ann")  # another student's folder: not followed
+    (sub / "ann" / ".ipynb_checkpoints").mkdir()
+    found, students = layout.find(tmp_path / "course", "submitted", [EXERCISES_FIRST])
+    assert [(s.student, s.assignment, s.path.name) for s in found] == [
+        ("ann", EXERCISES_FIRST, one.name), ("bob", EXERCISES_FIRST, one.name)]
+    assert students == ["ann", "bob"]
+    assert grade.main(course=tmp_path / "course", assignments=["nothing_here"], secret_file=tmp_path / "secret") == 2
+    assert "no notebooks in" in capsys.readouterr().err
+    shutil.copy(one, sub / "ann" / "week_2" / one.name)  # the same notebook for two assignments
+    assert grade.main(course=tmp_path / "course", secret_file=tmp_path / "secret") == 2
+    assert f"ann handed in {EXERCISES_FIRST} for both {EXERCISES_FIRST} and week_2" in capsys.readouterr().err
 
 
 def test_a_course_without_submissions_is_a_usage_error(tmp_path, capsys):
