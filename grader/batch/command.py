@@ -43,13 +43,7 @@ def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, stude
     secret = open_secret(secret_file, command="grade", stream=stream)
     if secret is None:
         return 2
-    isolation = sandbox.probe(options)
-    print(isolation.describe(), file=stream)
-    cold = warm.available(options)
-    print("kernels: forked from a warm parent per worker" if cold is None else f"kernels: started cold ({cold})",
-          file=stream)
-    for warning in isolation.missing:
-        print(f"jgrade grade: WARNING: {warning}", file=sys.stderr)
+    describe_kernels(options, command="grade", stream=stream)
     try:
         summary = batch.run(paths=paths, out=out, secret=secret, options=options, student=student)
     except UsageError as exc:
@@ -60,6 +54,17 @@ def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, stude
         print("jgrade grade: no submission could be run by a kernel; is the Jupyter kernel installed?", file=sys.stderr)
         return 1
     return 0
+
+
+def describe_kernels(options: Options, *, command: str, stream=sys.stdout) -> None:
+    """Say how the kernels will be isolated and started, and warn on stderr of what is missing."""
+    isolation = sandbox.probe(options)
+    print(isolation.describe(), file=stream)
+    cold = warm.available(options)
+    print("kernels: forked from a warm parent per worker" if cold is None else f"kernels: started cold ({cold})",
+          file=stream)
+    for warning in isolation.missing:
+        print(f"jgrade {command}: WARNING: {warning}", file=sys.stderr)
 
 
 def format_summary(s: Summary, out: Path) -> str:

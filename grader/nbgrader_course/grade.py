@@ -48,6 +48,7 @@ def main(*, course: Path, assignments: list[str] | None = None, folder: str = "s
     secret = grade_command.open_secret(secret_file, command="nbgrader grade", stream=stream)
     if secret is None:
         return 2
+    grade_command.describe_kernels(options, command="nbgrader grade", stream=stream)
     try:
         summary = batch.run(paths=[], out=out, secret=secret, options=options,
                             found=([s.submission for s in found], students))
