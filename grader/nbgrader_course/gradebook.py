@@ -1,11 +1,11 @@
 """jgrade's results written into an nbgrader course's gradebook, through nbgrader's own API.
 
 Per graded notebook: each check cell's grade (``grade_id`` = the task's name) gets the hidden
-cases' score as its ``auto_score``, and each answer cell's comment (``answer_<task>``) gets what
-jgrade says about the task as its ``auto_comment``. nbgrader's own rules then apply: a manual
-score or comment the instructor gives in formgrader takes precedence, and ``nbgrader
-generate_feedback`` shows both. ``nbgrader autograde`` sets ``auto_score`` from the public
-checks; run jgrade after it.
+cases' score as its ``auto_score`` (the fraction of them passed, of the cell's points in
+nbgrader), and each answer cell's comment (``answer_<task>``) gets what jgrade says about the
+task as its ``auto_comment``. nbgrader's own rules then apply: a manual score or comment the
+instructor gives in formgrader takes precedence, and ``nbgrader generate_feedback`` shows both.
+``nbgrader autograde`` sets ``auto_score`` from the public checks; run jgrade after it.
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ from exercises.catalog import EXERCISES
 
 from grader.nbgrader_course.layout import CourseSubmission
 from grader.outputs.feedback import task_markdown
-from grader.outputs.numbers import score_text
 from grader.results import SubmissionResult
 from grader.untrusted import code_span
 
@@ -51,8 +50,7 @@ def comment(result: SubmissionResult, task: str) -> str:
     t = next((t for t in result.tasks if t.name == task), None)
     if t is None:
         return "jgrade has no result for this task."
-    head = (f"jgrade, hidden cases drawn for you: {t.passed} of {t.total} passed; score "
-            f"{score_text(t.score)} / {score_text(t.max_score)}.")
+    head = f"jgrade, hidden cases drawn for you: {t.passed} of {t.total} passed."
     return "\n".join([head, "", *task_markdown(t)]).rstrip()
 
 
@@ -106,11 +104,13 @@ def _write_one(gb, sub: CourseSubmission, result: SubmissionResult, notebook) ->
     except MissingEntry:
         gb.add_submission(sub.assignment, sub.student)
     tasks = _tasks_of(result)
-    scores = {t.name: t.score for t in result.tasks} if result.graded else {}
+    # the fraction of the hidden cases passed, of the points the cell has in nbgrader (which the
+    # instructor may have changed in the source notebook)
+    passed = {t.name: t.score / t.max_score for t in result.tasks if t.max_score} if result.graded else {}
     for cell in notebook.grade_cells:  # an instructor's own test cells are left to nbgrader
         if cell.name in tasks:
             grade = gb.find_grade(cell.name, sub.notebook, sub.assignment, sub.student)
-            grade.auto_score = min(float(scores.get(cell.name, 0.0)), float(cell.max_score))
+            grade.auto_score = round(float(cell.max_score) * min(1.0, passed.get(cell.name, 0.0)), 6)
     for cell in notebook.solution_cells:
         task = cell.name.removeprefix("answer_")
         if cell.name.startswith("answer_") and task in tasks:

@@ -257,6 +257,23 @@ def test_a_notebook_whose_metadata_names_another_notebook_scores_nothing_where_i
     assert all("says it is 06_singularities" in c for c in eve["comments"].values())
 
 
+def test_the_hidden_fraction_is_taken_of_the_points_the_cell_has_in_nbgrader(course, tmp_path):
+    """An instructor who makes skew worth 4 points in the source notebook: half the hidden cases is 2."""
+    db = tmp_path / "gradebook.db"
+    shutil.copy(course.root / "gradebook.db", db)
+    with nbgrader_api.Gradebook(f"sqlite:///{db}") as gb:
+        gb.find_grade_cell("skew", EXERCISES_FIRST, EXERCISES_FIRST).max_score = 4
+        gb.db.commit()
+    result = _result("eve", EXERCISES_FIRST, passed=True)
+    half = TaskResult("skew", 0.5, 1.0, 10, 20, TaskFeedback({"passed": 10, "wrong": 10}, None, {}))
+    result = result.with_(tasks=[half, *result.tasks[1:]])
+    where = course.root / "submitted" / "eve" / EXERCISES_FIRST / f"{EXERCISES_FIRST}.ipynb"
+    assert gradebook.write(f"sqlite:///{db}", [(CourseSubmission("eve", EXERCISES_FIRST, where), result)]).submissions
+    eve = _scores(f"sqlite:///{db}", EXERCISES_FIRST, "eve")
+    assert eve["grades"]["skew"] == (2.0, 4.0) and eve["grades"]["unskew"] == (1.0, 1.0)
+    assert eve["comments"]["answer_skew"].startswith("jgrade, hidden cases drawn for you: 10 of 20 passed.")
+
+
 def test_a_notebook_the_assignment_does_not_hold_is_left_alone_and_an_unknown_assignment_is_named(course, tmp_path):
     db = tmp_path / "gradebook.db"
     shutil.copy(course.root / "gradebook.db", db)
