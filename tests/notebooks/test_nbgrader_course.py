@@ -37,9 +37,9 @@ from grader.results import SubmissionResult, TaskFeedback, TaskResult
 
 from nbrun import errors_of, text_of
 
-pytestmark = pytest.mark.kernel
 
-
+# The tests that use the course fixture start kernels (nbgrader's and jgrade's) and are marked so; the
+# others run in `make test-fast` too.
 GRADED = ["01_rigid_motion"]  # the assignment jgrade grades here (blank, solved and mallory hand it in)
 PAYLOAD = '`` <img src=x onerror="alert(1)"> ``'  # HTML, and backticks that try to close a code span
 
@@ -152,6 +152,7 @@ EXERCISES_FIRST = next(iter(EXERCISES))
 # --- nbgrader's own commands --------------------------------------------------------------------
 
 
+@pytest.mark.kernel
 def test_generate_assignment_from_the_source_gives_the_notebook_jgrade_releases(course, tmp_path):
     release.main(out=tmp_path)
     for name, nb in course.released.items():
@@ -164,6 +165,7 @@ def test_generate_assignment_from_the_source_gives_the_notebook_jgrade_releases(
         assert cells.exercise_name(nb) == name
 
 
+@pytest.mark.kernel
 def test_the_source_holds_the_reference_answer_between_solution_markers(course):
     nb = cells.read(course.root / "source" / "03_explicit_jacobian" / "03_explicit_jacobian.ipynb")
     answer = next(c for c in nb.cells if cells.role(c) == "answer" and cells.function_of(c) == "basic_jacobian")
@@ -172,12 +174,14 @@ def test_the_source_holds_the_reference_answer_between_solution_markers(course):
     assert "raise NotImplementedError" not in answer.source
 
 
+@pytest.mark.kernel
 def test_autograde_gives_a_blank_notebook_nothing_and_a_solved_one_full_marks(course):
     for name, exercise in EXERCISES.items():
         assert course.by_nbgrader[("blank", name)] == 0, name
         assert course.by_nbgrader[("solved", name)] == exercise.max_score, name
 
 
+@pytest.mark.kernel
 def test_validate_fails_every_unanswered_check_and_passes_a_solved_notebook(course):
     blank, solved = course.validated["blank"], course.validated["solved"]
     names = [t.name for t in EXERCISES[EXERCISES_FIRST].tasks]
@@ -186,6 +190,7 @@ def test_validate_fails_every_unanswered_check_and_passes_a_solved_notebook(cour
     assert solved == {}
 
 
+@pytest.mark.kernel
 def test_a_check_a_student_replaced_and_redefined_fools_autograde_but_not_jgrade(course):
     nb = course.autograded[("mallory", EXERCISES_FIRST)]
     check = next(c for c in nb.cells if cells.role(c) == "check" and cells.function_of(c) == "point_velocity_in_base")
@@ -200,6 +205,7 @@ def test_a_check_a_student_replaced_and_redefined_fools_autograde_but_not_jgrade
 # --- jgrade's hidden cases in nbgrader's gradebook -------------------------------------------
 
 
+@pytest.mark.kernel
 def test_jgrade_writes_hidden_case_scores_for_every_student_into_nbgraders_gradebook(course):
     assert course.status == 0
     for assignment in GRADED:
@@ -213,6 +219,7 @@ def test_jgrade_writes_hidden_case_scores_for_every_student_into_nbgraders_grade
             assert "raised an exception" in blank["comments"][f"answer_{task.name}"]
 
 
+@pytest.mark.kernel
 def test_a_known_mistake_costs_hidden_points_and_is_named_in_the_comment(course):
     mallory = course.jgraded[("mallory", EXERCISES_FIRST)]
     assert mallory["grades"]["skew"][0] < 1 and mallory["grades"]["point_velocity"] == (1, 1)
@@ -221,12 +228,14 @@ def test_a_known_mistake_costs_hidden_points_and_is_named_in_the_comment(course)
     assert f"``` ValueError: {PAYLOAD} ```" in mallory["comments"]["answer_unskew"]  # a span it cannot close
 
 
+@pytest.mark.kernel
 def test_the_students_html_in_a_comment_is_text_in_nbgraders_feedback_page(course):
     page = (course.root / "feedback" / "mallory" / EXERCISES_FIRST / f"{EXERCISES_FIRST}.html").read_text()
     assert "jgrade, hidden cases drawn for you" in page
     assert "<img src=x" not in page and "&lt;img src=x" in page
 
 
+@pytest.mark.kernel
 def test_a_second_run_reuses_every_result_and_writes_the_same_scores(course):
     said = io.StringIO()
     assert grade.main(course=course.root, assignments=GRADED, secret_file=course.root / "secret",
@@ -243,6 +252,7 @@ def _result(student: str, exercise: str, passed: bool) -> SubmissionResult:
     return SubmissionResult(student, exercise, sum(t.score for t in tasks), EXERCISES[exercise].max_score, tasks)
 
 
+@pytest.mark.kernel
 def test_a_notebook_whose_metadata_names_another_notebook_scores_nothing_where_it_was_handed_in(course, tmp_path):
     """Eve hands in, as 01, a solved 06 with its metadata intact: jgrade grades it as 06 (full
     marks there), which must not leave nbgrader's public-check scores of 01 standing."""
@@ -257,6 +267,7 @@ def test_a_notebook_whose_metadata_names_another_notebook_scores_nothing_where_i
     assert all("says it is 06_singularities" in c for c in eve["comments"].values())
 
 
+@pytest.mark.kernel
 def test_the_hidden_fraction_is_taken_of_the_points_the_cell_has_in_nbgrader(course, tmp_path):
     """An instructor who makes skew worth 4 points in the source notebook: half the hidden cases is 2."""
     db = tmp_path / "gradebook.db"
@@ -274,6 +285,7 @@ def test_the_hidden_fraction_is_taken_of_the_points_the_cell_has_in_nbgrader(cou
     assert eve["comments"]["answer_skew"].startswith("jgrade, hidden cases drawn for you: 10 of 20 passed.")
 
 
+@pytest.mark.kernel
 def test_a_notebook_the_assignment_does_not_hold_is_left_alone_and_an_unknown_assignment_is_named(course, tmp_path):
     db = tmp_path / "gradebook.db"
     shutil.copy(course.root / "gradebook.db", db)
@@ -319,6 +331,7 @@ def test_a_course_without_submissions_is_a_usage_error(tmp_path, capsys):
 # --- the notebooks as nbgrader ran them -----------------------------------------------------
 
 
+@pytest.mark.kernel
 def test_released_notebooks_run_to_the_end_and_every_check_says_not_implemented(course):
     for name in EXERCISES:
         nb = course.autograded[("blank", name)]
@@ -332,6 +345,7 @@ def test_released_notebooks_run_to_the_end_and_every_check_says_not_implemented(
                 assert any(o.get("output_type") == "display_data" for o in cell.outputs), (name, "figure not drawn")
 
 
+@pytest.mark.kernel
 def test_solved_notebooks_pass_every_public_check(course):
     for name in EXERCISES:
         nb = course.autograded[("solved", name)]
@@ -341,6 +355,7 @@ def test_solved_notebooks_pass_every_public_check(course):
                 assert text_of(cell).startswith("✓"), (name, cells.function_of(cell), text_of(cell))
 
 
+@pytest.mark.kernel
 def test_a_known_mistake_is_named_by_the_public_check(course):
     nb = course.autograded[("mallory", EXERCISES_FIRST)]
     out = next(text_of(c) for c in nb.cells if cells.role(c) == "check" and cells.function_of(c) == "skew")
@@ -349,6 +364,7 @@ def test_a_known_mistake_is_named_by_the_public_check(course):
     assert "expected:" in out and "got:" in out
 
 
+@pytest.mark.kernel
 def test_released_notebooks_render_to_html_with_their_figures(course):
     from nbconvert import HTMLExporter
 
@@ -363,6 +379,7 @@ def test_released_notebooks_render_to_html_with_their_figures(course):
         assert html.count("data:image/png;base64") >= figures, name
 
 
+@pytest.mark.kernel
 def test_a_solved_notebook_never_asks_for_an_answer_it_has(course):
     prompt = re.compile(r"(?i)\b(write|paste)\b[^\n]*\b(below|above|first|then run)\b|not ready yet|not implemented yet")
     for name in EXERCISES:
