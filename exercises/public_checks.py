@@ -75,14 +75,13 @@ def check(name, func):
     The first line starts with ``✓`` when every case passes, else with ``✗ name:``. When the
     answer is wrong on the cases in one recognisable way (a known mistake, a transposed matrix,
     ...), the report names it; it names nothing when unsure."""
-    __tracebackhide__ = True  # IPython shows the cell that called check, not check's own frame
     try:
         report = _report(name, func)
     except Exception as exc:  # noqa: BLE001 - the check's own failure is reported like a failed case
         report = f"✗ {name}: the check itself failed ({type(exc).__name__}: {_one_line(exc, 200)})"
     print(report)
     if not report.startswith("✓"):
-        raise PublicCheckFailed(report.splitlines()[0].lstrip("✗ ")) from None
+        raise PublicCheckFailed(report.splitlines()[0].removeprefix("✗ ")) from None
 
 
 def _report(name, func):
