@@ -1,6 +1,7 @@
 """Hostile and broken submissions: each fixture is named for what it does, and pins the exact statuses.
 
-Every fixture is the solved notebook 01 (four tasks) with one thing done to it. Each test checks
+Every fixture is the solved notebook 01 (four tasks), without its figure and try cells (they cost
+time in every one of the many runs and defend nothing), with one thing done to it. Each test checks
 the tasks it affects, full credit for the others, and that the machine is left clean: no
 process of the kernel's user survives and no work folder is left behind.
 """
@@ -38,7 +39,10 @@ KERNELS = pytest.mark.parametrize("options", [FAST, FAST.with_(warm_kernels=Fals
 def solved(tmp_path_factory):
     out = tmp_path_factory.mktemp("solved")
     solve.main(out=out)
-    return cells.read(out / "01_rigid_motion.ipynb")
+    nb = cells.read(out / "01_rigid_motion.ipynb")
+    assert [cells.role(c) for c in nb.cells[:4]] == ["teach", "setup", "given", "checks"]  # top cells go in at 4
+    nb.cells = [c for c in nb.cells if cells.role(c) not in ("figure", "try")]
+    return nb
 
 
 def build(nb, tmp_path, *, top=(), answers=None, name="01_rigid_motion.ipynb"):
