@@ -44,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="folder to write report.html and figures/ to (default: DIR/report)")
     p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
     p.set_defaults(func=_report)
+    _add_similarity(sub.add_parser("similarity", help="which students' code looks alike, and whose looks like the "
+                                                      "reference's: an HTML page and CSV files"))
     _add_nbgrader(sub.add_parser("nbgrader", help="work inside an nbgrader course: its source notebooks, and "
                                                   "hidden-case scores in its gradebook"))
     _add_gradescope(sub.add_parser("gradescope", help="build a Gradescope autograder zip (it carries the secret: "
@@ -65,6 +67,21 @@ def _add_grade(p: argparse.ArgumentParser) -> None:
     p.add_argument("--student", help="student id for a lone notebook (default: its folder's name)")
     _add_grading_options(p)
     p.set_defaults(func=_grade)
+
+
+def _add_similarity(p: argparse.ArgumentParser) -> None:
+    from grader.options import SimilarityOptions
+
+    default = SimilarityOptions()
+    p.add_argument("paths", nargs="+", type=Path, metavar="PATH", help="a folder of <student>/<notebook>.ipynb")
+    p.add_argument("--out", type=Path, required=True,
+                   help="folder to write similarity.html and similarity/*.csv to (a results folder will do)")
+    p.add_argument("--gradebook", type=Path, help="SQLite gradebook the figures are kept in (default: OUT/gradebook.sqlite)")
+    p.add_argument("--threshold", type=float, default=default.threshold,
+                   help=f"share of code in common from which a pair is shown (default: {default.threshold})")
+    p.add_argument("--workers", type=int, default=default.workers, help="notebooks compared in parallel "
+                                                                          "(default: one per core)")
+    p.set_defaults(func=_similarity)
 
 
 def _add_nbgrader(p: argparse.ArgumentParser) -> None:
@@ -173,6 +190,18 @@ def _nbgrader_grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -
 
     return grade.main(course=args.course, assignments=args.assignments, folder=args.folder, out=args.out,
                       db_url=args.db, secret_file=args.secret_file, options=_grading_options(args, parser))
+
+
+def _similarity(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.options import SimilarityOptions
+    from grader.similarity import command as similarity
+
+    if not 0.0 < args.threshold <= 1.0:
+        parser.error("--threshold must be a share of code, above 0 and at most 1")
+    if args.workers < 0:
+        parser.error("--workers must be 0 (one per core) or more")
+    options = SimilarityOptions().with_(threshold=args.threshold, workers=args.workers)
+    return similarity.main(paths=args.paths, out=args.out, gradebook=args.gradebook, options=options)
 
 
 def _export(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -100,3 +100,45 @@ class Options:
 
 
 DEFAULT = Options()
+
+
+@dataclass(frozen=True)
+class SimilarityOptions:
+    """How ``jgrade similarity`` compares code (see ``grader/similarity/``).
+
+    Attributes
+    ----------
+    k : int
+        The length of the fingerprinted pieces, in characters of code with names, strings,
+        comments and layout taken out (copydetect's noise threshold): a match shorter than
+        this is never seen, one this long or longer always is.
+    threshold : float
+        A pair is shown on the page when one document has at least this share of its code in
+        the other (both shares are in the CSV files).
+    min_chars : int
+        A document with fewer characters than this left to compare (after the released code
+        is taken out) is never shown as similar: a few lines alike mean little.
+    max_line_chars, max_code_chars : int
+        A line longer than ``max_line_chars`` is left out of a document (no one writes one by
+        hand; the public checks' data is one), and a document is cut at ``max_code_chars``.
+    workers : int
+        Notebooks compared in parallel (0: one per core this process may use).
+    shown : int
+        Pairs shown side by side per notebook and per function (the rest are listed).
+    """
+
+    k: int = 20
+    threshold: float = 0.5
+    min_chars: int = 60
+    max_line_chars: int = 1000
+    max_code_chars: int = 100_000
+    workers: int = 0
+    shown: int = 40
+
+    def with_(self, **changes) -> "SimilarityOptions":
+        return replace(self, **changes)
+
+    @property
+    def key(self) -> str:
+        """What the figures depend on, for the gradebook (not the threshold: only what is shown)."""
+        return f"k={self.k};lines<={self.max_line_chars};chars<={self.max_code_chars}"

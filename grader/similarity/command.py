@@ -1,0 +1,217 @@
+"""``jgrade similarity SUBMISSIONS --out DIR``: compare the class's code, pair by pair.
+
+For every course notebook: each student's own code (:mod:`grader.similarity.code`), as a whole
+and function by function, against every other student's and against the reference's (its
+source in ``reference/`` and its ``jgrade solve`` answer cells). Each group (a notebook's
+documents, or one function's) is compared in one worker process, the largest groups first.
+
+What it costs, for S students and a notebook of F graded functions: S × (F + 1) documents
+fingerprinted (a millisecond or so each), and S × (S - 1) / 2 × (F + 1) pairs compared (a tenth of
+a millisecond or less each); pairs already in the gradebook are read back instead. The pairs
+grow with the square of the class: a class of 300 on the six notebooks is about a million pairs,
+a minute or two on two cores; ``jgrade bench --similarity`` measures it.
+
+Writes, into DIR:
+
+* ``similarity.html``: the pairs at or above the threshold, most similar first, per notebook
+  and per function, side by side with the shared code marked;
+* ``similarity/<notebook>.csv``: every pair's figures for that notebook;
+
+and keeps the figures in the gradebook (``DIR/gradebook.sqlite`` unless ``gradebook`` is given).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import datetime as _dt
+import multiprocessing
+import sys
+from collections import defaultdict
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from tqdm import tqdm
+
+from exercises.catalog import EXERCISES
+
+from grader import submissions
+from grader.batch.local import usable_cores
+from grader.options import Options, SimilarityOptions
+from grader.similarity import page
+from grader.similarity.code import WHOLE, Owner, StudentCode, boilerplate, digest, reference_code, student_code
+from grader.similarity.compare import GroupJob, GroupResult, Overlap, compare_group
+from grader.similarity.store import SimilarityStore
+
+
+@dataclass(frozen=True)
+class NotCompared:
+    """A submission left out, and why (it could not be read, or is not a course notebook)."""
+
+    student: str
+    file: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class Pair:
+    """Two documents' overlap: a student's and another student's, or a student's and the reference's."""
+
+    notebook: str
+    function: str  # WHOLE for the notebook's whole code
+    a: Owner
+    b: Owner
+    overlap: Overlap
+    doc_a: str
+    doc_b: str
+    shown: bool
+
+    @property
+    def score(self) -> float:
+        return self.overlap.score
+
+
+@dataclass
+class Findings:
+    """Everything one run found: the inputs, the figures, what was left out."""
+
+    options: SimilarityOptions
+    codes: list[StudentCode]
+    not_compared: list[NotCompared]
+    results: dict[tuple[str, str], GroupResult]
+    texts: dict[str, str]
+    owners: dict[tuple[str, str], dict[str, list[Owner]]]
+    computed: int
+    reused: int
+
+    def pairs(self, notebook: str, function: str, *, shown_only: bool = False) -> list[Pair]:
+        """The pairs of one group with anything in common, most similar first."""
+        result = self.results.get((notebook, function))
+        if result is None:
+            return []
+        owners = self.owners[(notebook, function)]
+        found = []
+        items = list(result.overlaps.items()) + [((d, d), Overlap(1.0, 1.0)) for d in owners if len(owners[d]) > 1
+                                                  and result.sizes.get(d, 0) and (d, d) not in result.overlaps]
+        for (a, b), o in items:
+            shown = (a, b) in result.matches
+            if shown_only and not shown:
+                continue
+            for oa in owners[a]:
+                for ob in owners[b]:
+                    if oa == ob or (not oa.is_reference and not ob.is_reference and oa.name == ob.name):
+                        continue
+                    if a == b and (oa.name, oa.file) > (ob.name, ob.file):
+                        continue
+                    x, y, ov, da, db = (oa, ob, o, a, b) if not oa.is_reference else (ob, oa, o.swapped(), b, a)
+                    found.append(Pair(notebook, function, x, y, ov, da, db, shown))
+        found.sort(key=lambda p: (-p.score, p.b.is_reference, p.a.label, p.b.label))
+        return found
+
+
+def main(*, paths: list[Path], out: Path, gradebook: Path | None = None,
+         options: SimilarityOptions = SimilarityOptions(), stream=sys.stderr) -> int:
+    """Compare the code of the submissions in ``paths``; write the page and the CSV files to ``out``."""
+    try:
+        subs, _ = submissions.discover(list(paths))
+    except submissions.UsageError as exc:
+        print(f"jgrade similarity: {exc}", file=sys.stderr)
+        return 2
+    out = Path(out)
+    store = SimilarityStore(Path(gradebook) if gradebook else out / "gradebook.sqlite")
+    try:
+        findings = find(subs, options, store, stream=stream)
+        made_at = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z").strip()
+        written = page.write(findings, out, made_at=made_at, source=", ".join(str(p) for p in paths))
+        store.set_latest(page.summary(findings, written["page"].relative_to(out).as_posix(), made_at))
+    finally:
+        store.close()
+    shown = sum(len(r.matches) for r in findings.results.values())
+    print(f"compared {len(findings.codes)} notebook(s) of {len({c.owner.name for c in findings.codes})} student(s): "
+          f"{findings.computed} pair(s) compared, {findings.reused} reused from the gradebook; "
+          f"{shown} above {options.threshold:.0%} shown in {written['page']}")
+    return 0
+
+
+def read_code(subs: list[submissions.Submission], options: SimilarityOptions) -> tuple[list[StudentCode], list[NotCompared]]:
+    """Each submission's own code, or why it is not compared."""
+    codes, left = [], []
+    for sub in subs:
+        try:
+            nb = submissions.load(sub.path, Options())
+            exercise = submissions.identify(nb, sub.path)
+        except submissions.SubmissionError as exc:
+            left.append(NotCompared(sub.student, sub.path.name, str(exc)))
+            continue
+        codes.append(student_code(nb, exercise, Owner(sub.student, sub.path.name), options))
+    return codes, left
+
+
+def find(subs: list[submissions.Submission], options: SimilarityOptions, store: SimilarityStore, *,
+         stream=None) -> Findings:
+    """Compare, reusing what ``store`` holds and keeping what is new there."""
+    codes, left = read_code(subs, options)
+    texts: dict[str, str] = {}
+    owners: dict[tuple[str, str], dict[str, list[Owner]]] = defaultdict(lambda: defaultdict(list))
+    jobs: list[GroupJob] = []
+    bases: dict[str, str] = {}
+    for notebook in EXERCISES:
+        mine = [c for c in codes if c.notebook == notebook]
+        if not mine:
+            continue
+        ref = reference_code(notebook)
+        released = boilerplate(notebook)
+        bases[notebook] = digest(options.key + "\0" + released)
+        groups = [(WHOLE, {c.owner: c.whole for c in mine}, ref.whole)]
+        groups += [(t.name, {c.owner: c.functions[t.name] for c in mine if t.name in c.functions},
+                    ref.functions[t.name]) for t in EXERCISES[notebook].tasks]
+        for function, student_docs, reference_docs in groups:
+            students: dict[str, str] = {}
+            for owner, text in student_docs.items():
+                if text.strip():
+                    doc = digest(text)
+                    students[doc] = texts[doc] = text
+                    owners[(notebook, function)][doc].append(owner)
+            if not students:
+                continue
+            references: dict[str, str] = {}
+            for owner, text in reference_docs.items():
+                doc = digest(text)
+                references[doc] = texts[doc] = text
+                owners[(notebook, function)][doc].append(owner)
+            jobs.append(GroupJob(notebook, function, students, references, released, options.k, options.threshold,
+                                 options.min_chars))
+    known_by_basis = {nb: store.known(basis, set(texts)) for nb, basis in bases.items()}
+    jobs = [replace(j, known={p: o for p, o in known_by_basis[j.notebook].items()
+                              if (p[0] in j.students or p[0] in j.references)
+                              and (p[1] in j.students or p[1] in j.references)}) for j in jobs]
+    results = run(jobs, options.workers, stream)
+    for notebook, basis in bases.items():
+        new = {p: o for (nb, _), r in results.items() if nb == notebook for p, o in r.overlaps.items()
+               if p not in known_by_basis[notebook]}
+        store.store(basis, new)
+    computed = sum(r.computed for r in results.values())
+    return Findings(options, codes, left, results, texts, {k: dict(v) for k, v in owners.items()}, computed,
+                    sum(j.pairs for j in jobs) - computed)
+
+
+def run(jobs: list[GroupJob], workers: int, stream=None) -> dict[tuple[str, str], GroupResult]:
+    """Each job's result, computed in ``workers`` processes (0: one per usable core; 1: here)."""
+    jobs = sorted(jobs, key=lambda j: -(j.pairs - len(j.known)))
+    workers = min(workers or usable_cores(), len(jobs)) or 1
+    total = sum(j.pairs for j in jobs)
+    results = {}
+    with tqdm(total=total, file=stream, disable=stream is None, unit="pair", unit_scale=True, mininterval=0.5,
+              bar_format="[{bar:24}] {n_fmt}/{total_fmt} pairs compared · ETA {remaining}") as bar:
+        if workers == 1:
+            for job in jobs:
+                results[(job.notebook, job.function)] = compare_group(job)
+                bar.update(job.pairs)
+        else:
+            context = multiprocessing.get_context("forkserver")
+            with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+                futures = {pool.submit(compare_group, job): job for job in jobs}
+                for future in cf.as_completed(futures):
+                    job = futures[future]
+                    results[(job.notebook, job.function)] = future.result()
+                    bar.update(job.pairs)
+    return results

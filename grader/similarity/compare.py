@@ -1,0 +1,186 @@
+"""Fingerprints of code and their overlap: copydetect's winnowing, as MOSS does it.
+
+copydetect (``CodeFingerprint``, ``compare_files``) tokenises Python with Pygments and replaces
+every name by ``V`` or ``F`` and every string by ``S``, drops comments and layout, and hashes
+every piece of ``k`` characters of what is left. Two documents share the code their common
+pieces cover: renaming variables, re-indenting or re-commenting a copy changes nothing, and
+reordering statements only loses the pieces that straddle a moved boundary. The pieces of the
+released notebook's code (stubs, docstrings, given helpers) are taken out of every document
+first, so code everyone was given is never counted as shared.
+
+Every piece is kept (window 1), so the figures do not depend on the hash values and are the
+same in every process. One group (a notebook's documents, or one function's) is compared in one
+process: :func:`compare_group` is what a worker runs.
+"""
+
+from __future__ import annotations
+
+import io
+import itertools
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+from copydetect import CodeFingerprint, compare_files
+
+#: The language every document is read as.
+LANGUAGE = "python"
+
+
+def fingerprint(text: str, k: int, boilerplate: np.ndarray | None = None) -> CodeFingerprint:
+    """The fingerprint of ``text``, without the pieces in ``boilerplate``.
+
+    Examples
+    --------
+    >>> a = fingerprint("def f(x):\\n    return np.cross(x, [0, 0, 1]) * 2.0 + x[0]\\n", k=10)
+    >>> b = fingerprint("def g(y):\\n    # the same, renamed\\n    return np.cross(y, [0, 0, 1]) * 2.0 + y[0]\\n", k=10)
+    >>> overlap(a, b)
+    Overlap(a_in_b=1.0, b_in_a=1.0)
+    """
+    with _quiet():
+        return CodeFingerprint("code.py", k, 1, boilerplate=boilerplate, fp=io.StringIO(text), language=LANGUAGE)
+
+
+def boilerplate_hashes(text: str, k: int) -> np.ndarray:
+    """The pieces of ``text`` (the released code), to take out of every document."""
+    return np.unique(np.fromiter(fingerprint(text, k).hashes, dtype=np.int64)) if text.strip() else np.array([])
+
+
+def size(fp: CodeFingerprint) -> int:
+    """How many characters of the document are left to compare (covered by a piece that is not
+    boilerplate)."""
+    return int(fp.token_coverage)
+
+
+@dataclass(frozen=True)
+class Overlap:
+    """How much two documents share: ``a_in_b`` is the share of a's code also found in b."""
+
+    a_in_b: float
+    b_in_a: float
+
+    @property
+    def score(self) -> float:
+        """The larger share: a short answer copied whole into a longer one scores 1."""
+        return max(self.a_in_b, self.b_in_a)
+
+    def swapped(self) -> "Overlap":
+        return Overlap(self.b_in_a, self.a_in_b)
+
+
+def overlap(a: CodeFingerprint, b: CodeFingerprint) -> Overlap:
+    """The overlap of two fingerprints (copydetect's ``compare_files``), rounded to 4 places."""
+    _, (a_in_b, b_in_a), _ = compare_files(a, b)
+    return Overlap(round(min(float(a_in_b), 1.0), 4), round(min(float(b_in_a), 1.0), 4))
+
+
+def matches(a: CodeFingerprint, b: CodeFingerprint) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+    """Where the shared code is, in each document's own text: ``(start, end)`` character ranges."""
+    _, _, (slices_a, slices_b) = compare_files(a, b)
+    return _ranges(slices_a), _ranges(slices_b)
+
+
+def _ranges(slices) -> list[tuple[int, int]]:
+    slices = np.asarray(slices)
+    if slices.ndim != 2 or slices.shape[1] == 0:
+        return []
+    return [(int(s), int(e)) for s, e in zip(slices[0], slices[1])]
+
+
+@dataclass(frozen=True)
+class GroupJob:
+    """One group to compare: a notebook's documents, or one function's.
+
+    ``students`` and ``references`` map a document's id to its text; every pair of two student
+    documents and every (student, reference) pair is compared, except those in ``known``
+    (``{(a, b): Overlap}`` with ``a < b``, from the gradebook). Pairs at or above ``threshold`` whose
+    documents both have ``min_chars`` get their matches located.
+    """
+
+    notebook: str
+    function: str
+    students: dict[str, str]
+    references: dict[str, str]
+    boilerplate: str
+    k: int
+    threshold: float
+    min_chars: int
+    known: dict[tuple[str, str], Overlap] = field(default_factory=dict)
+
+    @property
+    def pairs(self) -> int:
+        n = len(self.students)
+        return n * (n - 1) // 2 + n * len(self.references)
+
+
+@dataclass
+class GroupResult:
+    """What :func:`compare_group` found.
+
+    Attributes
+    ----------
+    sizes : dict
+        ``{document id: characters compared}``.
+    overlaps : dict
+        ``{(a, b): Overlap}`` for every pair with anything in common (``a < b``).
+    computed : int
+        Pairs compared in this run (the others came from ``known``).
+    matches : dict
+        ``{(a, b): (ranges in a, ranges in b)}`` for the pairs to show.
+    """
+
+    notebook: str
+    function: str
+    sizes: dict[str, int]
+    overlaps: dict[tuple[str, str], Overlap]
+    computed: int
+    matches: dict[tuple[str, str], tuple[list, list]]
+
+
+def compare_group(job: GroupJob) -> GroupResult:
+    """Compare every pair of ``job``'s documents that ``job.known`` does not already hold.
+
+    Examples
+    --------
+    >>> job = GroupJob("01_rigid_motion", "skew", {"a": "def skew(w):\\n    x, y, z = w\\n    return [[0, -z, y], [z, 0, -x], [-y, x, 0]]\\n",
+    ...                "b": "def skew(v):\\n    p, q, r = v\\n    return [[0, -r, q], [r, 0, -p], [-q, p, 0]]\\n"},
+    ...                {}, boilerplate="def skew(w):\\n    raise NotImplementedError\\n", k=15, threshold=0.5, min_chars=10)
+    >>> result = compare_group(job)
+    >>> result.overlaps[("a", "b")], result.computed, len(result.matches[("a", "b")][0])
+    (Overlap(a_in_b=1.0, b_in_a=1.0), 1, 1)
+    """
+    bp = boilerplate_hashes(job.boilerplate, job.k)
+    fps = {doc: fingerprint(text, job.k, bp) for doc, text in {**job.students, **job.references}.items()}
+    sizes = {doc: size(fp) for doc, fp in fps.items()}
+    students = sorted(job.students)
+    pairs = [*itertools.combinations(students, 2),
+             *((s, r) if s < r else (r, s) for s in students for r in sorted(job.references))]
+    overlaps: dict[tuple[str, str], Overlap] = {}
+    computed = 0
+    for a, b in pairs:
+        if (a, b) in job.known:
+            found = job.known[(a, b)]
+        else:
+            found = overlap(fps[a], fps[b])
+            computed += 1
+        if found.a_in_b or found.b_in_a:
+            overlaps[(a, b)] = found
+    shown = {}
+    for (a, b), o in overlaps.items():
+        if o.score >= job.threshold and min(sizes[a], sizes[b]) >= job.min_chars:
+            shown[(a, b)] = matches(fps[a], fps[b])
+    for doc in students:  # a document two students hand in alike: all of it is shared
+        if sizes[doc] >= job.min_chars:
+            shown[(doc, doc)] = matches(fps[doc], fps[doc])
+    return GroupResult(job.notebook, job.function, sizes, overlaps, computed, shown)
+
+
+class _quiet:
+    """copydetect logs a warning for an empty document; here an empty one just has nothing."""
+
+    def __enter__(self):
+        self.level = logging.root.manager.disable
+        logging.disable(logging.WARNING)
+
+    def __exit__(self, *exc):
+        logging.disable(self.level)
