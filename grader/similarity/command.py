@@ -180,32 +180,33 @@ def find(subs: list[submissions.Submission], options: SimilarityOptions, store: 
                 owners[(notebook, function)][doc].append(owner)
             jobs.append(GroupJob(notebook, function, students, references, released, options.k, options.threshold,
                                  options.min_chars))
-    known_by_basis = {nb: store.known(basis, set(texts)) for nb, basis in bases.items()}
-    jobs = [replace(j, known={p: o for p, o in known_by_basis[j.notebook].items()
-                              if (p[0] in j.students or p[0] in j.references)
-                              and (p[1] in j.students or p[1] in j.references)}) for j in jobs]
+    known = {nb: store.known(basis, set(texts)) for nb, basis in bases.items()}
+    jobs = [replace(j, sizes={d: s for d, s in known[j.notebook][0].items() if d in j.students or d in j.references},
+                    known={(a, b): o for (a, b), o in known[j.notebook][1].items()
+                           if (a in j.students or a in j.references) and (b in j.students or b in j.references)})
+            for j in jobs]
     results = run(jobs, options.workers, stream)
     for notebook, basis in bases.items():
-        new = {p: o for (nb, _), r in results.items() if nb == notebook for p, o in r.overlaps.items()
-               if p not in known_by_basis[notebook]}
-        store.store(basis, new)
+        mine = [r for (nb, _), r in results.items() if nb == notebook]
+        store.store(basis, {d: s for r in mine for d, s in r.sizes.items() if d not in known[notebook][0]},
+                    [n for r in mine for n in r.new])
     computed = sum(r.computed for r in results.values())
     return Findings(options, codes, left, results, texts, {k: dict(v) for k, v in owners.items()}, computed,
-                    sum(j.pairs for j in jobs) - computed)
+                    sum(j.count for j in jobs) - computed)
 
 
 def run(jobs: list[GroupJob], workers: int, stream=None) -> dict[tuple[str, str], GroupResult]:
     """Each job's result, computed in ``workers`` processes (0: one per usable core; 1: here)."""
-    jobs = sorted(jobs, key=lambda j: -(j.pairs - len(j.known)))
+    jobs = sorted(jobs, key=lambda j: -(j.count - len(j.known)))
     workers = min(workers or usable_cores(), len(jobs)) or 1
-    total = sum(j.pairs for j in jobs)
+    total = sum(j.count for j in jobs)
     results = {}
     with tqdm(total=total, file=stream, disable=stream is None, unit="pair", unit_scale=True, mininterval=0.5,
               bar_format="[{bar:24}] {n_fmt}/{total_fmt} pairs compared · ETA {remaining}") as bar:
         if workers == 1:
             for job in jobs:
                 results[(job.notebook, job.function)] = compare_group(job)
-                bar.update(job.pairs)
+                bar.update(job.count)
         else:
             context = multiprocessing.get_context("forkserver")
             with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
@@ -213,5 +214,5 @@ def run(jobs: list[GroupJob], workers: int, stream=None) -> dict[tuple[str, str]
                 for future in cf.as_completed(futures):
                     job = futures[future]
                     results[(job.notebook, job.function)] = future.result()
-                    bar.update(job.pairs)
+                    bar.update(job.count)
     return results

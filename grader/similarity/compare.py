@@ -19,6 +19,7 @@ import io
 import itertools
 import logging
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from copydetect import CodeFingerprint, compare_files
@@ -93,8 +94,9 @@ class GroupJob:
 
     ``students`` and ``references`` map a document's id to its text; every pair of two student
     documents and every (student, reference) pair is compared, except those in ``known``
-    (``{(a, b): Overlap}`` with ``a < b``, from the gradebook). Pairs at or above ``threshold`` whose
-    documents both have ``min_chars`` get their matches located.
+    (``{(a, b): Overlap}`` with ``a < b``, from the gradebook, as ``sizes`` holds the documents'
+    sizes). Pairs at or above ``threshold`` whose documents both have ``min_chars`` get their
+    matches located. A document is fingerprinted only when something about it is not known.
     """
 
     notebook: str
@@ -106,11 +108,17 @@ class GroupJob:
     threshold: float
     min_chars: int
     known: dict[tuple[str, str], Overlap] = field(default_factory=dict)
+    sizes: dict[str, int] = field(default_factory=dict)
 
-    @property
-    def pairs(self) -> int:
-        n = len(self.students)
-        return n * (n - 1) // 2 + n * len(self.references)
+    def pairs(self) -> list[tuple[str, str]]:
+        """Every pair to compare, ``a < b`` (a document handed in by two students is one document)."""
+        students = sorted(self.students)
+        return [*itertools.combinations(students, 2),
+                *((s, r) if s < r else (r, s) for s in students for r in sorted(self.references) if r != s)]
+
+    @cached_property
+    def count(self) -> int:
+        return len(self.pairs())
 
 
 @dataclass
@@ -123,58 +131,68 @@ class GroupResult:
         ``{document id: characters compared}``.
     overlaps : dict
         ``{(a, b): Overlap}`` for every pair with anything in common (``a < b``).
-    computed : int
-        Pairs compared in this run (the others came from ``known``).
+    new : list
+        ``(a, b, Overlap)`` for every pair compared in this run, nothing in common included (the
+        others came from ``known``).
     matches : dict
-        ``{(a, b): (ranges in a, ranges in b)}`` for the pairs to show.
+        ``{(a, b): (ranges in a, ranges in b)}`` for the pairs to show; ``(d, d)`` for a document
+        two students handed in alike.
     """
 
     notebook: str
     function: str
     sizes: dict[str, int]
     overlaps: dict[tuple[str, str], Overlap]
-    computed: int
+    new: list[tuple[str, str, Overlap]]
     matches: dict[tuple[str, str], tuple[list, list]]
+
+    @property
+    def computed(self) -> int:
+        return len(self.new)
 
 
 def compare_group(job: GroupJob) -> GroupResult:
-    """Compare every pair of ``job``'s documents that ``job.known`` does not already hold.
+    r"""Compare every pair of ``job``'s documents that ``job.known`` does not already hold.
 
     Examples
     --------
-    >>> job = GroupJob("01_rigid_motion", "skew", {"a": "def skew(w):\\n    x, y, z = w\\n    return [[0, -z, y], [z, 0, -x], [-y, x, 0]]\\n",
-    ...                "b": "def skew(v):\\n    p, q, r = v\\n    return [[0, -r, q], [r, 0, -p], [-q, p, 0]]\\n"},
-    ...                {}, boilerplate="def skew(w):\\n    raise NotImplementedError\\n", k=15, threshold=0.5, min_chars=10)
+    >>> job = GroupJob("01_rigid_motion", "skew", {"a": "def skew(w):\n    x, y, z = w\n    return [[0, -z, y], [z, 0, -x], [-y, x, 0]]\n",
+    ...                "b": "def skew(v):\n    p, q, r = v\n    return [[0, -r, q], [r, 0, -p], [-q, p, 0]]\n"},
+    ...                {}, boilerplate="def skew(w):\n    raise NotImplementedError\n", k=15, threshold=0.5, min_chars=10)
     >>> result = compare_group(job)
     >>> result.overlaps[("a", "b")], result.computed, len(result.matches[("a", "b")][0])
     (Overlap(a_in_b=1.0, b_in_a=1.0), 1, 1)
     """
-    bp = boilerplate_hashes(job.boilerplate, job.k)
-    fps = {doc: fingerprint(text, job.k, bp) for doc, text in {**job.students, **job.references}.items()}
-    sizes = {doc: size(fp) for doc, fp in fps.items()}
-    students = sorted(job.students)
-    pairs = [*itertools.combinations(students, 2),
-             *((s, r) if s < r else (r, s) for s in students for r in sorted(job.references))]
+    texts = {**job.students, **job.references}
+    bp = None
+    fps: dict[str, CodeFingerprint] = {}
+
+    def fp(doc: str) -> CodeFingerprint:
+        nonlocal bp
+        if doc not in fps:
+            if bp is None:
+                bp = boilerplate_hashes(job.boilerplate, job.k)
+            fps[doc] = fingerprint(texts[doc], job.k, bp)
+        return fps[doc]
+
+    sizes = {doc: job.sizes[doc] if doc in job.sizes else size(fp(doc)) for doc in texts}
     overlaps: dict[tuple[str, str], Overlap] = {}
-    computed = 0
-    for a, b in pairs:
-        if (a, b) in job.known:
-            found = job.known[(a, b)]
-        else:
-            found = overlap(fps[a], fps[b])
-            computed += 1
+    new = []
+    for a, b in job.pairs():
+        found = job.known.get((a, b))
+        if found is None:
+            found = overlap(fp(a), fp(b))
+            new.append((a, b, found))
         if found.a_in_b or found.b_in_a:
             overlaps[(a, b)] = found
     shown = {}
     for (a, b), o in overlaps.items():
         if o.score >= job.threshold and min(sizes[a], sizes[b]) >= job.min_chars:
-            shown[(a, b)] = matches(fps[a], fps[b])
-    for doc in students:  # a document two students hand in alike: all of it is shared
-        if sizes[doc] >= job.min_chars:
-            shown[(doc, doc)] = matches(fps[doc], fps[doc])
-    return GroupResult(job.notebook, job.function, sizes, overlaps, computed, shown)
-
-
+            shown[(a, b)] = matches(fp(a), fp(b))
+    for doc in job.students:  # a document two students hand in alike: all of it is shared
+        if sizes[doc] >= job.min_chars and (doc, doc) not in shown:
+            shown[(doc, doc)] = matches(fp(doc), fp(doc))
+    return GroupResult(job.notebook, job.function, sizes, overlaps, new, shown)
 class _quiet:
     """copydetect logs a warning for an empty document; here an empty one just has nothing."""
 

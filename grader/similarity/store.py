@@ -1,12 +1,14 @@
 """The similarity figures in the gradebook: a rerun on unchanged code reuses them.
 
-Two tables in the grader's SQLite gradebook (``OUT/gradebook.sqlite`` unless told otherwise),
-beside the grades:
+Tables in the grader's SQLite gradebook (``OUT/gradebook.sqlite`` unless told otherwise), beside
+the grades:
 
-* ``similarity_pairs``: the overlap of every pair of documents that have anything in common,
-  keyed by what the figure depends on (the comparison's settings and the released code taken
-  out) and by the two documents' digests, so a document changed or added is compared again
-  and every other pair is read back;
+* ``similarity_bases``: what a figure depends on besides the two documents (the comparison's
+  settings and the released code taken out), numbered;
+* ``similarity_documents``: each document's digest and how many characters it has to compare;
+* ``similarity_pairs``: the overlap of every pair of documents compared, both shares packed in
+  one integer (4 decimal places each), so a document changed or added is compared again and
+  every other pair is read back, without fingerprinting anything;
 * ``similarity_latest``: what the last run found, in short, for the class report's section.
 """
 
@@ -20,12 +22,21 @@ from pathlib import Path
 from grader.similarity.compare import Overlap
 
 SCHEMA = """
+CREATE TABLE IF NOT EXISTS similarity_bases (
+    id    INTEGER PRIMARY KEY,
+    basis TEXT NOT NULL UNIQUE
+);
+CREATE TABLE IF NOT EXISTS similarity_documents (
+    basis INTEGER NOT NULL,
+    doc   BLOB NOT NULL,
+    size  INTEGER NOT NULL,
+    PRIMARY KEY (basis, doc)
+) WITHOUT ROWID;
 CREATE TABLE IF NOT EXISTS similarity_pairs (
-    basis  TEXT NOT NULL,
-    a      TEXT NOT NULL,
-    b      TEXT NOT NULL,
-    a_in_b REAL NOT NULL,
-    b_in_a REAL NOT NULL,
+    basis  INTEGER NOT NULL,
+    a      BLOB NOT NULL,
+    b      BLOB NOT NULL,
+    shares INTEGER NOT NULL,
     PRIMARY KEY (basis, a, b)
 ) WITHOUT ROWID;
 CREATE TABLE IF NOT EXISTS similarity_latest (
@@ -34,6 +45,25 @@ CREATE TABLE IF NOT EXISTS similarity_latest (
     made_at REAL NOT NULL
 );
 """
+_SCALE = 10_000  # 4 decimal places
+_BASE = 100_000  # above the largest share, 1.0 * _SCALE
+
+
+def pack(o: Overlap) -> int:
+    """Both shares of an overlap in one integer (they have 4 decimal places).
+
+    Examples
+    --------
+    >>> o = Overlap(0.125, 1.0)
+    >>> pack(o), unpack(pack(o)) == o
+    (125010000, True)
+    """
+    return round(o.a_in_b * _SCALE) * _BASE + round(o.b_in_a * _SCALE)
+
+
+def unpack(shares: int) -> Overlap:
+    a, b = divmod(shares, _BASE)
+    return Overlap(a / _SCALE, b / _SCALE)
 
 
 class SimilarityStore:
@@ -49,21 +79,31 @@ class SimilarityStore:
     def close(self) -> None:
         self.db.close()
 
-    def known(self, basis: str, docs: set[str]) -> dict[tuple[str, str], Overlap]:
-        """Every stored pair of ``basis`` between two of ``docs``."""
-        found = {}
-        for a, b, a_in_b, b_in_a in self.db.execute(
-                "SELECT a, b, a_in_b, b_in_a FROM similarity_pairs WHERE basis = ?", (basis,)):
-            if a in docs and b in docs:
-                found[(a, b)] = Overlap(a_in_b, b_in_a)
-        return found
+    def _basis(self, basis: str) -> int:
+        self.db.execute("INSERT OR IGNORE INTO similarity_bases (basis) VALUES (?)", (basis,))
+        return self.db.execute("SELECT id FROM similarity_bases WHERE basis = ?", (basis,)).fetchone()[0]
 
-    def store(self, basis: str, overlaps: dict[tuple[str, str], Overlap]) -> None:
-        """Keep ``overlaps`` (``a < b``), in one transaction."""
+    def known(self, basis: str, docs: set[str]) -> tuple[dict[str, int], dict[tuple[str, str], Overlap]]:
+        """The stored sizes of ``docs`` and overlaps of pairs of them, under ``basis``."""
+        b = self._basis(basis)
+        wanted = {bytes.fromhex(d): d for d in docs}
+        sizes = {wanted[doc]: size for doc, size in
+                 self.db.execute("SELECT doc, size FROM similarity_documents WHERE basis = ?", (b,)) if doc in wanted}
+        pairs = {}
+        for a, c, shares in self.db.execute("SELECT a, b, shares FROM similarity_pairs WHERE basis = ?", (b,)):
+            if a in wanted and c in wanted:
+                pairs[(wanted[a], wanted[c])] = unpack(shares)
+        return sizes, pairs
+
+    def store(self, basis: str, sizes: dict[str, int], overlaps: list[tuple[str, str, Overlap]]) -> None:
+        """Keep ``sizes`` and ``overlaps`` (``(a, b, overlap)``, ``a < b``), in one transaction."""
         with self.db:
             self.db.execute("BEGIN IMMEDIATE")
-            self.db.executemany("INSERT OR REPLACE INTO similarity_pairs VALUES (?, ?, ?, ?, ?)",
-                                [(basis, a, b, o.a_in_b, o.b_in_a) for (a, b), o in overlaps.items()])
+            b = self._basis(basis)
+            self.db.executemany("INSERT OR REPLACE INTO similarity_documents VALUES (?, ?, ?)",
+                                [(b, bytes.fromhex(d), s) for d, s in sizes.items()])
+            self.db.executemany("INSERT OR REPLACE INTO similarity_pairs VALUES (?, ?, ?, ?)",
+                                [(b, bytes.fromhex(x), bytes.fromhex(y), pack(o)) for x, y, o in overlaps])
 
     def set_latest(self, summary: dict) -> None:
         with self.db:
@@ -72,9 +112,6 @@ class SimilarityStore:
                             (json.dumps(summary, allow_nan=False), time.time()))
 
     def latest(self) -> dict | None:
-        """What the last run found (:func:`set_latest`), or ``None`` before any."""
-        try:
-            row = self.db.execute("SELECT summary FROM similarity_latest WHERE id = 1").fetchone()
-        except sqlite3.DatabaseError:
-            return None
+        """What the last run found (:meth:`set_latest`), or ``None`` before any."""
+        row = self.db.execute("SELECT summary FROM similarity_latest WHERE id = 1").fetchone()
         return json.loads(row[0]) if row else None

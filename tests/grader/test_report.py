@@ -4,10 +4,7 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
-import signal
 import struct
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -17,6 +14,8 @@ from grader import cli
 from grader.outputs import report
 from grader.outputs.gradebook import Gradebook
 from grader.results import SubmissionResult
+
+from browser import CHROMIUM, alive_with, chromium
 
 HOSTILE = "<script>alert(1)</script>"
 CLEAN_RUN = {"cells_run": 10, "cells_raised": [], "cells_timed_out": [], "cells_that_killed_the_kernel": [],
@@ -181,41 +180,6 @@ def test_no_gradebook_is_a_clear_error(tmp_path, capsys):
 
 # --- the page in a real browser ----------------------------------------------------------------
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--disable-dev-shm-usage"]  # Debian's launcher adds this when /dev/shm is small; a container's is
-
-
-def _chromium(profile: Path, *args: str) -> str:
-    """Run headless chromium once, in its own process group, and leave no process of it behind."""
-    cmd = [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", *args]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True, text=True)
-    try:
-        out, _ = proc.communicate(timeout=60)
-    finally:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)  # the group we started: chromium's helpers included
-        except ProcessLookupError:
-            pass
-        proc.wait()
-    assert proc.returncode == 0, f"chromium exited with {proc.returncode}: {' '.join(cmd)}"
-    return out
-
-
-def _alive_with(marker: str) -> list[int]:
-    pids = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            if marker.encode() in (entry / "cmdline").read_bytes():
-                pids.append(int(entry.name))
-        except OSError:
-            continue
-    return pids
-
-
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (make test installs it: tools/install-report-browser.sh)")
 def test_the_page_in_a_real_browser(results_dir, tmp_path):
     from matplotlib.image import imread
@@ -224,7 +188,7 @@ def test_the_page_in_a_real_browser(results_dir, tmp_path):
     page = results_dir / "report" / "report.html"
     profile = tmp_path / "chromium-profile"
 
-    dom = _chromium(profile, "--dump-dom", page.as_uri())
+    dom = chromium(profile, "--dump-dom", page.as_uri())
     for section in ("summary", "scores", "tasks", "mistakes", "ungraded", "kernels"):
         assert f'id="{section}"' in dom
     assert "4 student(s), 8 submission(s): 6 graded, 2 could not be graded." in dom
@@ -244,7 +208,7 @@ def test_the_page_in_a_real_browser(results_dir, tmp_path):
         '    out.push(imgs[i].getAttribute("src") + "=" + imgs[i].naturalWidth + "x" + imgs[i].naturalHeight);'
         '  document.getElementById("out").textContent = "images: " + out.join(" ");'
         "});</script></body></html>")
-    dom = _chromium(profile, "--allow-file-access-from-files", "--dump-dom", wrapper.as_uri())
+    dom = chromium(profile, "--allow-file-access-from-files", "--dump-dom", wrapper.as_uri())
     loaded = dict(item.split("=") for item in re.search(r"images: ([^<]*)</pre>", dom).group(1).split())
     assert sorted(loaded) == sorted(report.FIGURES.values())
     for src, size in loaded.items():
@@ -252,11 +216,11 @@ def test_the_page_in_a_real_browser(results_dir, tmp_path):
         assert (width, height) == _png_size(page.parent / src), f"{src} did not load in the browser"
 
     shot = tmp_path / "shot.png"
-    _chromium(profile, "--window-size=1280,2600", f"--screenshot={shot}", page.as_uri())
+    chromium(profile, "--window-size=1280,2600", f"--screenshot={shot}", page.as_uri())
     pixels = imread(shot)[..., :3]
     assert pixels.shape[0] >= 2000 and pixels.std() > 0.05  # not blank
     blue = (abs(pixels - [31 / 255, 119 / 255, 180 / 255]).max(axis=-1) < 0.03).sum()
     orange = (abs(pixels - [1.0, 127 / 255, 14 / 255]).max(axis=-1) < 0.03).sum()
     assert blue > 2000 and orange > 500  # the figures' bars were painted on the page
 
-    assert _alive_with(str(profile)) == []
+    assert alive_with(str(profile)) == []

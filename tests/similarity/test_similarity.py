@@ -1,0 +1,146 @@
+"""``jgrade similarity`` on a synthetic class: copies are shown, honest students are not.
+
+The class, built from the released notebooks and the right answers in other styles
+(``samples/answer_styles/``):
+
+* ``s1`` ... ``s4``: honest students, each writing every function in a style of their own;
+* ``copycat``: s1's answers, disguised as a student who copies would (``styles.disguised``:
+  every local name renamed, comments and layout gone, independent statements swapped);
+* ``refcopy``: the reference's own functions from ``reference/``, disguised the same way;
+* ``blank``: the notebooks as released.
+
+A copy must be shown against its source, function by function (every function with enough code
+to say anything: ``min_chars``) and for the whole notebook; no pair of honest students, and no
+honest student and the reference, may be shown at all. Nothing here starts a kernel.
+"""
+
+from __future__ import annotations
+
+import csv
+import inspect
+import textwrap
+
+import pytest
+
+from exercises.catalog import EXERCISES
+from grader import cli, submissions
+from grader.course import cells
+from grader.course.styles import answer_styles, disguised, student_notebook
+from grader.layout import NOTEBOOKS_DIR
+from grader.options import SimilarityOptions
+from grader.similarity import command
+from grader.similarity.code import WHOLE
+from grader.similarity.store import SimilarityStore
+
+STYLES = answer_styles()
+HONEST = ["s1", "s2", "s3", "s4"]
+OPTIONS = SimilarityOptions()
+
+
+def honest_answers(notebook: str, k: int) -> dict[str, str]:
+    return {t: styles[sorted(styles)[k]] for t, styles in STYLES[notebook].items()}
+
+
+def write_class(folder):
+    for notebook, exercise in EXERCISES.items():
+        released = cells.read(NOTEBOOKS_DIR / f"{notebook}.ipynb")
+        for k, student in enumerate(HONEST):
+            cells.write(student_notebook(released, honest_answers(notebook, k)), folder / student / f"{notebook}.ipynb")
+        copied = {t: disguised(src, seed=n) for n, (t, src) in enumerate(honest_answers(notebook, 0).items())}
+        cells.write(student_notebook(released, copied), folder / "copycat" / f"{notebook}.ipynb")
+        pasted = {t.name: disguised(textwrap.dedent(inspect.getsource(t.reference)), seed=n)
+                  for n, t in enumerate(exercise.tasks)}
+        cells.write(student_notebook(released, pasted), folder / "refcopy" / f"{notebook}.ipynb")
+        cells.write(released, folder / "blank" / f"{notebook}.ipynb")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """The class compared once by the command (two workers), then read back from the gradebook."""
+    root = tmp_path_factory.mktemp("similarity")
+    subs = write_class(root / "submissions")
+    out = root / "out"
+    assert cli.main(["similarity", str(subs), "--out", str(out), "--workers", "2"]) == 0
+    store = SimilarityStore(out / "gradebook.sqlite")
+    try:
+        findings = command.find(submissions.discover([subs])[0], OPTIONS.with_(workers=1), store)
+    finally:
+        store.close()
+    return subs, out, findings
+
+
+def shown(findings, notebook: str, function: str) -> set[frozenset]:
+    """The pairs shown for one group, as sets of two names ("reference" for the reference)."""
+    return {frozenset((p.a.name, p.b.name)) for p in findings.pairs(notebook, function, shown_only=True)}
+
+
+def sizable(findings, notebook: str, function: str, *students: str) -> bool:
+    """Whether every named student's document of the group has ``min_chars`` to compare."""
+    result = findings.results[(notebook, function)]
+    owners = findings.owners[(notebook, function)]
+    docs = {o.name: d for d, os in owners.items() for o in os}
+    return all(result.sizes[docs[s]] >= OPTIONS.min_chars for s in students)
+
+
+TASKS = [(nb, t.name) for nb, ex in EXERCISES.items() for t in ex.tasks]
+
+
+def test_the_rerun_reuses_every_figure_from_the_gradebook(run):
+    _, _, findings = run
+    assert findings.computed == 0 and findings.reused > 0
+
+
+@pytest.mark.parametrize("notebook", list(EXERCISES))
+def test_a_disguised_copy_of_a_classmate_is_shown_for_the_whole_notebook(run, notebook):
+    assert frozenset(("copycat", "s1")) in shown(run[2], notebook, WHOLE)
+
+
+@pytest.mark.parametrize("notebook,task", TASKS, ids=[t for _, t in TASKS])
+def test_a_disguised_copy_of_a_classmate_is_shown_for_each_function(run, notebook, task):
+    findings = run[2]
+    if not sizable(findings, notebook, task, "copycat", "s1"):
+        pytest.skip(f"{task}: s1's answer is shorter than min_chars")
+    assert frozenset(("copycat", "s1")) in shown(findings, notebook, task)
+
+
+@pytest.mark.parametrize("notebook", list(EXERCISES))
+def test_a_disguised_copy_of_the_reference_is_shown_against_the_reference(run, notebook):
+    findings = run[2]
+    assert frozenset(("refcopy", "reference")) in shown(findings, notebook, WHOLE)
+    tasks = [t.name for t in EXERCISES[notebook].tasks]
+    long_enough = [t for t in tasks if sizable(findings, notebook, t, "refcopy")]
+    assert len(long_enough) >= len(tasks) // 2, "most reference functions are long enough to be compared"
+    for task in long_enough:
+        assert frozenset(("refcopy", "reference")) in shown(findings, notebook, task), task
+
+
+@pytest.mark.parametrize("notebook", list(EXERCISES))
+def test_honest_students_are_not_shown(run, notebook):
+    findings = run[2]
+    for function in [WHOLE, *(t.name for t in EXERCISES[notebook].tasks)]:
+        honest = {p for p in shown(findings, notebook, function) if p <= {*HONEST, "reference"}}
+        honest -= {frozenset(("s1", "copycat"))}
+        assert not honest, f"{notebook} {function or 'whole'}: {[sorted(p) for p in honest]}"
+
+
+def test_a_blank_notebook_has_no_code_of_its_own(run):
+    findings = run[2]
+    blank = [c for c in findings.codes if c.owner.name == "blank"]
+    assert len(blank) == len(EXERCISES)
+    assert all(not c.whole and not c.functions for c in blank)
+
+
+def test_the_csv_holds_every_pair(run):
+    subs, out, findings = run
+    students = sorted(p.name for p in subs.iterdir())
+    with open(out / "similarity" / "01_rigid_motion.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    pairs = {(r["a"], r["b"]) for r in rows if r["b"] != "reference"}
+    assert pairs == {(a, b) for i, a in enumerate(students) for b in students[i + 1:]}
+    ref_rows = [r for r in rows if r["b"] == "reference"]
+    assert len(ref_rows) == 2 * len(students)  # reference/rigid_motion.py, and jgrade solve
+    row = next(r for r in rows if (r["a"], r["b"]) == ("copycat", "s1"))
+    assert float(row["whole"]) >= OPTIONS.threshold and float(row["skew"]) >= OPTIONS.threshold
+    blank = next(r for r in rows if (r["a"], r["b"]) == ("blank", "copycat"))
+    assert blank["whole"] == "" and blank["skew"] == ""  # nothing of blank's own to compare
