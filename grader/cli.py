@@ -43,6 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("results_dir", type=Path, metavar="DIR", help="a results folder written by jgrade grade")
     p.add_argument("--out", type=Path, help="folder to write report.html and figures/ to (default: DIR/report)")
     p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: DIR/gradebook.sqlite)")
+    p.add_argument("--similarity", action="store_true",
+                   help="add a section with what jgrade similarity --out DIR last found")
     p.set_defaults(func=_report)
     _add_similarity(sub.add_parser("similarity", help="which students' code looks alike, and whose looks like the "
                                                       "reference's: an HTML page and CSV files"))
@@ -218,7 +220,8 @@ def _report(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from grader.outputs import report
 
     try:
-        return report.main(results_dir=args.results_dir, out=args.out, gradebook=args.gradebook)
+        return report.main(results_dir=args.results_dir, out=args.out, gradebook=args.gradebook,
+                           similarity=args.similarity)
     except (FileNotFoundError, ValueError) as exc:
         print(f"jgrade report: {exc}", file=sys.stderr)
         return 2

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import io
+import os
 from collections import Counter, defaultdict
 from pathlib import Path
 
@@ -50,21 +51,26 @@ HIST_BINS = 10
 _TOL = 1e-9
 
 
-def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None = None) -> int:
-    """Write the class report of ``results_dir`` into ``out`` (default ``results_dir/report``).
+def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None = None,
+         similarity: bool = False) -> int:
+    """Write the class report of ``results_dir`` into ``out`` (default ``results_dir/report``);
+    with ``similarity``, a section with what ``jgrade similarity`` last found in the gradebook.
 
     Raises
     ------
     FileNotFoundError
-        When there is no gradebook (nothing was graded into ``results_dir``).
+        When there is no gradebook (nothing was graded into ``results_dir``), or, with
+        ``similarity``, when ``jgrade similarity`` has not kept anything in it.
     """
     results = latest_results(results_dir, gradebook)
+    found = _similarity(Path(gradebook or Path(results_dir) / "gradebook.sqlite"), results_dir) if similarity else None
     made_at = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z").strip()
     data = class_report(results, made_at=made_at, source=str(results_dir))
     folder = Path(out) if out else Path(results_dir) / "report"
     figures = write_figures(data, folder)  # before the page, so the page never points at a missing figure
     page = folder / "report.html"
-    write_atomic(page, render_html(data, figures))
+    link = os.path.relpath(Path(results_dir) / found["page"], folder) if found else ""
+    write_atomic(page, render_html(data, figures, similarity=found, similarity_page=link))
     print(f"wrote the class report of {data['students']} student(s), {data['submissions']} submission(s) to {page}")
     return 0
 
@@ -254,7 +260,23 @@ def _save_png(fig: Figure, path: Path) -> None:
     write_atomic(path, png.getvalue())
 
 
-def render_html(data: dict, figures: dict[str, str]) -> str:
+def _similarity(book: Path, results_dir: Path) -> dict:
+    """What ``jgrade similarity`` last kept in the gradebook ``book`` (its page is under ``results_dir``)."""
+    from grader.similarity.store import SimilarityStore
+
+    store = SimilarityStore(book)
+    try:
+        found = store.latest()
+    finally:
+        store.close()
+    if found is None:
+        raise FileNotFoundError(f"{book}: jgrade similarity has kept nothing here "
+                                f"(run jgrade similarity SUBMISSIONS --out {results_dir} first)")
+    return found
+
+
+def render_html(data: dict, figures: dict[str, str], *, similarity: dict | None = None,
+                similarity_page: str = "") -> str:
     """The report page for ``data`` (from :func:`class_report`), showing ``figures`` (key: relative path).
 
     The page is the template ``templates/report.html.j2``, autoescaped: every string of ``data``
@@ -267,4 +289,5 @@ def render_html(data: dict, figures: dict[str, str]) -> str:
     >>> "&lt;b&gt;ada&lt;/b&gt;" in page, "<b>" in page
     (True, False)
     """
-    return templates.render("report.html.j2", data=data, figures=figures, top_mistakes=TOP_MISTAKES)
+    return templates.render("report.html.j2", data=data, figures=figures, top_mistakes=TOP_MISTAKES,
+                            similarity=similarity, similarity_page=similarity_page)

@@ -36,6 +36,12 @@ WHOLE = ""
 SOLVE = "jgrade solve"
 
 
+def clean(text: str) -> str:
+    """``text`` with what cannot be written as UTF-8 (a lone surrogate from a notebook's JSON, a
+    folder name's undecodable byte) replaced by ``?``."""
+    return text.encode("utf-8", "replace").decode("utf-8")
+
+
 def digest(text: str) -> str:
     """A document's identity: the SHA-256 of its text, shortened (80 bits: no two documents of a
     course collide)."""
@@ -128,8 +134,12 @@ def student_code(nb, exercise: Exercise, owner: Owner, options: SimilarityOption
         if not isinstance(cell, dict) or cell.get("cell_type") != "code":
             continue
         text = cell.get("source", "")
-        text = "".join(text) if isinstance(text, list) else text
-        if not isinstance(text, str) or not text.strip() or _short(text, options.max_line_chars) in released:
+        if isinstance(text, list) and all(isinstance(part, str) for part in text):
+            text = "".join(text)
+        if not isinstance(text, str) or not text.strip():
+            continue
+        text = clean(text)
+        if _short(text, options.max_line_chars) in released:
             continue
         lines = text.splitlines()
         kept = [("" if len(line) > options.max_line_chars else line) for line in lines]

@@ -38,7 +38,8 @@ from grader import submissions
 from grader.batch.local import usable_cores
 from grader.options import Options, SimilarityOptions
 from grader.similarity import page
-from grader.similarity.code import WHOLE, Owner, StudentCode, boilerplate, digest, reference_code, student_code
+from grader.similarity.code import (WHOLE, Owner, StudentCode, boilerplate, clean, digest, reference_code,
+                                    student_code)
 from grader.similarity.compare import GroupJob, GroupResult, Overlap, compare_group
 from grader.similarity.store import SimilarityStore
 
@@ -140,9 +141,13 @@ def read_code(subs: list[submissions.Submission], options: SimilarityOptions) ->
             nb = submissions.load(sub.path, Options())
             exercise = submissions.identify(nb, sub.path)
         except submissions.SubmissionError as exc:
-            left.append(NotCompared(sub.student, sub.path.name, str(exc)))
+            left.append(NotCompared(clean(sub.student), clean(sub.path.name), clean(str(exc))))
             continue
-        codes.append(student_code(nb, exercise, Owner(sub.student, sub.path.name), options))
+        try:
+            codes.append(student_code(nb, exercise, Owner(clean(sub.student), clean(sub.path.name)), options))
+        except Exception as exc:  # noqa: BLE001 - one submission's oddity never costs the class its run
+            left.append(NotCompared(clean(sub.student), clean(sub.path.name),
+                                    f"its code could not be read ({type(exc).__name__})"))
     return codes, left
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import io
+from functools import lru_cache
 from pathlib import Path
 
 from markupsafe import Markup, escape
@@ -20,7 +21,7 @@ from exercises.catalog import EXERCISES
 
 from grader.outputs import templates
 from grader.outputs.gradebook import write_atomic
-from grader.similarity.code import WHOLE
+from grader.similarity.code import WHOLE, boilerplate
 from grader.untrusted import csv_cell
 
 #: Lines of unmarked code kept around the marked code on the page (the rest is folded away).
@@ -66,19 +67,25 @@ def groups(findings) -> list[dict]:
 
 def _pair(findings, pair, side_by_side: bool) -> dict:
     result = findings.results[(pair.notebook, pair.function)]
+    plain = released_lines(pair.notebook)
     ranges = result.matches.get((pair.doc_a, pair.doc_b))
     if ranges is None:  # the pair is stored the other way round
         ranges = tuple(reversed(result.matches.get((pair.doc_b, pair.doc_a), ([], []))))
     return {
         "a": pair.a, "b": pair.b, "score": pair.score, "a_in_b": pair.overlap.a_in_b, "b_in_a": pair.overlap.b_in_a,
         "same": pair.doc_a == pair.doc_b,
-        "code_a": marked(findings.texts[pair.doc_a], ranges[0]) if side_by_side else None,
-        "code_b": marked(findings.texts[pair.doc_b], ranges[1]) if side_by_side else None,
+        "code_a": marked(findings.texts[pair.doc_a], ranges[0], plain=plain) if side_by_side else None,
+        "code_b": marked(findings.texts[pair.doc_b], ranges[1], plain=plain) if side_by_side else None,
     }
 
 
-def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINES) -> Markup:
+def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINES,
+           plain: frozenset[str] = frozenset()) -> Markup:
     """``text`` escaped, its ``ranges`` in ``<mark>``, and long unmarked stretches folded away.
+
+    A line whose stripped text is in ``plain`` (the released notebook's own lines: a stub's
+    signature and docstring) is never marked: a fingerprint piece can straddle it, but it is not
+    what the two share.
 
     Examples
     --------
@@ -102,6 +109,8 @@ def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINE
                 lines.append([])
             if part:
                 lines[-1].append((part, mark))
+    lines = [[(part, False) for part, _ in line] if "".join(p for p, _ in line).strip() in plain else line
+             for line in lines]
     has_mark = [any(m for _, m in line) for line in lines]
     near = [any(has_mark[max(0, i - context):i + context + 1]) for i in range(len(lines))]
     if not any(has_mark):
@@ -120,6 +129,12 @@ def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINE
     while html and not html[-1]:
         html.pop()
     return Markup("\n").join(html)
+
+
+@lru_cache(maxsize=None)
+def released_lines(notebook: str) -> frozenset[str]:
+    """The released notebook's code lines, stripped (not blank ones)."""
+    return frozenset(line.strip() for line in boilerplate(notebook).splitlines() if line.strip())
 
 
 def render(findings, *, made_at: str, source: str, csv_files: list[str]) -> str:

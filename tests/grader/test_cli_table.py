@@ -10,8 +10,9 @@ from pathlib import Path
 import pytest
 
 from grader import cli
+from grader.options import SimilarityOptions
 
-COMMANDS = ["demo", "release", "solve", "grade", "export", "report", "nbgrader", "gradescope", "bench", "validate"]
+COMMANDS = ["demo", "release", "solve", "grade", "export", "report", "similarity", "nbgrader", "gradescope", "bench", "validate"]
 
 # (argv, the module whose main it calls, the keyword arguments expected)
 ROUTES = [
@@ -23,7 +24,9 @@ ROUTES = [
     (["export", "r"], "grader.outputs.export", {"results_dir": Path("r"), "format": "canvas", "out": None,
                                                 "gradebook": None}),
     (["report", "r", "--out", "page"], "grader.outputs.report",
-     {"results_dir": Path("r"), "out": Path("page"), "gradebook": None}),
+     {"results_dir": Path("r"), "out": Path("page"), "gradebook": None, "similarity": False}),
+    (["report", "r", "--similarity"], "grader.outputs.report",
+     {"results_dir": Path("r"), "out": None, "gradebook": None, "similarity": True}),
     (["gradescope", "--out", "a.zip", "--secret-file", "k", "--notebook", "01_a", "--notebook", "02_b",
       "--cases", "t=3", "--visibility", "hidden", "--student-key", "id"], "grader.gradescope.build",
      {"out": Path("a.zip"), "secret_file": Path("k"), "notebooks": ["01_a", "02_b"], "cases": {"t": 3},
@@ -51,7 +54,21 @@ def _record(monkeypatch, module: str) -> dict:
 def test_the_table_holds_every_command():
     subparsers = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     assert list(subparsers.choices) == COMMANDS
-    assert {argv[0] for argv, _, _ in ROUTES} | {"grade"} == set(COMMANDS)
+    assert {argv[0] for argv, _, _ in ROUTES} | {"grade", "similarity"} == set(COMMANDS)
+
+
+def test_similarity_translates_its_options(monkeypatch, capsys):
+    seen = _record(monkeypatch, "grader.similarity.command")
+    argv = ["similarity", "subs", "more", "--out", "o", "--gradebook", "g.sqlite", "--threshold", "0.7", "--workers", "1"]
+    assert cli.main(argv) == 7
+    o = seen.pop("options")
+    assert seen == {"called": True, "paths": [Path("subs"), Path("more")], "out": Path("o"), "gradebook": Path("g.sqlite")}
+    assert (o.threshold, o.workers, o.k) == (0.7, 1, SimilarityOptions().k)
+    for bad in (["--threshold", "0"], ["--threshold", "1.5"], ["--workers", "-1"]):
+        with pytest.raises(SystemExit) as stop:
+            cli.main(["similarity", "subs", "--out", "o", *bad])
+        assert stop.value.code == 2
+    assert "--threshold must be" in capsys.readouterr().err
 
 
 def test_nbgrader_grade_translates_its_own_options_and_the_batchs(monkeypatch):

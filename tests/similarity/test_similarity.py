@@ -144,3 +144,21 @@ def test_the_csv_holds_every_pair(run):
     assert float(row["whole"]) >= OPTIONS.threshold and float(row["skew"]) >= OPTIONS.threshold
     blank = next(r for r in rows if (r["a"], r["b"]) == ("blank", "copycat"))
     assert blank["whole"] == "" and blank["skew"] == ""  # nothing of blank's own to compare
+
+
+def test_the_class_report_has_a_section_when_asked_for(run, tmp_path, capsys):
+    subs, out, _ = run
+    assert cli.main(["report", str(out), "--similarity"]) == 0
+    page = (out / "report" / "report.html").read_text(encoding="utf-8")
+    section = page.split('<section id="similarity">', 1)[1].split("</section>", 1)[0]
+    assert '<a href="../similarity.html">' in section and (out / "similarity.html").exists()
+    assert "copycat (01_rigid_motion.ipynb)" in section and "the reference: " in section
+    assert "not a finding that anyone copied" in section
+    assert cli.main(["report", str(out)]) == 0  # not asked for: no section
+    assert 'id="similarity"' not in (out / "report" / "report.html").read_text(encoding="utf-8")
+    capsys.readouterr()
+    elsewhere = tmp_path / "graded"
+    from grader.outputs.gradebook import Gradebook
+    Gradebook(elsewhere / "gradebook.sqlite").close()
+    assert cli.main(["report", str(elsewhere), "--similarity"]) == 2
+    assert "jgrade similarity has kept nothing here" in capsys.readouterr().err
