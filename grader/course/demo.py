@@ -1,8 +1,13 @@
 """``make demo``: grade a few bundled sample students and show the results.
 
 The students: ``ada`` hands in the solved notebooks, ``ben`` the same with typical mistakes,
-``cleo`` the notebooks as released (blank), and ``dev`` a broken file and a stray notebook.
-They are built fresh from the notebooks, so they always match the current course.
+``cleo`` the notebooks as released (blank), and ``dev`` a broken file and a stray notebook;
+``eve`` writes every answer in a style of her own (``samples/answer_styles/``), and ``finn``
+copies eve's notebooks, renaming every variable and swapping statements to hide it. They are
+built fresh from the notebooks, so they always match the current course.
+
+After grading, ``jgrade similarity`` compares their code: finn and eve are shown as a pair, and
+ada, ben and dev against the reference (the demo builds them from the reference's own code).
 """
 
 from __future__ import annotations
@@ -12,15 +17,17 @@ import importlib.util
 import shutil
 from pathlib import Path
 
-from grader.course import cells, release, solve
+from grader.course import cells, release, solve, styles
 from grader.batch import command as grade
 from grader.outputs import report
+from grader.similarity import command as similarity
 
 from grader.layout import ROOT, SAMPLES_DIR as SAMPLES
 
 
-def build_submissions(folder: Path) -> Path:
-    """Write the sample students' submissions into ``folder`` (``<student>/<notebook>.ipynb``)."""
+def build_submissions(folder: Path, *, copying: bool = True) -> Path:
+    """Write the sample students' submissions into ``folder`` (``<student>/<notebook>.ipynb``);
+    ``copying=False`` leaves out the copying pair (eve and finn)."""
     if folder.exists():
         shutil.rmtree(folder)
     staging = folder.parent / "staging"
@@ -46,6 +53,14 @@ def build_submissions(folder: Path) -> Path:
     shutil.copy(SAMPLES / "broken" / "02_velocity_propagation.ipynb", folder / "dev" / "02_velocity_propagation.ipynb")
     shutil.copy(SAMPLES / "broken" / "my_notes.ipynb", folder / "dev" / "my_notes.ipynb")
     shutil.copy(staging / "solved" / "01_rigid_motion.ipynb", folder / "dev" / "01_rigid_motion.ipynb")
+    if copying:
+        own = styles.answer_styles()
+        for path in sorted((staging / "released").glob("*.ipynb")):
+            released = cells.read(path)
+            answers = {task: versions[sorted(versions)[0]] for task, versions in own[path.stem].items()}
+            cells.write(styles.student_notebook(released, answers), folder / "eve" / path.name)
+            copied = {task: styles.disguised(source, seed=k) for k, (task, source) in enumerate(answers.items())}
+            cells.write(styles.student_notebook(released, copied), folder / "finn" / path.name)
     shutil.rmtree(staging)
     return folder
 
@@ -65,7 +80,9 @@ def main(*, out: Path = ROOT / "demo-output") -> int:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
     print(f"\nFeedback for each student: {results}/<student>/feedback.md (and .html)")
     print(f"Per-notebook results: {results}/<student>/<notebook>.json; gradebook: {results}/gradebook.sqlite")
-    report.main(results_dir=results)  # prints where the class report is
+    print(f"\nComparing the sample students' code (finn copied eve's, renaming what he could) ...\n")
+    similarity.main(paths=[submissions], out=results, stream=None)
+    report.main(results_dir=results, similarity=True)  # prints where the class report is
     return code
 
 

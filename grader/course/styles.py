@@ -69,15 +69,16 @@ def answer_cell(stub: str, style: str) -> str:
 
 def disguised(source: str, seed: int) -> str:
     r"""``source`` (one function) as a student who copied it would hand it in to hide that: every
-    local name renamed, comments and layout gone (``ast.unparse``), and neighbouring statements
-    that do not depend on each other swapped where ``seed`` says so.
+    local name renamed (not the parameters: the notebook's stub fixes them), comments and layout
+    gone (``ast.unparse``), and neighbouring statements that do not depend on each other swapped
+    where ``seed`` says so.
 
     Examples
     --------
     >>> print(disguised("def f(x):\n    a = x + 1  # one more\n    b = x * 2\n    return a - b\n", seed=1), end="")
-    def f(rhs):
-        cnt = rhs * 2
-        data = rhs + 1
+    def f(x):
+        cnt = x * 2
+        data = x + 1
         return data - cnt
     """
     import random
@@ -85,7 +86,8 @@ def disguised(source: str, seed: int) -> str:
     rng = random.Random(seed)
     tree = ast.parse(source)
     func = tree.body[0]
-    local = {a.arg for a in ast.walk(func) if isinstance(a, ast.arg)}
+    params = {a.arg for a in ast.walk(func.args) if isinstance(a, ast.arg)}
+    local = {a.arg for a in ast.walk(func) if isinstance(a, ast.arg)} - params
     local |= {n.id for n in ast.walk(func) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
     local |= {n.name for n in ast.walk(func) if isinstance(n, (ast.FunctionDef, ast.Lambda)) and n is not func
               and hasattr(n, "name")}
@@ -93,7 +95,7 @@ def disguised(source: str, seed: int) -> str:
              "idx", "num", "part", "item", "piece", "step", "cols", "rows", "data", "thing", "stuff", "cnt", "prev"]
     rng.shuffle(words)
     fresh = iter(words + [f"{w}{k}" for k in range(2, 50) for w in words])
-    names = {name: next(fresh) for name in sorted(local)}
+    names = {name: next(fresh) for name in sorted(local - params)}
     for node in ast.walk(func):
         if isinstance(node, ast.Name) and node.id in names:
             node.id = names[node.id]

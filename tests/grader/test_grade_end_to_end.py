@@ -32,7 +32,7 @@ def graded(tmp_path_factory):
     root = tmp_path_factory.mktemp("grade")
     secret = root / "secret.key"
     secret.write_text(SECRET)
-    subs = demo.build_submissions(root / "submissions")
+    subs = demo.build_submissions(root / "submissions", copying=False)
     out = root / "results"
     code = grade.main(paths=[subs], out=out, secret_file=secret, options=Options(workers=2))
     return {"root": root, "subs": subs, "out": out, "secret": secret, "code": code}

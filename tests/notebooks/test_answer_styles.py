@@ -13,9 +13,9 @@ import pytest
 import sympy as sp
 
 from exercises.catalog import EXERCISES
-from grader.course.styles import answer_styles
+from grader.course.styles import answer_styles, disguised
 
-from in_process import GIVEN, loses_a_hidden_case, public_report
+from in_process import GIVEN, SYMBOLIC, loses_a_hidden_case, public_report
 
 STYLES = answer_styles()
 CASES = [(nb, task, style) for nb, tasks in STYLES.items() for task, styles in tasks.items() for style in styles]
@@ -44,3 +44,14 @@ def test_a_style_passes_the_public_check_and_hidden_grading(notebook, task, styl
     report = public_report(task, func)
     assert report.startswith("✓"), report
     assert not loses_a_hidden_case(task, 1, func), f"{style} loses hidden points on {task}"
+
+
+@pytest.mark.parametrize("notebook,task,style", CASES, ids=[f"{t}-{s}" for _, t, s in CASES])
+def test_a_disguised_copy_still_works(notebook, task, style):
+    """The similarity tests' and the demo's copying student hands in working code: ``disguised``
+    renames and reorders without changing what the function does."""
+    if task in SYMBOLIC:
+        pytest.skip("judged by the symbolic tests' styles themselves; too slow to judge twice")
+    func = function_of(notebook, task, disguised(STYLES[notebook][task][style], seed=len(style)))
+    report = public_report(task, func)
+    assert report.startswith("✓"), report
