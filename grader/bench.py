@@ -9,6 +9,9 @@ Measured, on this machine, one after the other:
    to 1 core (what each worker of the full run gets); and, for the machine's own ceiling, as
    one one-worker batch per core at once, each held to its core, sharing nothing. The setups
    take turns on parts of the class, so that the machine's drift falls on all of them alike.
+6. ``jgrade similarity`` on a class of ``similarity_students`` x 6 notebooks, each student's
+   answers in the sample styles (``samples/answer_styles/``), disguised: with 1 worker, with every
+   core, and a rerun on the unchanged class.
 
 Ratios: grading / bare execution per notebook, the class's time per notebook / bare execution
 per notebook, and the speed-up from 1 worker to all cores, both from a free worker and per core,
@@ -48,7 +51,7 @@ PART = 8  # students per part of the class: each setup takes its turn on every p
 SETUP = "import numpy as np\nimport sympy as sp\nimport matplotlib.pyplot as plt\n%matplotlib inline"
 
 
-def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
+def main(*, students: int = 40, repeat: int = 3, similarity_students: int = 300, stream=sys.stdout) -> int:
     say = lambda text="": print(text, file=stream, flush=True)  # noqa: E731
     cores = local.usable_cores()
     iso = sandbox.probe(Options())
@@ -139,7 +142,67 @@ def main(*, students: int = 40, repeat: int = 3, stream=sys.stdout) -> int:
         total = sum(phases_total.values())
         for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
             say(f"   {k:<14} {v:6.2f} s  {v / total:5.1%}")
+
+        if similarity_students:
+            for line in similarity_section(similarity_students, tmp / "similarity", cores, say):
+                say(line)
     return 0
+
+
+def similarity_section(students: int, root: Path, cores: int, say) -> list[str]:
+    """Time ``jgrade similarity`` on a synthetic class: with 1 worker, with ``cores``, and a rerun."""
+    from grader.course import styles
+    from grader.layout import NOTEBOOKS_DIR
+
+    say(f"\n6. code similarity: {students} students x {len(EXERCISES)} notebooks (jgrade similarity)")
+    subs = root / "class"
+    own = styles.answer_styles()
+    for notebook in EXERCISES:
+        released = cells.read(NOTEBOOKS_DIR / f"{notebook}.ipynb")
+        for k in range(students):
+            answers = {}
+            for j, (task, versions) in enumerate(own[notebook].items()):
+                names = sorted(versions)
+                answers[task] = styles.disguised(versions[names[(k + j) % len(names)]], seed=k)
+            cells.write(styles.student_notebook(released, answers), subs / f"s{k:03d}" / f"{notebook}.ipynb")
+    runs = [("1 worker", 1, "a"), (f"{cores} workers", cores, "b"), (f"{cores} workers, rerun", cores, "b")]
+    timed = {}
+    for label, workers, out in runs:
+        took, peak, pairs = _similarity_run(subs, root / out, workers)
+        timed[label] = took
+        say(f"   {label}: {took:.1f} s for {pairs} pairs of documents ({pairs / took / 1000:.1f} thousand a second);"
+            f" largest process: {peak:.0f} MiB")
+    first = timed[f"{cores} workers"]
+    return [f"   speed-up from 1 worker to {cores}: {timed['1 worker'] / first:.2f}x;"
+            f" a rerun on the unchanged class takes {timed[runs[2][0]] / first:.2f}x the first run"]
+
+
+def _similarity_run(subs: Path, out: Path, workers: int) -> tuple[float, float, int]:
+    """One ``jgrade similarity`` in a child process: seconds, its largest process in MiB, pairs."""
+    from grader.options import SimilarityOptions
+    from grader.similarity import command
+    from grader.similarity.store import SimilarityStore
+
+    start = time.perf_counter()
+    pid = os.fork()
+    if pid == 0:  # the child: the run, and nothing else
+        code = 1
+        try:
+            with open(os.devnull, "w") as quiet:
+                sys.stdout = quiet
+                code = command.main(paths=[subs], out=out, options=SimilarityOptions(workers=workers), stream=None)
+        finally:
+            os._exit(code)
+    _, status, usage = os.wait4(pid, 0)
+    took = time.perf_counter() - start
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError(f"jgrade similarity failed in the bench (exit {os.waitstatus_to_exitcode(status)})")
+    peak = max(usage.ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
+    store = SimilarityStore(out / "gradebook.sqlite")
+    try:
+        return took, peak, store.latest()["pairs_compared"]
+    finally:
+        store.close()
 
 
 def _class_report(totals: dict, per_part: dict, cores: int, bare_mean: float) -> list[str]:

@@ -55,6 +55,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
     p.add_argument("--students", type=int, default=40, help="students in the class batch")
     p.add_argument("--repeat", type=int, default=3, help="repetitions of the floor and bare timings (the median is shown)")
+    p.add_argument("--similarity-students", type=int, default=300,
+                   help="students in the code similarity class (0: leave that part out)")
     p.set_defaults(func=_bench)
     p = sub.add_parser("validate", help="prove the course: solutions score full marks, mistakes are caught, data is current")
     p.add_argument("--students", type=int, default=20, help="students' worth of hidden cases per task")
@@ -238,9 +240,9 @@ def _gradescope(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
 def _bench(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from grader import bench
 
-    if args.students < 1 or args.repeat < 1:
-        parser.error("--students and --repeat must be at least 1")
-    return bench.main(students=args.students, repeat=args.repeat)
+    if args.students < 1 or args.repeat < 1 or args.similarity_students < 0:
+        parser.error("--students and --repeat must be at least 1, --similarity-students at least 0")
+    return bench.main(students=args.students, repeat=args.repeat, similarity_students=args.similarity_students)
 
 
 def _validate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -124,7 +124,9 @@ class SimilarityOptions:
     workers : int
         Notebooks compared in parallel (0: one per core this process may use).
     shown : int
-        Pairs shown side by side per notebook and per function (the rest are listed).
+        Pairs shown side by side per notebook and per function (the rest are only listed).
+    listed : int
+        Pairs listed per notebook and per function (the CSV files hold them all).
     """
 
     k: int = 20
@@ -133,7 +135,8 @@ class SimilarityOptions:
     max_line_chars: int = 1000
     max_code_chars: int = 100_000
     workers: int = 0
-    shown: int = 40
+    shown: int = 20
+    listed: int = 200
 
     def with_(self, **changes) -> "SimilarityOptions":
         return replace(self, **changes)

@@ -92,9 +92,9 @@ class Findings:
         owners = self.owners[(notebook, function)]
         found = []
         items = list(result.overlaps.items()) + [((d, d), Overlap(1.0, 1.0)) for d in owners if len(owners[d]) > 1
-                                                  and result.sizes.get(d, 0) and (d, d) not in result.overlaps]
+                                                  and (d, d) in result.listed and (d, d) not in result.overlaps]
         for (a, b), o in items:
-            shown = (a, b) in result.matches
+            shown = (a, b) in result.listed
             if shown_only and not shown:
                 continue
             for oa in owners[a]:
@@ -126,7 +126,7 @@ def main(*, paths: list[Path], out: Path, gradebook: Path | None = None,
         store.set_latest(page.summary(findings, written["page"].relative_to(out).as_posix(), made_at))
     finally:
         store.close()
-    shown = sum(len(r.matches) for r in findings.results.values())
+    shown = sum(len(findings.pairs(nb, f, shown_only=True)) for nb, f in findings.results)
     print(f"compared {len(findings.codes)} notebook(s) of {len({c.owner.name for c in findings.codes})} student(s): "
           f"{findings.computed} pair(s) compared, {findings.reused} reused from the gradebook; "
           f"{shown} above {options.threshold:.0%} shown in {written['page']}")
@@ -206,14 +206,14 @@ def run(jobs: list[GroupJob], workers: int, stream=None) -> dict[tuple[str, str]
     workers = min(workers or usable_cores(), len(jobs)) or 1
     total = sum(j.count for j in jobs)
     results = {}
-    with tqdm(total=total, file=stream, disable=stream is None, unit="pair", unit_scale=True, mininterval=0.5,
+    with _Bar(total=total, file=stream, disable=stream is None, unit="pair", unit_scale=True, mininterval=0.5,
               bar_format="[{bar:24}] {n_fmt}/{total_fmt} pairs compared · ETA {remaining}") as bar:
         if workers == 1:
             for job in jobs:
                 results[(job.notebook, job.function)] = compare_group(job)
                 bar.update(job.count)
         else:
-            context = multiprocessing.get_context("forkserver")
+            context = multiprocessing.get_context("fork")  # what is compared is here already: nothing to import
             with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
                 futures = {pool.submit(compare_group, job): job for job in jobs}
                 for future in cf.as_completed(futures):
@@ -221,3 +221,10 @@ def run(jobs: list[GroupJob], workers: int, stream=None) -> dict[tuple[str, str]
                     results[(job.notebook, job.function)] = future.result()
                     bar.update(job.count)
     return results
+
+
+class _Bar(tqdm):
+    """A bar without tqdm's monitor thread: the workers are forked, and a thread in the parent at
+    a fork is one more thing to go wrong."""
+
+    monitor_interval = 0

@@ -75,6 +75,52 @@ def overlap(a: CodeFingerprint, b: CodeFingerprint) -> Overlap:
     return Overlap(round(min(float(a_in_b), 1.0), 4), round(min(float(b_in_a), 1.0), 4))
 
 
+class Print:
+    """A document's fingerprint as copydetect makes it, its pieces also kept as arrays sorted by
+    hash, so that :func:`fast_overlap` finds what two documents share with a few array operations
+    where ``compare_files`` loops over the shared pieces in Python."""
+
+    __slots__ = ("fp", "unique", "hashes", "positions")
+
+    def __init__(self, fp: CodeFingerprint):
+        self.fp = fp
+        self.unique = np.array(sorted(fp.hashes), dtype=np.int64)
+        pairs = sorted((int(h), int(p)) for h, ps in fp.hash_idx.items() for p in ps)
+        self.hashes = np.array([h for h, _ in pairs], dtype=np.int64)
+        self.positions = np.array([p for _, p in pairs], dtype=np.int64)
+
+
+def fast_overlap(a: Print, b: Print) -> Overlap:
+    """:func:`overlap`, the same figures to the last digit, faster.
+
+    copydetect's share of a's code found in b is the length of the union of the pieces of a
+    (``k`` characters from each position) whose hash b also has, over a's ``token_coverage``;
+    here that union is measured on the sorted positions: each adds ``k``, or its gap to the next
+    when that is shorter. ``tests/similarity`` compares the two on the sample answers.
+
+    Examples
+    --------
+    >>> a = fingerprint("def f(x):\\n    return np.cross(x, [0, 0, 1]) * 2.0 + x[0]\\n", k=10)
+    >>> b = fingerprint("def g(y):\\n    z = y[1]\\n    return np.cross(y, [0, 0, 1]) * 2.0 + z\\n", k=10)
+    >>> fast_overlap(Print(a), Print(b)) == overlap(a, b)
+    True
+    """
+    shared = np.intersect1d(a.unique, b.unique, assume_unique=True)
+    if shared.size == 0:
+        return Overlap(0.0, 0.0)
+    k = a.fp.k
+
+    def share(x: Print) -> float:
+        if not x.fp.filtered_code:
+            return 0.0
+        at = np.minimum(np.searchsorted(shared, x.hashes), shared.size - 1)
+        ps = np.sort(x.positions[shared[at] == x.hashes])
+        covered = int(np.minimum(np.diff(ps), k).sum()) + k
+        return round(min(float(covered / x.fp.token_coverage), 1.0), 4)
+
+    return Overlap(share(a), share(b))
+
+
 def matches(a: CodeFingerprint, b: CodeFingerprint) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
     """Where the shared code is, in each document's own text: ``(start, end)`` character ranges."""
     _, _, (slices_a, slices_b) = compare_files(a, b)
@@ -95,8 +141,8 @@ class GroupJob:
     ``students`` and ``references`` map a document's id to its text; every pair of two student
     documents and every (student, reference) pair is compared, except those in ``known``
     (``{(a, b): Overlap}`` with ``a < b``, from the gradebook, as ``sizes`` holds the documents'
-    sizes). Pairs at or above ``threshold`` whose documents both have ``min_chars`` get their
-    matches located. A document is fingerprinted only when something about it is not known.
+    sizes). Pairs at or above ``threshold`` whose documents both have ``min_chars`` are listed.
+    A document is fingerprinted only when something about it is not known.
     """
 
     notebook: str
@@ -134,9 +180,9 @@ class GroupResult:
     new : list
         ``(a, b, Overlap)`` for every pair compared in this run, nothing in common included (the
         others came from ``known``).
-    matches : dict
-        ``{(a, b): (ranges in a, ranges in b)}`` for the pairs to show; ``(d, d)`` for a document
-        two students handed in alike.
+    listed : set
+        The pairs to list (``threshold`` and ``min_chars`` met), ``(d, d)`` for a document that
+        may have been handed in by two students alike; :class:`Locator` finds where they match.
     """
 
     notebook: str
@@ -144,7 +190,7 @@ class GroupResult:
     sizes: dict[str, int]
     overlaps: dict[tuple[str, str], Overlap]
     new: list[tuple[str, str, Overlap]]
-    matches: dict[tuple[str, str], tuple[list, list]]
+    listed: set[tuple[str, str]]
 
     @property
     def computed(self) -> int:
@@ -160,39 +206,57 @@ def compare_group(job: GroupJob) -> GroupResult:
     ...                "b": "def skew(v):\n    p, q, r = v\n    return [[0, -r, q], [r, 0, -p], [-q, p, 0]]\n"},
     ...                {}, boilerplate="def skew(w):\n    raise NotImplementedError\n", k=15, threshold=0.5, min_chars=10)
     >>> result = compare_group(job)
-    >>> result.overlaps[("a", "b")], result.computed, len(result.matches[("a", "b")][0])
-    (Overlap(a_in_b=1.0, b_in_a=1.0), 1, 1)
+    >>> result.overlaps[("a", "b")], result.computed, ("a", "b") in result.listed
+    (Overlap(a_in_b=1.0, b_in_a=1.0), 1, True)
     """
     texts = {**job.students, **job.references}
     bp = None
-    fps: dict[str, CodeFingerprint] = {}
+    fps: dict[str, Print] = {}
 
-    def fp(doc: str) -> CodeFingerprint:
+    def fp(doc: str) -> Print:
         nonlocal bp
         if doc not in fps:
             if bp is None:
                 bp = boilerplate_hashes(job.boilerplate, job.k)
-            fps[doc] = fingerprint(texts[doc], job.k, bp)
+            fps[doc] = Print(fingerprint(texts[doc], job.k, bp))
         return fps[doc]
 
-    sizes = {doc: job.sizes[doc] if doc in job.sizes else size(fp(doc)) for doc in texts}
+    sizes = {doc: job.sizes[doc] if doc in job.sizes else size(fp(doc).fp) for doc in texts}
     overlaps: dict[tuple[str, str], Overlap] = {}
     new = []
     for a, b in job.pairs():
         found = job.known.get((a, b))
         if found is None:
-            found = overlap(fp(a), fp(b))
+            found = fast_overlap(fp(a), fp(b))
             new.append((a, b, found))
         if found.a_in_b or found.b_in_a:
             overlaps[(a, b)] = found
-    shown = {}
-    for (a, b), o in overlaps.items():
-        if o.score >= job.threshold and min(sizes[a], sizes[b]) >= job.min_chars:
-            shown[(a, b)] = matches(fp(a), fp(b))
-    for doc in job.students:  # a document two students hand in alike: all of it is shared
-        if sizes[doc] >= job.min_chars and (doc, doc) not in shown:
-            shown[(doc, doc)] = matches(fp(doc), fp(doc))
-    return GroupResult(job.notebook, job.function, sizes, overlaps, new, shown)
+    listed = {(a, b) for (a, b), o in overlaps.items()
+              if o.score >= job.threshold and min(sizes[a], sizes[b]) >= job.min_chars}
+    listed |= {(doc, doc) for doc in job.students if sizes[doc] >= job.min_chars}  # handed in alike by two
+    return GroupResult(job.notebook, job.function, sizes, overlaps, new, listed)
+class Locator:
+    """Where two documents of a group match, for the pairs the page shows side by side: each
+    document fingerprinted once, in this process, against the released code of its notebook."""
+
+    def __init__(self, k: int):
+        self.k = k
+        self._boilerplate: dict[str, np.ndarray] = {}
+        self._fps: dict[tuple[str, str], CodeFingerprint] = {}
+
+    def matches(self, released: str, a: tuple[str, str], b: tuple[str, str]):
+        """``(ranges in a, ranges in b)`` for the documents ``a`` and ``b`` (``(id, text)`` each)."""
+        if released not in self._boilerplate:
+            self._boilerplate[released] = boilerplate_hashes(released, self.k)
+        bp = self._boilerplate[released]
+        fps = []
+        for doc, text in (a, b):
+            if (released, doc) not in self._fps:
+                self._fps[(released, doc)] = fingerprint(text, self.k, bp)
+            fps.append(self._fps[(released, doc)])
+        return matches(*fps)
+
+
 class _quiet:
     """copydetect logs a warning for an empty document; here an empty one just has nothing."""
 

@@ -22,6 +22,7 @@ from exercises.catalog import EXERCISES
 from grader.outputs import templates
 from grader.outputs.gradebook import write_atomic
 from grader.similarity.code import WHOLE, boilerplate
+from grader.similarity.compare import Locator
 from grader.untrusted import csv_cell
 
 #: Lines of unmarked code kept around the marked code on the page (the rest is folded away).
@@ -48,6 +49,7 @@ def write(findings, out: Path, *, made_at: str, source: str) -> dict:
 def groups(findings) -> list[dict]:
     """What the page shows, per notebook: its whole code's pairs and each function's."""
     shown = []
+    locator = Locator(findings.options.k)
     for notebook, exercise in EXERCISES.items():
         if not any(c.notebook == notebook for c in findings.codes):
             continue
@@ -56,8 +58,9 @@ def groups(findings) -> list[dict]:
             result = findings.results.get((notebook, function))
             pairs = findings.pairs(notebook, function, shown_only=True)
             sections.append({
-                "function": function, "documents": len(result.sizes) if result else 0,
-                "pairs": [_pair(findings, p, k < findings.options.shown) for k, p in enumerate(pairs)],
+                "function": function, "documents": len(result.sizes) if result else 0, "above": len(pairs),
+                "pairs": [_pair(findings, p, k < findings.options.shown, locator)
+                          for k, p in enumerate(pairs[:findings.options.listed])],
                 "anchor": f"{notebook}-{function or 'whole'}",
             })
         shown.append({"notebook": notebook, "title": exercise.title, "sections": sections,
@@ -65,12 +68,12 @@ def groups(findings) -> list[dict]:
     return shown
 
 
-def _pair(findings, pair, side_by_side: bool) -> dict:
-    result = findings.results[(pair.notebook, pair.function)]
+def _pair(findings, pair, side_by_side: bool, locator: Locator) -> dict:
     plain = released_lines(pair.notebook)
-    ranges = result.matches.get((pair.doc_a, pair.doc_b))
-    if ranges is None:  # the pair is stored the other way round
-        ranges = tuple(reversed(result.matches.get((pair.doc_b, pair.doc_a), ([], []))))
+    ranges = ([], [])
+    if side_by_side:
+        ranges = locator.matches(boilerplate(pair.notebook), (pair.doc_a, findings.texts[pair.doc_a]),
+                                 (pair.doc_b, findings.texts[pair.doc_b]))
     return {
         "a": pair.a, "b": pair.b, "score": pair.score, "a_in_b": pair.overlap.a_in_b, "b_in_a": pair.overlap.b_in_a,
         "same": pair.doc_a == pair.doc_b,
@@ -198,6 +201,7 @@ def summary(findings, page: str, made_at: str) -> dict:
     return {
         "made_at": made_at, "page": page, "threshold": findings.options.threshold,
         "notebooks": len(findings.codes), "shown": len(pairs),
+        "pairs_compared": findings.computed + findings.reused, "computed": findings.computed,
         "pairs": [{"notebook": p.notebook, "function": p.function or "whole notebook", "a": p.a.label, "b": p.b.label,
                    "b_is_reference": p.b.is_reference, "score": p.score} for p in pairs[:REPORT_PAIRS]],
     }

@@ -34,7 +34,9 @@ ROUTES = [
     (["gradescope", "--out", "a.zip"], "grader.gradescope.build",
      {"out": Path("a.zip"), "secret_file": None, "notebooks": None, "cases": {}, "visibility": "visible",
       "student_key": "email"}),
-    (["bench", "--students", "5", "--repeat", "2"], "grader.bench", {"students": 5, "repeat": 2}),
+    (["bench", "--students", "5", "--repeat", "2"], "grader.bench", {"students": 5, "repeat": 2,
+                                                                    "similarity_students": 300}),
+    (["bench", "--similarity-students", "0"], "grader.bench", {"students": 40, "repeat": 3, "similarity_students": 0}),
     (["nbgrader", "source", "c"], "grader.nbgrader_course.source", {"course": Path("c")}),
     (["validate", "--students", "4"], "grader.course.validate", {"students": 4}),
 ]

@@ -162,3 +162,26 @@ def test_the_class_report_has_a_section_when_asked_for(run, tmp_path, capsys):
     Gradebook(elsewhere / "gradebook.sqlite").close()
     assert cli.main(["report", str(elsewhere), "--similarity"]) == 2
     assert "jgrade similarity has kept nothing here" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("notebook", list(EXERCISES))
+def test_the_fast_overlap_is_copydetects_to_the_last_digit(notebook):
+    """``fast_overlap`` computes copydetect's ``compare_files`` figures its own way: on every pair of
+    a notebook's sample answers, disguised copies and reference functions they must be equal."""
+    from grader.similarity.code import boilerplate, reference_code
+    from grader.similarity.compare import Print, boilerplate_hashes, fast_overlap, fingerprint, overlap
+
+    bp = boilerplate_hashes(boilerplate(notebook), OPTIONS.k)
+    docs = []
+    for task, styles in STYLES[notebook].items():
+        docs += [*styles.values(), *(disguised(s, seed=1) for s in styles.values())]
+        docs += list(reference_code(notebook).functions[task].values())
+    docs += ["", "x = 1\n", *reference_code(notebook).whole.values()]
+    fps = [fingerprint(d, OPTIONS.k, bp) for d in docs]
+    prints = [Print(f) for f in fps]
+    compared = 0
+    for i in range(len(fps)):
+        for j in range(i, len(fps)):
+            assert fast_overlap(prints[i], prints[j]) == overlap(fps[i], fps[j]), (docs[i][:80], docs[j][:80])
+            compared += 1
+    assert compared >= 300
