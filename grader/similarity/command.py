@@ -27,7 +27,7 @@ import datetime as _dt
 import multiprocessing
 import sys
 from collections import defaultdict
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from tqdm import tqdm
@@ -84,29 +84,47 @@ class Findings:
     computed: int
     reused: int
 
-    def pairs(self, notebook: str, function: str, *, shown_only: bool = False) -> list[Pair]:
-        """The pairs of one group with anything in common, most similar first."""
-        result = self.results.get((notebook, function))
-        if result is None:
-            return []
-        owners = self.owners[(notebook, function)]
+    _listed: dict = field(default_factory=dict, repr=False)
+
+    def listed(self, notebook: str, function: str) -> list[Pair]:
+        """The pairs of one group to list on the page (the threshold and ``min_chars`` met), most
+        similar first; a pair of students or a student and a reference document each."""
+        key = (notebook, function)
+        if key in self._listed:
+            return self._listed[key]
+        result = self.results.get(key)
         found = []
-        items = list(result.overlaps.items()) + [((d, d), Overlap(1.0, 1.0)) for d in owners if len(owners[d]) > 1
-                                                  and (d, d) in result.listed and (d, d) not in result.overlaps]
-        for (a, b), o in items:
-            shown = (a, b) in result.listed
-            if shown_only and not shown:
-                continue
-            for oa in owners[a]:
-                for ob in owners[b]:
-                    if oa == ob or (not oa.is_reference and not ob.is_reference and oa.name == ob.name):
-                        continue
-                    if a == b and (oa.name, oa.file) > (ob.name, ob.file):
-                        continue
-                    x, y, ov, da, db = (oa, ob, o, a, b) if not oa.is_reference else (ob, oa, o.swapped(), b, a)
-                    found.append(Pair(notebook, function, x, y, ov, da, db, shown))
-        found.sort(key=lambda p: (-p.score, p.b.is_reference, p.a.label, p.b.label))
+        if result is not None:
+            owners = self.owners[key]
+            for a, b in result.listed:
+                o = Overlap(1.0, 1.0) if a == b else result.overlaps[(a, b)]
+                for oa in owners[a]:
+                    for ob in owners[b]:
+                        if oa == ob or (oa.is_reference and ob.is_reference) or (
+                                not oa.is_reference and not ob.is_reference and oa.name == ob.name):
+                            continue
+                        if a == b and (oa.is_reference or (oa.name, oa.file) > (ob.name, ob.file)) and not ob.is_reference:
+                            continue
+                        x, y, ov, da, db = (oa, ob, o, a, b) if not oa.is_reference else (ob, oa, o.swapped(), b, a)
+                        found.append(Pair(notebook, function, x, y, ov, da, db, True))
+            found.sort(key=lambda p: (-p.score, p.b.is_reference, p.a.label, p.b.label))
+        self._listed[key] = found
         return found
+
+    def overlap(self, notebook: str, function: str, a: str, b: str) -> Overlap | None:
+        """The overlap of documents ``a`` and ``b`` of a group (``Overlap(0, 0)`` for nothing in
+        common), or ``None`` when the group has no such pair."""
+        result = self.results.get((notebook, function))
+        if result is None or a not in result.sizes or b not in result.sizes:
+            return None
+        if a == b:
+            return Overlap(1.0, 1.0) if result.sizes[a] else Overlap(0.0, 0.0)
+        if a < b:
+            return result.overlaps.get((a, b), NOTHING)
+        return result.overlaps.get((b, a), NOTHING).swapped()
+
+
+NOTHING = Overlap(0.0, 0.0)
 
 
 def main(*, paths: list[Path], out: Path, gradebook: Path | None = None,
@@ -126,7 +144,7 @@ def main(*, paths: list[Path], out: Path, gradebook: Path | None = None,
         store.set_latest(page.summary(findings, written["page"].relative_to(out).as_posix(), made_at))
     finally:
         store.close()
-    shown = sum(len(findings.pairs(nb, f, shown_only=True)) for nb, f in findings.results)
+    shown = sum(len(findings.listed(nb, f)) for nb, f in findings.results)
     print(f"compared {len(findings.codes)} notebook(s) of {len({c.owner.name for c in findings.codes})} student(s): "
           f"{findings.computed} pair(s) compared, {findings.reused} reused from the gradebook; "
           f"{shown} above {options.threshold:.0%} shown in {written['page']}")
@@ -154,7 +172,21 @@ def read_code(subs: list[submissions.Submission], options: SimilarityOptions) ->
 def find(subs: list[submissions.Submission], options: SimilarityOptions, store: SimilarityStore, *,
          stream=None) -> Findings:
     """Compare, reusing what ``store`` holds and keeping what is new there."""
-    codes, left = read_code(subs, options)
+    workers = options.workers or usable_cores()
+    context = multiprocessing.get_context("fork")  # what is compared is here already: nothing to import
+    with (cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) if workers > 1 else _Here()) as pool:
+        return _find(subs, options, store, pool, workers, stream)
+
+
+def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, workers: int, stream) -> Findings:
+    chunks = [subs[k::4 * workers] for k in range(4 * workers)]
+    codes, left = [], []
+    for c, n in pool.map(read_code, chunks, [options] * len(chunks)):
+        codes += c
+        left += n
+    order = {(s.student, s.path.name): k for k, s in enumerate(subs)}
+    codes.sort(key=lambda c: order.get((c.owner.name, c.owner.file), 0))
+    left.sort(key=lambda n: order.get((n.student, n.file), 0))
     texts: dict[str, str] = {}
     owners: dict[tuple[str, str], dict[str, list[Owner]]] = defaultdict(lambda: defaultdict(list))
     jobs: list[GroupJob] = []
@@ -190,7 +222,7 @@ def find(subs: list[submissions.Submission], options: SimilarityOptions, store: 
                     known={(a, b): o for (a, b), o in known[j.notebook][1].items()
                            if (a in j.students or a in j.references) and (b in j.students or b in j.references)})
             for j in jobs]
-    results = run(jobs, options.workers, stream)
+    results = run(jobs, pool, stream)
     for notebook, basis in bases.items():
         mine = [r for (nb, _), r in results.items() if nb == notebook]
         store.store(basis, {d: s for r in mine for d, s in r.sizes.items() if d not in known[notebook][0]},
@@ -200,27 +232,30 @@ def find(subs: list[submissions.Submission], options: SimilarityOptions, store: 
                     sum(j.count for j in jobs) - computed)
 
 
-def run(jobs: list[GroupJob], workers: int, stream=None) -> dict[tuple[str, str], GroupResult]:
-    """Each job's result, computed in ``workers`` processes (0: one per usable core; 1: here)."""
+def run(jobs: list[GroupJob], pool, stream=None) -> dict[tuple[str, str], GroupResult]:
+    """Each job's result, computed in ``pool`` (a process pool, or :class:`_Here`), the longest first."""
     jobs = sorted(jobs, key=lambda j: -(j.count - len(j.known)))
-    workers = min(workers or usable_cores(), len(jobs)) or 1
-    total = sum(j.count for j in jobs)
     results = {}
-    with _Bar(total=total, file=stream, disable=stream is None, unit="pair", unit_scale=True, mininterval=0.5,
-              bar_format="[{bar:24}] {n_fmt}/{total_fmt} pairs compared · ETA {remaining}") as bar:
-        if workers == 1:
-            for job in jobs:
-                results[(job.notebook, job.function)] = compare_group(job)
-                bar.update(job.count)
-        else:
-            context = multiprocessing.get_context("fork")  # what is compared is here already: nothing to import
-            with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-                futures = {pool.submit(compare_group, job): job for job in jobs}
-                for future in cf.as_completed(futures):
-                    job = futures[future]
-                    results[(job.notebook, job.function)] = future.result()
-                    bar.update(job.count)
+    with _Bar(total=sum(j.count for j in jobs), file=stream, disable=stream is None, unit="pair", unit_scale=True,
+              mininterval=0.5, bar_format="[{bar:24}] {n_fmt}/{total_fmt} pairs compared · ETA {remaining}") as bar:
+        futures = {pool.submit(compare_group, job): job for job in jobs}
+        for future in cf.as_completed(futures):
+            job = futures[future]
+            results[(job.notebook, job.function)] = future.result()
+            bar.update(job.count)
     return results
+
+
+class _Here(cf.Executor):
+    """An executor that runs each call at once, in this process (one worker)."""
+
+    def submit(self, fn, /, *args, **kwargs) -> cf.Future:
+        future: cf.Future = cf.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to whoever asks for the result, as a pool does
+            future.set_exception(exc)
+        return future
 
 
 class _Bar(tqdm):

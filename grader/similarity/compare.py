@@ -53,7 +53,7 @@ def size(fp: CodeFingerprint) -> int:
     return int(fp.token_coverage)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Overlap:
     """How much two documents share: ``a_in_b`` is the share of a's code also found in b."""
 

@@ -21,7 +21,7 @@ from exercises.catalog import EXERCISES
 
 from grader.outputs import templates
 from grader.outputs.gradebook import write_atomic
-from grader.similarity.code import WHOLE, boilerplate
+from grader.similarity.code import SOLVE, WHOLE, Owner, boilerplate, digest, reference_code
 from grader.similarity.compare import Locator
 from grader.untrusted import csv_cell
 
@@ -56,7 +56,7 @@ def groups(findings) -> list[dict]:
         sections = []
         for function in [WHOLE, *(t.name for t in exercise.tasks)]:
             result = findings.results.get((notebook, function))
-            pairs = findings.pairs(notebook, function, shown_only=True)
+            pairs = findings.listed(notebook, function)
             sections.append({
                 "function": function, "documents": len(result.sizes) if result else 0, "above": len(pairs),
                 "pairs": [_pair(findings, p, k < findings.options.shown, locator)
@@ -155,48 +155,51 @@ def notebook_csv(findings, notebook: str) -> str:
     reference document (``reference/...`` and ``jgrade solve``); a column for the whole code and
     for each function holding the larger share (empty where one of the two has no such code);
     then both shares of the whole code."""
-    tasks = [t.name for t in EXERCISES[notebook].tasks]
+    functions = [WHOLE, *(t.name for t in EXERCISES[notebook].tasks)]
     mine = sorted((c for c in findings.codes if c.notebook == notebook), key=lambda c: (c.owner.name, c.owner.file))
-    figures: dict = {}
-    for function in [WHOLE, *tasks]:
-        for p in findings.pairs(notebook, function):
-            figures[((p.a, p.b), function)] = p.overlap
-            if not p.b.is_reference:
-                figures[((p.b, p.a), function)] = p.overlap.swapped()
-
-    def has(code, function: str) -> bool:
-        return code is None or bool(code.whole.strip() if function == WHOLE else code.functions.get(function, "").strip())
-
+    docs = [[_doc(c.whole if f == WHOLE else c.functions.get(f, "")) for f in functions] for c in mine]
+    ref = reference_code(notebook)
+    references = sorted(o.file for o in ref.whole if o.file != SOLVE) + [SOLVE]
+    ref_docs = {}
+    for file in references:
+        owner = Owner("reference", file, is_reference=True)
+        ref_docs[file] = [_doc(ref.whole.get(owner, "")) if f == WHOLE else
+                          _doc(ref.functions[f].get(owner) or ref.functions[f].get(
+                              Owner("reference", _module_of(ref, f), is_reference=True), "")) for f in functions]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["a", "a_file", "b", "b_file", "whole", *tasks, "whole_a_in_b", "whole_b_in_a"])
+    w.writerow(["a", "a_file", "b", "b_file", "whole", *functions[1:], "whole_a_in_b", "whole_b_in_a"])
+
+    def row(a, a_docs, b_name: str, b_file: str, b_docs) -> None:
+        cells = []
+        for f, x, y in zip(functions, a_docs, b_docs):
+            o = findings.overlap(notebook, f, x, y) if x and y else None
+            cells.append(f"{o.score:.3f}" if o is not None else "")
+        whole = findings.overlap(notebook, WHOLE, a_docs[0], b_docs[0]) if a_docs[0] and b_docs[0] else None
+        shares = [f"{whole.a_in_b:.3f}", f"{whole.b_in_a:.3f}"] if whole is not None else ["", ""]
+        w.writerow([csv_cell(a.owner.name), csv_cell(a.owner.file), csv_cell(b_name), csv_cell(b_file), *cells, *shares])
+
     for i, a in enumerate(mine):
-        others = [(b.owner, b) for b in mine[i + 1:] if b.owner.name != a.owner.name]
-        for b_owner, b in others + [(ref, None) for ref in _reference_files(findings, notebook)]:
-            key = (a.owner, b_owner)
-            row = []
-            for function in [WHOLE, *tasks]:
-                o = figures.get((key, function))
-                row.append(f"{o.score:.3f}" if o else "0.000" if has(a, function) and has(b, function) else "")
-            whole = figures.get((key, WHOLE))
-            shares = [f"{whole.a_in_b:.3f}", f"{whole.b_in_a:.3f}"] if whole else (
-                ["0.000", "0.000"] if row[0] else ["", ""])
-            w.writerow([csv_cell(a.owner.name), csv_cell(a.owner.file), csv_cell(b_owner.name),
-                        csv_cell(b_owner.file), *row, *shares])
+        for j in range(i + 1, len(mine)):
+            if mine[j].owner.name != a.owner.name:
+                row(a, docs[i], mine[j].owner.name, mine[j].owner.file, docs[j])
+        for file in references:
+            row(a, docs[i], "reference", file, ref_docs[file])
     return buf.getvalue()
 
 
-def _reference_files(findings, notebook: str):
-    """The reference's documents of ``notebook``, as the rows' ``b``: its files, then ``jgrade solve``."""
-    from grader.similarity.code import SOLVE, Owner, reference_code
+def _doc(text: str) -> str | None:
+    return digest(text) if text.strip() else None
 
-    files = sorted(o.file for o in reference_code(notebook).whole if o.file != SOLVE) + [SOLVE]
-    return [Owner("reference", f, is_reference=True) for f in files]
+
+def _module_of(ref, function: str) -> str:
+    """The reference file that defines ``function`` (the one of its documents not from jgrade solve)."""
+    return next(o.file for o in ref.functions[function] if o.file != SOLVE)
 
 
 def summary(findings, page: str, made_at: str) -> dict:
     """What the class report's section shows: the most similar shown pairs, and where the page is."""
-    pairs = [p for (nb, function) in findings.results for p in findings.pairs(nb, function, shown_only=True)]
+    pairs = [p for (nb, function) in findings.results for p in findings.listed(nb, function)]
     pairs.sort(key=lambda p: (-p.score, p.notebook, p.function, p.a.label, p.b.label))
     return {
         "made_at": made_at, "page": page, "threshold": findings.options.threshold,

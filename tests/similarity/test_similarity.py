@@ -72,7 +72,7 @@ def run(tmp_path_factory):
 
 def shown(findings, notebook: str, function: str) -> set[frozenset]:
     """The pairs shown for one group, as sets of two names ("reference" for the reference)."""
-    return {frozenset((p.a.name, p.b.name)) for p in findings.pairs(notebook, function, shown_only=True)}
+    return {frozenset((p.a.name, p.b.name)) for p in findings.listed(notebook, function)}
 
 
 def sizable(findings, notebook: str, function: str, *students: str) -> bool:
