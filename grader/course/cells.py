@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import math
 import textwrap
 from pathlib import Path
 
@@ -67,6 +68,80 @@ def checks_source(exercise: Exercise) -> str:
         "check = _checks_.check\n"
         "del _json_, _types_\n"
     )
+
+
+_DATA_LINE = "_checks_._PUBLIC = _json_.loads("
+
+
+def same_source(a, b) -> bool:
+    r"""Whether two cells hold the same code. For the checks cells, the public data is the
+    reference's values as one machine's NumPy computes them: another machine's may differ in the
+    last digits, be 1e-16 where this one's is 0, or (for a known-wrong value built from a singular
+    vector) have the opposite sign; so the data is compared to 9 digits (1e-12 near zero), and a
+    known-wrong value also against its negative.
+
+    Examples
+    --------
+    >>> import nbformat
+    >>> def checks(x): return nbformat.v4.new_code_cell(
+    ...     "check = 1\n" + _DATA_LINE + json.dumps(json.dumps({"v": [x]})) + ")\n", metadata={"jacobian": {"role": "checks"}})
+    >>> same_source(checks(0.1 + 0.2), checks(0.3)), same_source(checks(3e-34), checks(0.0)), same_source(checks(0.3), checks(0.30001))
+    (True, True, False)
+    """
+    if a.source == b.source:
+        return True
+    if role(a) != "checks" or role(b) != "checks":
+        return False
+    (code_a, data_a), (code_b, data_b) = _split_checks(a.source), _split_checks(b.source)
+    return code_a == code_b and data_a is not None and data_b is not None and _close(data_a, data_b)
+
+
+def _split_checks(source: str) -> tuple[str, object]:
+    """A checks cell's code without its data line, and its data (``None`` when it has none)."""
+    code, data = [], None
+    for line in source.splitlines():
+        if line.startswith(_DATA_LINE) and line.endswith(")"):
+            data = json.loads(json.loads(line[len(_DATA_LINE):-1]))
+        else:
+            code.append(line)
+    return "\n".join(code), data
+
+
+def _close(a, b, mistake: bool = False) -> bool:
+    """``a`` and ``b`` (JSON) alike but for the last digits of their numbers; a known-wrong
+    value (``mistake``: under a ``mistakes`` entry's ``value``) also when it is the other negated."""
+    if mistake:
+        return _close(a, b) or _close(a, _negated(b))
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+    if isinstance(a, dict) and isinstance(b, dict):
+        if a.keys() != b.keys():
+            return False
+        if "mistakes" in a and isinstance(a["mistakes"], list) and isinstance(b["mistakes"], list):
+            rest = all(_close(a[k], b[k]) for k in a if k != "mistakes")
+            return rest and len(a["mistakes"]) == len(b["mistakes"]) and all(
+                isinstance(x, dict) and isinstance(y, dict) and x.keys() == y.keys()
+                and all(_close(x[k], y[k], mistake=k == "value") for k in x)
+                for x, y in zip(a["mistakes"], b["mistakes"]))
+        return all(_close(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_close(x, y) for x, y in zip(a, b))
+    return a == b and type(a) is type(b)
+
+
+def _negated(x):
+    """A wire-encoded value with every number of its data negated (its shapes left alone)."""
+    if isinstance(x, bool):
+        return x
+    if isinstance(x, (int, float)):
+        return -x
+    if isinstance(x, list):
+        return [_negated(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _negated(v) if k in ("data", "items") else v for k, v in x.items()}
+    return x
 
 
 def refresh(nb, exercise: Exercise):

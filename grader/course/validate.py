@@ -75,7 +75,7 @@ def main(*, students: int = 20, stream=sys.stdout) -> int:
     for path, ex in cells.course_notebooks():
         committed = cells.read(path)
         fresh = cells.refresh(cells.read(path), ex)
-        stale = sorted({cells.role(a) for a, b in zip(committed.cells, fresh.cells) if a.source != b.source})
+        stale = sorted({cells.role(a) for a, b in zip(committed.cells, fresh.cells) if not cells.same_source(a, b)})
         unscaffolded = cells.scaffold(cells.read(path), ex)
         notes = ([f"stale {', '.join(stale)} cell(s)"] if stale else []) + (
             [f"no answer or check cell for {', '.join(unscaffolded)}"] if unscaffolded else [])

@@ -36,12 +36,13 @@ def test_every_exercise_has_its_notebook_with_one_answer_and_one_check_per_task(
 
 
 def test_committed_notebooks_are_current_with_the_given_helpers_and_public_data(tmp_path):
-    """`make notebooks` must have been run: the committed given and checks cells are what a release writes."""
+    """`make notebooks` must have been run: the committed given and checks cells are what a release writes
+    (the public data's floats as this machine's NumPy computes them, to 12 digits)."""
     for path, exercise in cells.course_notebooks():
         committed = cells.read(path)
         fresh = cells.refresh(cells.read(path), exercise)
         for a, b in zip(committed.cells, fresh.cells):
-            assert a.source == b.source, f"{path.name}: {cells.role(a)} cell is stale; run `make notebooks`"
+            assert cells.same_source(a, b), f"{path.name}: {cells.role(a)} cell is stale; run `make notebooks`"
 
 
 def test_solution_cells_are_the_reference_source():
