@@ -18,6 +18,7 @@ from pathlib import Path
 from exercises.spec import Exercise, Task
 
 from grader import __version__
+from grader.course import needed
 from grader.judging.cases import PlannedCase, plan
 from grader.judging.verdicts import CaseResult, judge_all, name_task
 from grader.kernels import warm
@@ -51,7 +52,8 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
     planner.shutdown(wait=False)
     results: dict[str, dict[int, CaseResult]] = {task.name: {} for task in exercise.tasks}
     try:
-        with Session(nb, options) as session:  # KernelStartFailed when none starts: the grader's failure
+        skipped = frozenset() if options.run_every_cell else needed.not_needed(nb, exercise)
+        with Session(nb, options, not_needed=skipped) as session:  # KernelStartFailed when none starts: the grader's failure
             clock.lap("kernel_start")
             planned = _call_every_task(session, exercise, planning, results, options, clock)
     finally:
@@ -114,7 +116,7 @@ def _run_log(session: Session, options: Options) -> RunLog:
     log = session.log
     return RunLog(log.cells_run, log.cells_raised, log.cells_timed_out, log.cells_killed_kernel,
                   log.cells_over_budget, log.restarts, log.output_dropped, log.memory_killed, log.memory_guard,
-                  session.isolation.summary() if session.isolation else None, limits(options))
+                  session.isolation.summary() if session.isolation else None, limits(options), log.cells_not_needed)
 
 
 @dataclass(frozen=True)

@@ -125,6 +125,9 @@ class RunLog:
     isolation: dict | None = None
     #: ``pipeline.limits(options)``: the limits the kernel ran under.
     limits: dict = field(default_factory=dict)
+    #: Handed-out cells, left as they were, that the graded run did not need, so did not run
+    #: (figures, try cells, public checks: ``grader.course.needed``).
+    cells_not_needed: list[int] = field(default_factory=list)
 
     def to_json(self) -> dict:
         return {"cells_run": self.cells_run, "cells_raised": list(self.cells_raised),
@@ -132,7 +135,8 @@ class RunLog:
                 "cells_that_killed_the_kernel": list(self.cells_that_killed_the_kernel),
                 "cells_skipped_over_budget": list(self.cells_skipped_over_budget), "restarts": self.restarts,
                 "output_dropped": self.output_dropped, "killed_for_memory": self.killed_for_memory,
-                "memory_guard": self.memory_guard, "isolation": self.isolation, "limits": self.limits}
+                "memory_guard": self.memory_guard, "isolation": self.isolation, "limits": self.limits,
+                "cells_not_needed": list(self.cells_not_needed)}
 
     @classmethod
     def from_json(cls, d: dict) -> RunLog:

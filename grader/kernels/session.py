@@ -69,6 +69,8 @@ class SessionLog:
     memory_killed: bool = False
     #: what held the kernel's process tree to its limits: "cgroup v1", "cgroup v2", "watchdog", or "" (none)
     memory_guard: str = ""
+    #: handed-out cells left as they were that the graded run does not need (``grader.course.needed``)
+    cells_not_needed: list[int] = field(default_factory=list)
 
 
 _swept: list[bool] = []  # this process has removed what killed graders left in the temporary folder
@@ -148,13 +150,14 @@ def _empty(folder: Path) -> None:
 class Session:
     """One kernel for one submission, in a work folder of its own that is removed afterwards."""
 
-    def __init__(self, nb, options: Options, source_name: str = "submission.ipynb"):
+    def __init__(self, nb, options: Options, source_name: str = "submission.ipynb",
+                 not_needed: frozenset[int] = frozenset()):
         self.nb = nb
         self.options = options
         self.source_name = source_name
         self.client: CappedClient | None = None
-        self.log = SessionLog()
-        self.skip: set[int] = set()
+        self.log = SessionLog(cells_not_needed=sorted(not_needed))
+        self.skip: set[int] = set(not_needed)  # and the cells that killed an earlier kernel
         self._call = None
         self._folders = SessionFolders()  # everything this session made, removed by close()
         self.isolation = None
@@ -298,7 +301,8 @@ class Session:
     # --- the notebook ----------------------------------------------------------------------
 
     def run_notebook(self) -> None:
-        """Run every code cell in order, skipping cells that killed an earlier kernel.
+        """Run every code cell in order, but those the run does not need and those that killed an
+        earlier kernel.
 
         One run has ``Options.notebook_seconds`` for the notebook's cells: a cell gets at most
         what is left of it, and once it is spent the remaining cells are skipped (in later runs

@@ -1,0 +1,162 @@
+"""A graded run leaves out the handed-out figure, try and check cells a student left as they
+were, unless something it keeps uses a name they define (``grader.course.needed``).
+
+Each test is a way a student's code can depend on such a cell, or a way a student could try to
+have their own cell taken for one, and requires the cell to be run (or every cell, where the
+dependence cannot be read from the code)."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+
+from exercises.catalog import EXERCISES
+from grader.course import cells, needed, solve
+from grader.layout import NOTEBOOKS_DIR
+from grader.options import Options
+from grader.pipeline import grade_notebook
+
+SECRET = b"needed-cells-secret-0123456789abcdef"
+
+
+def released(name: str):
+    return cells.read(NOTEBOOKS_DIR / f"{name}.ipynb")
+
+
+def solved(name: str):
+    return solve.solve_notebook(released(name), EXERCISES[name])
+
+
+def index_of(nb, start: str) -> int:
+    return next(i for i, c in enumerate(nb.cells) if c.cell_type == "code" and c.source.startswith(start))
+
+
+def answer_index(nb, task: str) -> int:
+    return next(i for i, c in enumerate(nb.cells) if cells.role(c) == "answer" and cells.function_of(c) == task)
+
+
+def with_cell(nb, at: int, source: str, **metadata):
+    nb = copy.deepcopy(nb)
+    import nbformat
+
+    nb.cells.insert(at, nbformat.v4.new_code_cell(source, metadata=metadata))
+    return nb
+
+
+def assert_closed(nb, exercise) -> frozenset[int]:
+    """Nothing the run keeps uses a name that a left-out cell defines; returns the left-out cells."""
+    left_out = needed.not_needed(nb, exercise)
+    bound = set()
+    for i in left_out:
+        bound |= needed._Analysis.of(nb.cells[i].source, trusted=True).binds
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type == "code" and i not in left_out:
+            used = needed._Analysis.of(cell.source, trusted=True).uses
+            assert not used & bound, (i, sorted(used & bound))
+            assert i not in left_out
+    return left_out
+
+
+@pytest.mark.parametrize("name", list(EXERCISES))
+def test_only_handed_out_figure_try_and_check_cells_are_left_out(name):
+    for nb in (released(name), solved(name)):
+        left_out = assert_closed(nb, EXERCISES[name])
+        assert left_out, "a graded run of the course's own notebook should leave its figures out"
+        assert {cells.role(nb.cells[i]) for i in left_out} <= needed.NOT_NEEDED_ROLES
+        for i, cell in enumerate(nb.cells):
+            if cells.role(cell) in ("setup", "given", "answer"):
+                assert i not in left_out
+
+
+def test_an_answer_that_uses_a_name_from_a_try_cell_keeps_that_cell_and_what_it_uses():
+    nb = solved("06_singularities")
+    k = answer_index(nb, "manipulability")
+    nb.cells[k].source += "\n\ndef _scale():\n    return l1_ / l1_\n"
+    left_out = assert_closed(nb, EXERCISES["06_singularities"])
+    for start in ("# Try it: the stretched 2R", "# Try it: the literal formula"):  # both define l1_
+        assert index_of(nb, start) not in left_out
+    # the stretched 2R's try cell uses J, which the figure cells define: they are kept too
+    assert index_of(nb, "# The manipulability ellipse") not in left_out
+
+
+def test_a_student_cell_that_uses_a_try_cells_variable_keeps_it_in_a_chain():
+    nb = solved("02_velocity_propagation")
+    try_cell = index_of(nb, "# Try it: the worked examples, then Figure 4")
+    uses = needed._Analysis.of(nb.cells[try_cell].source, trusted=True)
+    figure = index_of(nb, "# Figure 4: the planar 2R arm")
+    assert "v_elbow" in uses.uses and "v_elbow" in needed._Analysis.of(nb.cells[figure].source, trusted=True).binds
+    nb = with_cell(nb, len(nb.cells), "print(v_elbow)")
+    assert figure not in assert_closed(nb, EXERCISES["02_velocity_propagation"])
+
+
+def test_an_edited_handed_out_cell_is_the_students_and_runs():
+    nb = solved("06_singularities")
+    k = index_of(nb, "# Try it: SymPy on the planar 2R arm")
+    nb.cells[k].source = nb.cells[k].source.replace("display(J_2r)", "display(J_2r) ")
+    assert k not in needed.not_needed(nb, EXERCISES["06_singularities"])
+
+
+def test_metadata_does_not_make_a_students_cell_a_handed_out_one():
+    nb = solved("01_rigid_motion")
+    forged = {"jacobian": {"role": "figure"}, "nbgrader": {"grade": False, "solution": False, "locked": True}}
+    nb = with_cell(nb, len(nb.cells), "def skew(w):\n    return 0", **forged)
+    assert len(nb.cells) - 1 not in needed.not_needed(nb, EXERCISES["01_rigid_motion"])
+
+
+def test_a_student_who_calls_check_keeps_the_cell_that_defines_it():
+    nb = solved("06_singularities")
+    checks = next(i for i, c in enumerate(nb.cells) if cells.role(c) == "checks")
+    assert checks in needed.not_needed(nb, EXERCISES["06_singularities"])
+    nb = with_cell(nb, len(nb.cells), 'check("is_singular", lambda J, tol=1e-9: False)')
+    assert checks not in assert_closed(nb, EXERCISES["06_singularities"])
+
+
+@pytest.mark.parametrize("code", [
+    "x = globals()['l1']",
+    "def f():\n    return vars()['J_2r']",
+    "eval('l1 + l2')",
+    "exec('print(l1)')",
+    "import __main__\nprint(__main__.l1)",
+    "import sys\nprint(sys.modules['__main__'].l1)",
+    "import importlib\nm = importlib.import_module('__ma' 'in__')",
+    "import inspect\nprint(inspect.currentframe().f_globals['l1'])",
+    "print(get_ipython().user_ns['l1'])",
+    "import builtins as b",
+    "%timeit fk_all([[0, 0, 0, 0]], 'R', [0.1])",
+    "!ls",
+    "def broken(:\n    pass",
+])
+def test_code_that_reaches_names_unseen_or_is_not_python_runs_every_cell(code):
+    nb = with_cell(solved("06_singularities"), 4, code)
+    assert needed.not_needed(nb, EXERCISES["06_singularities"]) == frozenset()
+
+
+def test_a_notebook_without_its_released_version_runs_every_cell(monkeypatch, tmp_path):
+    monkeypatch.setattr(needed, "NOTEBOOKS_DIR", tmp_path)
+    needed._released.cache_clear()
+    try:
+        assert needed.not_needed(solved("01_rigid_motion"), EXERCISES["01_rigid_motion"]) == frozenset()
+    finally:
+        needed._released.cache_clear()
+
+
+@pytest.mark.kernel
+def test_a_graded_run_scores_alike_with_and_without_the_left_out_cells(tmp_path):
+    """Real kernels: a solved notebook, and one whose answer works only with a try cell's
+    variable, score the same either way; the result names the cells left out."""
+    nb = solved("06_singularities")
+    k = answer_index(nb, "manipulability")
+    nb.cells[k].source += "\n\n_real = manipulability\n\ndef manipulability(J):\n    return _real(J) * (l1_ / l1_)\n"
+    path = tmp_path / "06_singularities.ipynb"
+    cells.write(nb, path)
+    every = grade_notebook(path, "s1", SECRET, Options(run_every_cell=True))
+    some = grade_notebook(path, "s1", SECRET, Options())
+    assert some.score == some.max_score, [(t.name, t.feedback) for t in some.tasks if t.passed < t.total]
+    strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
+    assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
+    assert every.run.cells_not_needed == []
+    left_out = some.run.cells_not_needed
+    assert left_out and index_of(nb, "# Try it: the literal formula") not in left_out
+    assert some.run.cells_run == every.run.cells_run - len(left_out)
