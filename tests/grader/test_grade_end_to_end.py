@@ -135,6 +135,28 @@ def test_unchanged_submissions_are_reused_and_a_forced_regrade_is_byte_identical
     assert (tmp_path / "again" / "ben" / "01_rigid_motion.json").read_bytes() == before[out / "ben" / "01_rigid_motion.json"]
 
 
+def test_leaving_out_the_cells_a_run_does_not_need_changes_no_result(graded, tmp_path):
+    """The whole class (solved, unanswered, each typical mistake, broken and renamed files) graded
+    with every cell run: every result and every feedback file is the same but for the run log,
+    which names the cells left out."""
+    out = tmp_path / "every-cell"
+    code = grade.main(paths=[graded["subs"]], out=out, secret_file=graded["secret"],
+                      options=Options(workers=2, run_every_cell=True))
+    assert code == 0
+    left_out = 0
+    mine = sorted(p.relative_to(graded["out"]) for p in graded["out"].glob("*/*.json"))
+    assert mine == sorted(p.relative_to(out) for p in out.glob("*/*.json"))
+    for rel in mine:
+        some, every = json.loads((graded["out"] / rel).read_text()), json.loads((out / rel).read_text())
+        some_run, every_run = some.pop("run", None) or {}, every.pop("run", None) or {}
+        assert some == every, rel
+        assert every_run.get("cells_not_needed", []) == []
+        left_out += bool(some_run.get("cells_not_needed"))
+    assert left_out >= len(EXERCISES), "the run that may leave cells out left none out"
+    for feedback in graded["out"].glob("*/feedback*"):
+        assert feedback.read_bytes() == (out / feedback.relative_to(graded["out"])).read_bytes(), feedback
+
+
 def test_renamed_notebook_with_extra_and_edited_cells_is_still_graded(graded, tmp_path):
     nb = cells.read(graded["subs"] / "ada" / "01_rigid_motion.ipynb")
     nb.cells.insert(0, nbformat.v4.new_code_cell("scratch = [1, 2, 3]\nprint('my own cell')"))
