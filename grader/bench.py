@@ -9,7 +9,11 @@ Measured, on this machine, one after the other:
    to 1 core (what each worker of the full run gets); and, for the machine's own ceiling, as
    one one-worker batch per core at once, each held to its core, sharing nothing. The setups
    take turns on parts of the class, so that the machine's drift falls on all of them alike.
-6. ``jgrade similarity`` on a class of ``similarity_students`` x 6 notebooks, each student's
+5. one whole-class batch of ``batch_students`` x 6 notebooks as an instructor runs it: ``jgrade
+   grade`` in a process of its own, with 1 worker and with every core, in turns (1, N, N, 1),
+   each setup's best kept;
+6. where the time of the notebooks graded alone goes;
+7. ``jgrade similarity`` on a class of ``similarity_students`` x 6 notebooks, each student's
    answers in the sample styles (``samples/answer_styles/``), disguised: with 1 worker, with every
    core, and a rerun on the unchanged class.
 
@@ -51,7 +55,8 @@ PART = 8  # students per part of the class: each setup takes its turn on every p
 SETUP = "import numpy as np\nimport sympy as sp\nimport matplotlib.pyplot as plt\n%matplotlib inline"
 
 
-def main(*, students: int = 40, repeat: int = 3, similarity_students: int = 300, stream=sys.stdout) -> int:
+def main(*, students: int = 40, repeat: int = 3, batch_students: int = 12, similarity_students: int = 300,
+         stream=sys.stdout) -> int:
     say = lambda text="": print(text, file=stream, flush=True)  # noqa: E731
     cores = local.usable_cores()
     iso = sandbox.probe(Options())
@@ -137,7 +142,11 @@ def main(*, students: int = 40, repeat: int = 3, similarity_students: int = 300,
         say(f"   largest process (a grader worker or a kernel): {peak:.0f} MiB;"
             f" this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
-        say("\n5. where the time goes, over all notebooks graded alone (wall-clock, planning's overlap excluded)")
+        if batch_students:
+            for line in batch_section(solved, batch_students, tmp / "batch", cores, bare_mean, say):
+                say(line)
+
+        say("\n6. where the time goes, over all notebooks graded alone (wall-clock, planning's overlap excluded)")
         phases_total.pop("plan", None)  # overlapped with the kernel: its leftover is plan_wait
         total = sum(phases_total.values())
         for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
@@ -154,7 +163,7 @@ def similarity_section(students: int, root: Path, cores: int, say) -> list[str]:
     from grader.course import styles
     from grader.layout import NOTEBOOKS_DIR
 
-    say(f"\n6. code similarity: {students} students x {len(EXERCISES)} notebooks (jgrade similarity)")
+    say(f"\n7. code similarity: {students} students x {len(EXERCISES)} notebooks (jgrade similarity)")
     subs = root / "class"
     own = styles.answer_styles()
     for notebook in EXERCISES:
@@ -175,6 +184,49 @@ def similarity_section(students: int, root: Path, cores: int, say) -> list[str]:
     first = timed[f"{cores} workers"]
     return [f"   speed-up from 1 worker to {cores}: {timed['1 worker'] / first:.2f}x;"
             f" a rerun on the unchanged class takes {timed[runs[2][0]] / first:.2f}x the first run"]
+
+
+def batch_section(solved: dict[str, Path], students: int, root: Path, cores: int, bare_mean: float, say) -> list[str]:
+    """Time one whole-class ``jgrade grade``, a process of its own as from the command line, with
+    1 worker and with ``cores``, in turns (1, N, N, 1): each setup's best run is kept."""
+    say(f"\n5. one whole-class batch as an instructor runs it: {students} students x {len(solved)} notebooks,"
+        " jgrade grade in a process of its own, 1 worker and every core in turns (1, N, N, 1)")
+    subs = root / "class"
+    for k in range(students):
+        folder = subs / f"s{k:03d}"
+        folder.mkdir(parents=True)
+        for path in solved.values():
+            shutil.copy(path, folder / path.name)
+    secret = root / "secret.key"
+    secret.write_bytes(SECRET)
+    order = [1, cores, cores, 1] if cores > 1 else [1, 1]
+    runs: dict[int, list[tuple[float, float, float]]] = {}
+    for k, workers in enumerate(order):
+        took, busy, peak = _user_batch(subs, root / f"out{k}", secret, workers)
+        runs.setdefault(workers, []).append((took, busy, peak))
+        say(f"   {workers} worker{'s' * (workers != 1)}: {took:.1f} s, cores busy on average {busy:.2f},"
+            f" largest process {peak:.0f} MiB")
+    n = students * len(solved)
+    best = {w: min(r) for w, r in runs.items()}
+    lines = [f"   best of each, {w} worker{'s' * (w != 1)}: {took:.1f} s, {took / n:.2f} s per notebook ="
+             f" {took / n / bare_mean:.2f}x bare execution per notebook" for w, (took, _, _) in sorted(best.items())]
+    if cores > 1:
+        lines.append(f"   speed-up from 1 worker to {cores} in one batch: {best[1][0] / best[cores][0]:.2f}x")
+    return lines
+
+
+def _user_batch(subs: Path, out: Path, secret: Path, workers: int) -> tuple[float, float, float]:
+    """One ``jgrade grade`` of ``subs`` in a child process: seconds, cores busy, its largest process in MiB."""
+    command = [sys.executable, "-m", "grader", "grade", str(subs), "--out", str(out), "--secret-file", str(secret),
+               "--workers", str(workers)]
+    start, busy = time.perf_counter(), _machine_cpu()
+    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(child.pid, 0)
+    child.returncode = os.waitstatus_to_exitcode(status)
+    took = time.perf_counter() - start
+    if child.returncode != 0:
+        raise RuntimeError(f"jgrade grade failed in the bench (exit {child.returncode}): {' '.join(command)}")
+    return took, (_machine_cpu() - busy) / took, usage.ru_maxrss / 1024
 
 
 def _similarity_run(subs: Path, out: Path, workers: int) -> tuple[float, float, int]:

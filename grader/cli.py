@@ -53,7 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_gradescope(sub.add_parser("gradescope", help="build a Gradescope autograder zip (it carries the secret: "
                                                       "keep it private)"))
     p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
-    p.add_argument("--students", type=int, default=40, help="students in the class batch")
+    p.add_argument("--students", type=int, default=40, help="students in the class graded in parts by every setup")
+    p.add_argument("--batch-students", type=int, default=12,
+                   help="students in the whole-class batch run as jgrade grade (0: leave that part out)")
     p.add_argument("--repeat", type=int, default=3, help="repetitions of the floor and bare timings (the median is shown)")
     p.add_argument("--similarity-students", type=int, default=300,
                    help="students in the code similarity class (0: leave that part out)")
@@ -245,7 +247,8 @@ def _bench(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
 
     if args.students < 1 or args.repeat < 1 or args.similarity_students < 0:
         parser.error("--students and --repeat must be at least 1, --similarity-students at least 0")
-    return bench.main(students=args.students, repeat=args.repeat, similarity_students=args.similarity_students)
+    return bench.main(students=args.students, repeat=args.repeat, batch_students=args.batch_students,
+                      similarity_students=args.similarity_students)
 
 
 def _validate(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -36,6 +36,24 @@ def test_separate_batches_share_the_students_out_and_each_keeps_to_a_core_of_its
         assert cores[0] != cores[1]
 
 
+def test_the_whole_class_batch_is_jgrade_grade_in_a_process_of_its_own(tmp_path):
+    solve.main(out=tmp_path / "solved")
+    for k in range(2):
+        folder = tmp_path / "class" / f"s{k}"
+        folder.mkdir(parents=True)
+        shutil.copy(tmp_path / "solved" / "02_velocity_propagation.ipynb", folder)
+    (tmp_path / "secret.key").write_bytes(bench.SECRET)
+
+    took, busy, peak = bench._user_batch(tmp_path / "class", tmp_path / "out", tmp_path / "secret.key", 2)
+
+    assert took > 0 and busy > 0 and peak > 10  # MiB: the grader itself, at least
+    for who in ("s0", "s1"):
+        result = json.loads((tmp_path / "out" / who / "02_velocity_propagation.json").read_text())
+        assert result["error"] is None and result["score"] == result["max_score"] > 0
+    with pytest.raises(RuntimeError, match="jgrade grade failed"):
+        bench._user_batch(tmp_path / "missing", tmp_path / "out2", tmp_path / "secret.key", 1)
+
+
 def test_the_class_is_dealt_into_parts_alike_in_size_each_student_once(tmp_path):
     for k in range(17):
         (tmp_path / "class" / f"s{k:02d}").mkdir(parents=True)

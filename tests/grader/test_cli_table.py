@@ -34,9 +34,10 @@ ROUTES = [
     (["gradescope", "--out", "a.zip"], "grader.gradescope.build",
      {"out": Path("a.zip"), "secret_file": None, "notebooks": None, "cases": {}, "visibility": "visible",
       "student_key": "email"}),
-    (["bench", "--students", "5", "--repeat", "2"], "grader.bench", {"students": 5, "repeat": 2,
-                                                                    "similarity_students": 300}),
-    (["bench", "--similarity-students", "0"], "grader.bench", {"students": 40, "repeat": 3, "similarity_students": 0}),
+    (["bench", "--students", "5", "--repeat", "2", "--batch-students", "3"], "grader.bench",
+     {"students": 5, "repeat": 2, "batch_students": 3, "similarity_students": 300}),
+    (["bench", "--similarity-students", "0"], "grader.bench",
+     {"students": 40, "repeat": 3, "batch_students": 12, "similarity_students": 0}),
     (["nbgrader", "source", "c"], "grader.nbgrader_course.source", {"course": Path("c")}),
     (["validate", "--students", "4"], "grader.course.validate", {"students": 4}),
 ]
@@ -107,14 +108,14 @@ def test_grade_translates_every_option(monkeypatch):
     argv = ["grade", "a.ipynb", "b", "--out", "o", "--secret-file", "k", "--student", "zoe", "--attempt", "42",
             "--workers", "3", "--no-pin", "--force", "--cases", "t=2", "--cases", "u=1", "--cell-timeout", "5",
             "--call-timeout", "1.5", "--gradebook", "g.sqlite", "--no-sandbox", "--memory-mib", "512",
-            "--max-processes", "9", "--scheduler", "tcp://h:1"]
+            "--max-processes", "9", "--scheduler", "tcp://h:1", "--every-cell"]
     assert cli.main(argv) == 7
     assert (seen["paths"], seen["out"], seen["secret_file"], seen["student"]) == \
         ([Path("a.ipynb"), Path("b")], Path("o"), Path("k"), "zoe")
     o = seen["options"]
     assert (o.attempt, o.workers, o.pin_workers, o.force, o.cases, o.cell_timeout, o.call_timeout, o.gradebook,
-            o.sandbox, o.memory_mib, o.max_processes, o.scheduler) == \
-        ("42", 3, False, True, {"t": 2, "u": 1}, 5.0, 1.5, Path("g.sqlite"), False, 512, 9, "tcp://h:1")
+            o.sandbox, o.memory_mib, o.max_processes, o.scheduler, o.run_every_cell) == \
+        ("42", 3, False, True, {"t": 2, "u": 1}, 5.0, 1.5, Path("g.sqlite"), False, 512, 9, "tcp://h:1", True)
 
 
 @pytest.mark.parametrize("command", ["grade", "gradescope"])
