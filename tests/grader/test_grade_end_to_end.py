@@ -20,6 +20,8 @@ from exercises.catalog import EXERCISES
 from grader.course import cells, demo
 from grader.batch import command as grade
 from grader.options import Options
+from grader.outputs import feedback
+from grader.results import SubmissionResult
 
 pytestmark = pytest.mark.kernel
 SECRET = "test-secret-0123456789abcdef0123456789"
@@ -153,8 +155,12 @@ def test_leaving_out_the_cells_a_run_does_not_need_changes_no_result(graded, tmp
         assert every_run.get("cells_not_needed", []) == []
         left_out += bool(some_run.get("cells_not_needed"))
     assert left_out >= len(EXERCISES), "the run that may leave cells out left none out"
-    for feedback in graded["out"].glob("*/feedback*"):
-        assert feedback.read_bytes() == (out / feedback.relative_to(graded["out"])).read_bytes(), feedback
+    for student in {rel.parent for rel in mine}:  # the feedback a student reads (the fixture's own files
+        texts = []                                 # are rewritten by other tests: built from the results)
+        for folder in (graded["out"], out):
+            results = [SubmissionResult.from_json(json.loads(p.read_text())) for p in sorted((folder / student).glob("*.json"))]
+            texts.append((feedback.markdown(str(student), results), feedback.to_html(str(student), results)))
+        assert texts[0] == texts[1], student
 
 
 def test_renamed_notebook_with_extra_and_edited_cells_is_still_graded(graded, tmp_path):
