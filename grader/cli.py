@@ -174,10 +174,14 @@ def _solve(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
 
 
 def _grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.kernels import sandbox
+
+    options = _grading_options(args, parser)
+    sandbox.probe_early(options)  # the kernels' test start runs while the grader is imported
     from grader.batch import command as grade
 
     return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
-                      options=_grading_options(args, parser))
+                      options=options)
 
 
 def _grading_options(args: argparse.Namespace, parser: argparse.ArgumentParser):
@@ -195,10 +199,14 @@ def _nbgrader_source(args: argparse.Namespace, parser: argparse.ArgumentParser) 
 
 
 def _nbgrader_grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.kernels import sandbox
+
+    options = _grading_options(args, parser)
+    sandbox.probe_early(options)  # the kernels' test start runs while the grader and nbgrader are imported
     from grader.nbgrader_course import grade
 
     return grade.main(course=args.course, assignments=args.assignments, folder=args.folder, out=args.out,
-                      db_url=args.db, secret_file=args.secret_file, options=_grading_options(args, parser))
+                      db_url=args.db, secret_file=args.secret_file, options=options)
 
 
 def _similarity(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

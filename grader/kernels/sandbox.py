@@ -27,6 +27,7 @@ import signal
 import shutil
 import subprocess
 import sys
+import threading
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -99,9 +100,31 @@ def _bwrap_works(bwrap: str) -> bool:
 
 
 def probe(options: Options) -> Isolation:
-    """What is in force for kernels started with ``options``, checked by starting a Python that way."""
-    return _probe(options.sandbox, str(options.kernel_python or ""), options.memory_mib, options.max_processes,
-                  options.max_file_mib, options.cpu_seconds, options.disk_mib)
+    """What is in force for kernels started with ``options``, checked by starting a Python that way
+    (once per process; a probe begun by :func:`probe_early` is waited for)."""
+    key = _probe_key(options)
+    early = _early.pop(key, None)
+    if early is not None:
+        early.join()
+    return _probe(*key)
+
+
+def probe_early(options: Options) -> None:
+    """Begin :func:`probe` for ``options`` in a thread, so that its test start of a kernel's Python
+    (most of a second, spent waiting for a child) overlaps what this process does next, such as
+    importing the grader. Call it before the process forks or starts threads of its own."""
+    key = _probe_key(options)
+    if key not in _early:
+        _early[key] = threading.Thread(target=_probe, args=key, name="jgrade-probe", daemon=True)
+        _early[key].start()
+
+
+_early: dict[tuple, threading.Thread] = {}
+
+
+def _probe_key(options: Options) -> tuple:
+    return (options.sandbox, str(options.kernel_python or ""), options.memory_mib, options.max_processes,
+            options.max_file_mib, options.cpu_seconds, options.disk_mib)
 
 
 @functools.lru_cache(maxsize=16)

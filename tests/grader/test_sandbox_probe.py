@@ -53,6 +53,29 @@ def test_when_no_user_can_run_the_kernel_it_runs_as_root_and_says_so(machine):
     assert len(iso.missing) == 2 and "Permission denied: python3" in iso.missing[1] and "as root" in iso.missing[1]
 
 
+def test_a_probe_begun_early_is_waited_for_and_runs_its_self_test_once(machine, monkeypatch):
+    import threading
+    import time
+
+    calls, release = [], threading.Event()
+    original = sandbox._self_test
+
+    def slow_self_test(options, isolation):
+        calls.append(threading.current_thread().name)
+        release.wait(10)
+        return original(options, isolation)
+
+    monkeypatch.setattr(sandbox, "_self_test", slow_self_test)
+    options = Options(memory_mib=1004)
+    sandbox.probe_early(options)
+    sandbox.probe_early(options)  # a second call while the first runs starts nothing
+    time.sleep(0.05)
+    assert calls == ["jgrade-probe"]
+    threading.Timer(0.2, release.set).start()
+    assert sandbox.probe(options) == FULL  # waits for the thread's answer, does not probe again
+    assert calls == ["jgrade-probe"] and not sandbox._early
+
+
 def test_a_kernel_without_bubblewrap_is_started_through_setpriv():
     iso = sandbox.Isolation(filesystem=False, network=False, processes=False, unprivileged_user=True, rlimits=True,
                             clean_environment=True, missing=())
