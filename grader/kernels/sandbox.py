@@ -115,7 +115,8 @@ def probe_early(options: Options) -> None:
     importing the grader. Call it before the process forks or starts threads of its own."""
     key = _probe_key(options)
     if key not in _early:
-        _early[key] = threading.Thread(target=_probe, args=key, name="jgrade-probe", daemon=True)
+        # not a daemon: a grader that ends early still waits for it, and so removes its test folders
+        _early[key] = threading.Thread(target=_probe, args=key, name="jgrade-probe")
         _early[key].start()
 
 
