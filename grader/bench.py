@@ -12,8 +12,11 @@ Measured, on this machine, one after the other:
 5. one whole-class batch of ``batch_students`` x 6 notebooks as an instructor runs it: ``jgrade
    grade`` in a process of its own, with 1 worker and with every core, in turns (1, N, N, 1),
    each setup's best kept;
-6. where the time of the notebooks graded alone goes;
-7. ``jgrade similarity`` on a class of ``similarity_students`` x 6 notebooks, each student's
+6. one student's six notebooks as the Gradescope autograder grades them: one after another, in a
+   fresh process (its imports and probe included), kernels forked warm and started cold (as where
+   bubblewrap is missing), beside running the six bare;
+7. where the time of the notebooks graded alone goes;
+8. ``jgrade similarity`` on a class of ``similarity_students`` x 6 notebooks, each student's
    answers in the sample styles (``samples/answer_styles/``), disguised: with 1 worker, with every
    core, and a rerun on the unchanged class.
 
@@ -146,7 +149,10 @@ def main(*, students: int = 40, repeat: int = 3, batch_students: int = 12, simil
             for line in batch_section(solved, batch_students, tmp / "batch", cores, bare_mean, say):
                 say(line)
 
-        say("\n6. where the time goes, over all notebooks graded alone (wall-clock, planning's overlap excluded)")
+        for line in one_student_section(solved, bare, say):
+            say(line)
+
+        say("\n7. where the time goes, over all notebooks graded alone (wall-clock, planning's overlap excluded)")
         phases_total.pop("plan", None)  # overlapped with the kernel: its leftover is plan_wait
         total = sum(phases_total.values())
         for k, v in sorted(phases_total.items(), key=lambda kv: -kv[1]):
@@ -163,7 +169,7 @@ def similarity_section(students: int, root: Path, cores: int, say) -> list[str]:
     from grader.course import styles
     from grader.layout import NOTEBOOKS_DIR
 
-    say(f"\n7. code similarity: {students} students x {len(EXERCISES)} notebooks (jgrade similarity)")
+    say(f"\n8. code similarity: {students} students x {len(EXERCISES)} notebooks (jgrade similarity)")
     subs = root / "class"
     own = styles.answer_styles()
     for notebook in EXERCISES:
@@ -212,6 +218,36 @@ def batch_section(solved: dict[str, Path], students: int, root: Path, cores: int
              f" {took / n / bare_mean:.2f}x bare execution per notebook" for w, (took, _, _) in sorted(best.items())]
     if cores > 1:
         lines.append(f"   speed-up from 1 worker to {cores} in one batch: {best[1][0] / best[cores][0]:.2f}x")
+    return lines
+
+
+#: A fresh process that grades the notebooks named in argv one after another, as the Gradescope
+#: autograder does (``grader/gradescope/autograder.py``); argv[1] "cold" starts every kernel cold.
+_ONE_STUDENT = """
+import sys
+from grader.options import DEFAULT
+from grader.pipeline import grade_notebook
+options = DEFAULT.with_(workers=1, warm_kernels=sys.argv[1] != "cold")
+for path in sys.argv[2:]:
+    r = grade_notebook(path, "student", b"jgrade-bench-secret-0123456789abcdef", options)
+    if r.score != r.max_score:
+        raise SystemExit(f"{path}: {r.score} of {r.max_score}: {r.error}")
+"""
+
+
+def one_student_section(solved: dict[str, Path], bare: dict[str, float], say) -> list[str]:
+    """Time one student's notebooks graded as the Gradescope autograder grades them, warm and cold."""
+    say(f"\n6. one student's {len(solved)} notebooks as the Gradescope autograder grades them: one after another,"
+        " in a fresh process (imports and probe included)")
+    lines = []
+    total_bare = sum(bare.values())
+    for how in ("warm", "cold"):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", _ONE_STUDENT, how, *map(str, solved.values())], check=True,
+                       stdout=subprocess.DEVNULL)
+        took = time.perf_counter() - start
+        lines.append(f"   kernels {'forked warm' if how == 'warm' else 'started cold'}: {took:.1f} s ="
+                     f" {took / total_bare:.2f}x running the {len(solved)} bare ({total_bare:.1f} s)")
     return lines
 
 
