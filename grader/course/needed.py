@@ -143,8 +143,10 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
     needed = {task.name for task in exercise.tasks}
     left_out: dict[int, _Analysis] = {}
     for index, cell in enumerate(nb.cells):
-        if cell.get("cell_type") != "code" or not isinstance(cell.get("source"), str):
+        if cell.get("cell_type") != "code":
             continue
+        if not isinstance(cell.get("source"), str):  # nbformat joins a list of lines: anything else is not read
+            return frozenset()
         if cell.source in optional:
             left_out[index] = optional[cell.source]
             continue

@@ -133,6 +133,50 @@ def test_code_that_reaches_names_unseen_or_is_not_python_runs_every_cell(code):
     assert needed.not_needed(nb, EXERCISES["06_singularities"]) == frozenset()
 
 
+#: Calls that change what later code sees, not allowed at a left-out cell's top level outside a
+#: ``with`` (which restores them). ``np.set_printoptions`` is allowed: it changes how arrays print,
+#: and a graded run reads values, never printed text.
+STATEFUL = {"seed", "simplefilter", "filterwarnings", "init_printing", "use", "rc", "setrecursionlimit", "chdir",
+            "putenv", "setattr", "delattr", "update"}
+
+
+@pytest.mark.parametrize("name", list(EXERCISES))
+def test_a_left_out_cell_changes_nothing_but_the_names_it_defines(name):
+    """What leaving a cell out may change is only what it binds, which the run keeps it for when
+    needed: no released figure, try or check cell writes into an object it did not make (an item
+    or attribute of another cell's name), declares a global, or sets state other code reads."""
+    import ast
+
+    optional, _ = needed._released(name)
+    for source, analysis in optional.items():
+        tree = ast.parse("\n".join(line for line in source.splitlines() if not line.lstrip().startswith(("%", "!"))))
+
+        def top_level(node, in_with=False):
+            for child in ast.iter_child_nodes(node):
+                if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
+                    continue  # their locals are their own; what they bind at the top is in analysis.binds
+                yield child, in_with
+                yield from top_level(child, in_with or isinstance(child, ast.With))
+
+        for node, in_with in top_level(tree):
+            assert not isinstance(node, (ast.Global, ast.Nonlocal)), source[:60]
+            if isinstance(node, (ast.Subscript, ast.Attribute)) and isinstance(node.ctx, (ast.Store, ast.Del)):
+                base = node
+                while isinstance(base, (ast.Subscript, ast.Attribute)):
+                    base = base.value
+                assert isinstance(base, ast.Name) and base.id in analysis.binds, (source[:60], ast.unparse(node))
+            if isinstance(node, ast.Call) and not in_with:
+                called = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+                assert called not in STATEFUL, (source[:60], ast.unparse(node))
+
+
+def test_a_cell_whose_source_is_not_text_runs_every_cell():
+    nb = solved("01_rigid_motion")
+    last = max(i for i, c in enumerate(nb.cells) if c.cell_type == "code")
+    nb.cells[last].source = ["print(1)\n"]  # not what nbformat makes of a file: nothing is guessed
+    assert needed.not_needed(nb, EXERCISES["01_rigid_motion"]) == frozenset()
+
+
 def test_a_notebook_without_its_released_version_runs_every_cell(monkeypatch, tmp_path):
     monkeypatch.setattr(needed, "NOTEBOOKS_DIR", tmp_path)
     needed._released.cache_clear()
