@@ -43,6 +43,9 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
         exercise = identify(nb, path)
     except SubmissionError as exc:
         return _refused(path, student, str(exc), options)
+    # before the planning thread starts: CPython 3.11's parser keeps its recursion depth per
+    # interpreter, and two threads parsing at once can fail with SystemError
+    skipped = frozenset() if options.run_every_cell else needed.not_needed(nb, exercise)
     clock.lap("load")
     warm.prepare(options)  # this process's warm parent imports the libraries while we plan
     # the cases and their expected values are computed here while the kernel starts and runs the
@@ -52,7 +55,6 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
     planner.shutdown(wait=False)
     results: dict[str, dict[int, CaseResult]] = {task.name: {} for task in exercise.tasks}
     try:
-        skipped = frozenset() if options.run_every_cell else needed.not_needed(nb, exercise)
         with Session(nb, options, not_needed=skipped) as session:  # KernelStartFailed when none starts: the grader's failure
             clock.lap("kernel_start")
             planned = _call_every_task(session, exercise, planning, results, options, clock)

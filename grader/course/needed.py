@@ -11,8 +11,9 @@ cell, say), and what that one uses in turn.
 Nothing a student sends is trusted for this: a cell counts as handed out when its source is,
 character for character, one of the released notebook's own; its metadata is not looked at.
 When a student's cell cannot be read as Python (a magic, a shell line) or reaches names in ways
-that cannot be seen in its text (``globals()``, ``eval``, ``get_ipython``, frames, ``__main__``),
-every cell is run. Skipping a cell can only ever cost a student what their own code depends on
+that cannot be seen in its text (``globals()``, ``eval``, ``get_ipython``, frames, ``__main__``,
+IPython's history such as ``_`` and ``Out[3]``, which depends on what ran before), every cell
+is run. Skipping a cell can only ever cost a student what their own code depends on
 in a way hidden from this reading, and they could have deleted the cell themselves.
 
 Examples
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import ast
 import functools
+import re
 import symtable
 from dataclasses import dataclass
 
@@ -48,6 +50,11 @@ DYNAMIC = frozenset({
 })
 
 
+#: IPython's output and input history (``_``, ``__``, ``Out[3]``, ``_3``, ``_i3``, ...): what they
+#: hold depends on which cells ran, and in which order.
+_HISTORY = re.compile(r"_{1,3}|_i{1,3}|_i?\d+|In|Out|_oh|_ih|_dh|_exit_code")
+
+
 @dataclass(frozen=True)
 class _Analysis:
     """What one cell's code binds at the notebook's top level, what global names it uses (its
@@ -63,11 +70,16 @@ class _Analysis:
         own cells): IPython's line magics are left out of the reading, and ``dynamic`` is False."""
         if trusted:
             source = "\n".join(line for line in source.splitlines() if not line.lstrip().startswith(("%", "!")))
-        try:
-            tree = ast.parse(source)
-            table = symtable.symtable(source, "<cell>", "exec")
-        except (SyntaxError, ValueError, RecursionError, MemoryError):
-            return None
+        for attempt in range(3):
+            try:
+                tree = ast.parse(source)
+                table = symtable.symtable(source, "<cell>", "exec")
+                break
+            except (SyntaxError, ValueError, RecursionError, MemoryError):
+                return None
+            except SystemError:  # CPython 3.11: another thread parsed at the same moment; try again
+                if attempt == 2:
+                    return None  # not read: the cell counts as one that may use anything
         binds, uses = set(), set()
         for sym in table.get_symbols():
             if sym.is_assigned() or sym.is_imported() or sym.is_namespace():
@@ -83,7 +95,8 @@ class _Analysis:
                     uses.add(sym.get_name())
                 if sym.is_declared_global() and sym.is_assigned():
                     binds.add(sym.get_name())
-        return cls(frozenset(binds), frozenset(uses), not trusted and _reaches_dynamically(tree))
+        dynamic = not trusted and (_reaches_dynamically(tree) or any(map(_HISTORY.fullmatch, uses)))
+        return cls(frozenset(binds), frozenset(uses), dynamic)
 
 
 def _reaches_dynamically(tree: ast.AST) -> bool:

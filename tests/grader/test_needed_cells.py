@@ -124,6 +124,10 @@ def test_a_student_who_calls_check_keeps_the_cell_that_defines_it():
     "import inspect\nprint(inspect.currentframe().f_globals['l1'])",
     "print(get_ipython().user_ns['l1'])",
     "import builtins as b",
+    "x = _",
+    "print(Out[5])",
+    "y = _7 + _i3",
+    "def f():\n    return __",
     "%timeit fk_all([[0, 0, 0, 0]], 'R', [0.1])",
     "!ls",
     "def broken(:\n    pass",
@@ -137,7 +141,9 @@ def test_code_that_reaches_names_unseen_or_is_not_python_runs_every_cell(code):
 #: ``with`` (which restores them). ``np.set_printoptions`` is allowed: it changes how arrays print,
 #: and a graded run reads values, never printed text.
 STATEFUL = {"seed", "simplefilter", "filterwarnings", "init_printing", "use", "rc", "setrecursionlimit", "chdir",
-            "putenv", "setattr", "delattr", "update"}
+            "putenv", "setattr", "delattr", "update",
+            # and nothing is written to a file that a student's code could read
+            "open", "savefig", "save", "savez", "savetxt", "tofile", "write_text", "write_bytes", "dump", "mkdir"}
 
 
 @pytest.mark.parametrize("name", list(EXERCISES))
@@ -168,6 +174,23 @@ def test_a_left_out_cell_changes_nothing_but_the_names_it_defines(name):
             if isinstance(node, ast.Call) and not in_with:
                 called = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
                 assert called not in STATEFUL, (source[:60], ast.unparse(node))
+
+
+def test_a_throwaway_underscore_is_not_history():
+    nb = with_cell(solved("01_rigid_motion"), 4, "for _ in range(2):\n    pass\na, _ = 1, 2\nxs = [0 for _ in 'ab']")
+    assert needed.not_needed(nb, EXERCISES["01_rigid_motion"])
+
+
+def test_a_parser_that_fails_under_threads_makes_every_cell_run(monkeypatch):
+    """CPython 3.11's parser can raise SystemError when another thread parses at the same moment
+    (a Dask worker grades in threads): a cell that cannot be read is one that may use anything."""
+    import ast
+
+    nb = with_cell(solved("01_rigid_motion"), 4, "print('mine')")
+    real = ast.parse
+    monkeypatch.setattr(needed.ast, "parse", lambda source, *a, **k: (_ for _ in ()).throw(
+        SystemError("AST constructor recursion depth mismatch")) if "mine" in source else real(source, *a, **k))
+    assert needed.not_needed(nb, EXERCISES["01_rigid_motion"]) == frozenset()
 
 
 def test_a_cell_whose_source_is_not_text_runs_every_cell():
