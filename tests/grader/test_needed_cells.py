@@ -48,12 +48,13 @@ def with_cell(nb, at: int, source: str, **metadata):
 def assert_closed(nb, exercise) -> frozenset[int]:
     """Nothing the run keeps uses a name that a left-out cell defines; returns the left-out cells."""
     left_out = needed.not_needed(nb, exercise)
+    _, handed_out = needed._released(exercise.name)
     bound = set()
     for i in left_out:
         bound |= needed._Analysis.of(nb.cells[i].source, trusted=True).binds
     for i, cell in enumerate(nb.cells):
         if cell.cell_type == "code" and i not in left_out:
-            used = needed._Analysis.of(cell.source, trusted=True).uses
+            used = needed._Analysis.of(cell.source, trusted=cell.source in handed_out).uses
             assert not used & bound, (i, sorted(used & bound))
             assert i not in left_out
     return left_out
@@ -77,8 +78,8 @@ def test_an_answer_that_uses_a_name_from_a_try_cell_keeps_that_cell_and_what_it_
     left_out = assert_closed(nb, EXERCISES["06_singularities"])
     for start in ("# Try it: the stretched 2R", "# Try it: the literal formula"):  # both define l1_
         assert index_of(nb, start) not in left_out
-    # the stretched 2R's try cell uses J, which the figure cells define: they are kept too
-    assert index_of(nb, "# The manipulability ellipse") not in left_out
+    # that try cell binds J before it reads it, so the figure that also binds J is not needed
+    assert index_of(nb, "# The manipulability ellipse") in left_out
 
 
 def test_a_student_cell_that_uses_a_try_cells_variable_keeps_it_in_a_chain():
@@ -128,6 +129,13 @@ def test_a_student_who_calls_check_keeps_the_cell_that_defines_it():
     "print(Out[5])",
     "y = _7 + _i3",
     "def f():\n    return __",
+    "from __main__ import rng as _r",                                   # the red team's, each of them
+    "import sys\n_m = getattr(sys, 'mod' + 'ules')['__ma' + 'in__']",
+    "def _ann(x: 'rng'):\n    pass\nimport typing\ntyping.get_type_hints(_ann)",
+    "assert 'rng' in dir()",
+    "import pkgutil\nr = pkgutil.resolve_name('__ma' + 'in__:rng')",
+    "import operator\nf = operator.attrgetter('f_globals')",
+    "import pickle\nx = pickle.loads(data)",
     "%timeit fk_all([[0, 0, 0, 0]], 'R', [0.1])",
     "!ls",
     "def broken(:\n    pass",
@@ -176,6 +184,105 @@ def test_a_left_out_cell_changes_nothing_but_the_names_it_defines(name):
                 assert called not in STATEFUL, (source[:60], ast.unparse(node))
 
 
+@pytest.mark.parametrize("name", list(EXERCISES))
+def test_a_handed_out_cell_reads_no_name_but_those_it_is_said_to_use(name):
+    """The uses of the course's own cells leave out names a cell binds before it reads them (a
+    figure's ``fig, ax``): run the solved notebook with each handed-out cell given only the names
+    it is said to use, and nothing is missing, not even later, when its functions are called."""
+    import builtins
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from IPython.display import display
+
+    nb = solved(name)
+    _, handed_out = needed._released(name)
+    shared = {"__builtins__": {**vars(builtins), "display": display}, "__name__": "__main__"}
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        source = "\n".join(line for line in cell.source.splitlines() if not line.lstrip().startswith(("%", "!")))
+        if cell.source in handed_out:
+            analysis = needed._Analysis.of(cell.source, trusted=True)
+            own = {key: shared[key] for key in ("__builtins__", "__name__", *analysis.uses) if key in shared}
+            exec(compile(source, f"{name} cell", "exec"), own)
+            shared.update({key: own[key] for key in analysis.binds if key in own})
+        else:
+            exec(compile(source, f"{name} cell", "exec"), shared)
+        plt.close("all")
+
+
+def test_a_name_read_before_the_cell_binds_it_is_a_use():
+    """What ``_read_before_bound`` must not leave out: a read in a branch, a loop or a ``try``
+    whose binding may not have happened, ``x += 1``, ``del``, and a read before the binding."""
+    cases = {
+        "x = x + 1": {"x"},
+        "x += 1": {"x"},
+        "if c:\n    y = 1\nprint(y)": {"c", "y", "print"},
+        "for i in range(0):\n    z = i\nprint(z)": {"range", "z", "print"},
+        "try:\n    w = f()\nexcept E:\n    pass\nw": {"f", "E", "w"},
+        "del q": {"q"},
+        "q = 1\ndel q\nq": {"q"},
+        "def g():\n    return h\nh = 1\ng()": {"h"},
+        "with open_it() as (a, b):\n    c = a\nc, b": {"open_it"},
+        "for k, e in enumerate(s):\n    e(k)": {"enumerate", "s"},
+    }
+    for source, uses in cases.items():
+        assert needed._Analysis.of(source, trusted=True).uses == uses, source
+
+
+def test_a_name_the_student_deletes_keeps_the_cell_that_defines_it():
+    """``del rng, w, p`` needs the names to exist (the red team's: unskew then went missing)."""
+    nb = solved("01_rigid_motion")
+    k = answer_index(nb, "unskew")
+    nb.cells[k].source = "del rng, w, p   # tidy up what the try cell above left behind\n" + nb.cells[k].source
+    left_out = assert_closed(nb, EXERCISES["01_rigid_motion"])
+    assert not any("rng" in needed._Analysis.of(nb.cells[i].source, trusted=True).binds for i in left_out)
+    nb.cells[k].source = "def _tidy():\n    global rng\n    del rng\n_tidy()\n" + nb.cells[k].source
+    assert not any("rng" in needed._Analysis.of(nb.cells[i].source, trusted=True).binds
+                   for i in needed.not_needed(nb, EXERCISES["01_rigid_motion"]))
+
+
+STATE_KEEPERS = [
+    "def skew(w, seen=[]):\n    seen.append(1)\n    return np.zeros((3, 3))",
+    "calls = 0\ndef skew(w):\n    global calls\n    calls += 1\n    return np.zeros((3, 3))",
+    "cache = {}\ndef skew(w):\n    cache[len(cache)] = w\n    return np.zeros((3, 3))",
+    "cache = []\ndef skew(w):\n    cache.append(w)\n    return np.zeros((3, 3))",
+    "def make():\n    n = []\n    def skew(w):\n        n.append(w)\n        return np.zeros((3, 3))\n    return skew\nskew = make()",
+    "def skew(w):\n    skew.calls = getcalls() + 1\n    return np.zeros((3, 3))",
+    "def skew(w):\n    return np.random.rand(3, 3)",
+    "gen = rng_maker()\ndef skew(w):\n    return next(gen)",
+    "class Memo:\n    hits = 0\n    def __call__(self, w):\n        type(self).hits += 1\n        return np.zeros((3, 3))\nskew = Memo()",
+    "LOG = []\ndef skew(w, log=LOG):\n    log.append(w)\n    return np.zeros((3, 3))",
+]
+
+
+@pytest.mark.parametrize("answer", STATE_KEEPERS)
+def test_where_the_students_functions_may_keep_state_the_cells_that_call_them_run(answer):
+    """The red team's first find: a list as a default argument grows with every call, so the
+    check and try cells' calls change what the graded calls return."""
+    nb = solved("01_rigid_motion")
+    nb.cells[answer_index(nb, "skew")].source = answer
+    left_out = needed.not_needed(nb, EXERCISES["01_rigid_motion"])
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type == "code" and "skew" in needed._Analysis.of(cell.source, trusted=True).uses:
+            assert i not in left_out, cell.source[:60]
+    assert left_out, "the figures, which call no student function, are still left out"
+
+
+def test_the_sample_answer_styles_are_not_taken_for_functions_that_keep_state():
+    """The rule is conservative, but not so much that honest answers lose the saving."""
+    from grader.course import styles
+
+    for tasks in styles.answer_styles().values():
+        for versions in tasks.values():
+            for style, source in versions.items():
+                analysis = needed._Analysis.of(source, trusted=False)
+                assert analysis is not None and not analysis.keeps_state and not analysis.dynamic, style
+
+
 def test_a_throwaway_underscore_is_not_history():
     nb = with_cell(solved("01_rigid_motion"), 4, "for _ in range(2):\n    pass\na, _ = 1, 2\nxs = [0 for _ in 'ab']")
     assert needed.not_needed(nb, EXERCISES["01_rigid_motion"])
@@ -207,6 +314,47 @@ def test_a_notebook_without_its_released_version_runs_every_cell(monkeypatch, tm
         assert needed.not_needed(solved("01_rigid_motion"), EXERCISES["01_rigid_motion"]) == frozenset()
     finally:
         needed._released.cache_clear()
+
+
+@pytest.mark.kernel
+def test_a_function_whose_default_list_grows_scores_alike_either_way(tmp_path):
+    """Real kernels, the red team's notebook: propagate_velocities appends to a default list, so
+    the check and try cells that call it change what the graded calls return; they are run."""
+    nb = solved("02_velocity_propagation")
+    k = answer_index(nb, "propagate_velocities")
+    nb.cells[k].source = A1_ANSWER
+    path = tmp_path / "02_velocity_propagation.ipynb"
+    cells.write(nb, path)
+    every = grade_notebook(path, "s1", SECRET, Options(run_every_cell=True))
+    some = grade_notebook(path, "s1", SECRET, Options())
+    strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
+    assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
+    assert some.score < some.max_score  # the bug costs points, the same either way
+
+
+A1_ANSWER = """def propagate_velocities(dh, joint_types, q, qd, omegas=[], vs=[]):
+    dh = np.asarray(dh, dtype=float).reshape(-1, 4)
+    q = np.asarray(q, dtype=float).reshape(-1)
+    qd = np.asarray(qd, dtype=float).reshape(-1)
+    omega, v = np.zeros(3), np.zeros(3)
+    for (alpha, a, d, theta), kind, qi, qdi in zip(dh, joint_types, q, qd):
+        if kind == "R":
+            theta = theta + qi
+        else:
+            d = d + qi
+        T = dh_transform(alpha, a, d, theta)
+        R, p = T[:3, :3], T[:3, 3]
+        z = np.array([0.0, 0.0, 1.0])
+        v = R.T @ (v + np.cross(omega, p))
+        omega = R.T @ omega
+        if kind == "R":
+            omega = omega + qdi * z
+        else:
+            v = v + qdi * z
+        omegas.append(omega)
+        vs.append(v)
+    return np.array(omegas), np.array(vs)
+"""
 
 
 @pytest.mark.kernel
