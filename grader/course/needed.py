@@ -276,7 +276,42 @@ def _function_keeps_state(node, scope: symtable.SymbolTable) -> bool:
                 if len(chain) == 1 and isinstance(base, ast.Name) and base.id in lasting \
                         and not _MODULE_LIKE.fullmatch(base.id):
                     return True  # a method of a lasting object (cache.append)
+            if _passes_lasting(inner, lasting, base_name):
+                return True  # helper(cache), list.append(cache, w): the callee may write into it
     return False
+
+
+def _passes_lasting(call: ast.Call, lasting: set[str], base_name) -> bool:
+    """Whether ``call`` hands a lasting object (not a module) to code that may write into it:
+    anything but a built-in that only reads, or a numeric library's function that writes into no
+    argument (``np.copyto`` and ``out=`` do)."""
+    func = call.func
+    if isinstance(func, ast.Name) and func.id in _READS_ONLY:
+        return False
+    if isinstance(func, ast.Attribute) and isinstance(func.value, ast.Constant):  # ", ".join(names)
+        return False
+    if isinstance(func, ast.Attribute):
+        base = func.value
+        while isinstance(base, ast.Attribute):
+            base = base.value
+        if isinstance(base, ast.Name) and _NUMERIC.fullmatch(base.id) and func.attr not in _NUMPY_WRITES \
+                and not any(keyword.arg == "out" for keyword in call.keywords):
+            return False
+    values = [a.value if isinstance(a, ast.Starred) else a for a in call.args] + [k.value for k in call.keywords]
+    return any(base_name(value) in lasting and not _MODULE_LIKE.fullmatch(base_name(value)) for value in values)
+
+
+#: Built-ins that read their arguments and write into none of them.
+_READS_ONLY = frozenset({
+    "abs", "all", "any", "bool", "callable", "complex", "dict", "divmod", "enumerate", "filter", "float",
+    "format", "frozenset", "hash", "id", "int", "isinstance", "issubclass", "iter", "len", "list", "map",
+    "max", "min", "pow", "print", "range", "repr", "reversed", "round", "set", "sorted", "str", "sum",
+    "tuple", "type", "zip",
+})
+#: The numeric libraries, as the notebooks name them, and their functions that write into an argument.
+_NUMERIC = re.compile(r"np|sp|math|cmath|numpy|sympy|mpmath|scipy|la|linalg")
+_NUMPY_WRITES = frozenset({"copyto", "put", "place", "putmask", "fill_diagonal", "put_along_axis", "at",
+                           "shuffle", "seterr", "setflags"})
 
 
 #: The names the notebooks give the libraries (``np.cos``, ``sp.Matrix``), and the built-in types

@@ -256,6 +256,12 @@ STATE_KEEPERS = [
     "gen = rng_maker()\ndef skew(w):\n    return next(gen)",
     "class Memo:\n    hits = 0\n    def __call__(self, w):\n        type(self).hits += 1\n        return np.zeros((3, 3))\nskew = Memo()",
     "LOG = []\ndef skew(w, log=LOG):\n    log.append(w)\n    return np.zeros((3, 3))",
+    # a helper that writes into what it is handed, handed a global
+    "SEEN = []\ndef _note(xs, w):\n    xs.append(w)\ndef skew(w):\n    _note(SEEN, w)\n    return np.zeros((3, 3))",
+    "SEEN = []\ndef skew(w):\n    list.append(SEEN, w)\n    return np.zeros((3, 3))",
+    "import operator\nSEEN = {}\ndef skew(w):\n    operator.setitem(SEEN, 0, w)\n    return np.zeros((3, 3))",
+    "LAST = np.zeros(3)\ndef skew(w):\n    np.copyto(LAST, w)\n    return np.zeros((3, 3))",
+    "ACC = np.zeros((3, 3))\ndef skew(w):\n    np.add(ACC, 1, out=ACC)\n    return ACC.copy()",
 ]
 
 
@@ -281,6 +287,12 @@ def test_the_sample_answer_styles_are_not_taken_for_functions_that_keep_state():
             for style, source in versions.items():
                 analysis = needed._Analysis.of(source, trusted=False)
                 assert analysis is not None and not analysis.keeps_state and not analysis.dynamic, style
+    for name in EXERCISES:  # and the reference's own answers, as jgrade solve writes them
+        nb = solved(name)
+        for cell in nb.cells:
+            if cells.role(cell) == "answer":
+                analysis = needed._Analysis.of(cell.source, trusted=False)
+                assert not analysis.keeps_state and not analysis.dynamic, (name, cell.source[:60])
 
 
 def test_a_throwaway_underscore_is_not_history():
