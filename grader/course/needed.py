@@ -206,7 +206,9 @@ def _keeps_state(tree: ast.AST, table: symtable.SymbolTable) -> bool:
     sees: a ``global`` or ``nonlocal``, a default argument that is a new object (a list that
     grows), a write into anything but the call's own locals (its arguments' objects, a global's or
     a closure's items or attributes), a method called on a global or a closure's variable
-    (``cache.append``), ``next`` on one, or the random generators. Conservative: a pure function
+    (``cache.append``), ``next`` on one, a global handed to code that may write into it, a
+    parameter's object changed in place (``w += 1``, ``w.fill(0)``), a decorator, or the random
+    generators. Conservative: a pure function
     may be taken for one that keeps state, never the other way round."""
     scopes = {}
     stack = [table]
@@ -218,6 +220,8 @@ def _keeps_state(tree: ast.AST, table: symtable.SymbolTable) -> bool:
     for node in ast.walk(tree):
         if isinstance(node, (ast.Global, ast.Nonlocal)):
             return True
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and node.decorator_list:
+            return True  # a decorator may wrap the function in anything (a cache, a counter)
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
             defaults = node.args.defaults + [d for d in node.args.kw_defaults if d is not None]
             if not all(_constant(d) or isinstance(d, ast.Name) for d in defaults):
@@ -231,18 +235,15 @@ def _keeps_state(tree: ast.AST, table: symtable.SymbolTable) -> bool:
 def _function_keeps_state(node, scope: symtable.SymbolTable) -> bool:
     # names that outlive a call: globals, and the closure's variables of the function itself (a
     # comprehension's free variables are the function's own locals); and the parameters
+    # (a function defined inside is read on its own, with its own parameters and closure)
     lasting = {sym.get_name() for sym in scope.get_symbols() if sym.is_free()}
-    parameters = set()
     stack = [scope]
     while stack:
         t = stack.pop()
-        stack.extend(t.get_children())
-        for sym in t.get_symbols():
-            if sym.is_global() or sym.is_declared_global():
-                lasting.add(sym.get_name())
-            if sym.is_parameter():
-                parameters.add(sym.get_name())
+        stack.extend(child for child in t.get_children() if child.get_name() in _COMPREHENSIONS)
+        lasting |= {sym.get_name() for sym in t.get_symbols() if sym.is_global() or sym.is_declared_global()}
     args = node.args
+    parameters = {a.arg for a in args.posonlyargs + args.args + args.kwonlyargs + [args.vararg, args.kwarg] if a}
     positional = args.posonlyargs + args.args
     for arg, default in zip(positional[len(positional) - len(args.defaults):], args.defaults):
         if isinstance(default, ast.Name):  # a global object, shared by every call
@@ -256,11 +257,13 @@ def _function_keeps_state(node, scope: symtable.SymbolTable) -> bool:
             expr = expr.value
         return expr.id if isinstance(expr, ast.Name) else None
 
-    for inner in ast.walk(node):
+    for inner in _own_nodes(node):
         if isinstance(inner, (ast.Subscript, ast.Attribute)) and isinstance(inner.ctx, (ast.Store, ast.Del)):
             name = base_name(inner.value)
             if name is None or name in lasting or name in parameters:
                 return True  # into an object the call did not make
+        if isinstance(inner, ast.AugAssign) and isinstance(inner.target, ast.Name) and inner.target.id in parameters:
+            return True  # w += 1 writes into an array or a list the caller handed over
         if isinstance(inner, ast.Call):
             func = inner.func
             if isinstance(func, ast.Name) and func.id == "next" and inner.args \
@@ -276,9 +279,25 @@ def _function_keeps_state(node, scope: symtable.SymbolTable) -> bool:
                 if len(chain) == 1 and isinstance(base, ast.Name) and base.id in lasting \
                         and not _MODULE_LIKE.fullmatch(base.id):
                     return True  # a method of a lasting object (cache.append)
+                if len(chain) == 1 and isinstance(base, ast.Name) and base.id in parameters and func.attr in _MUTATORS:
+                    return True  # w.fill(0): into the caller's object, which may be a global
             if _passes_lasting(inner, lasting, base_name):
                 return True  # helper(cache), list.append(cache, w): the callee may write into it
     return False
+
+
+_COMPREHENSIONS = frozenset({"listcomp", "setcomp", "dictcomp", "genexpr"})
+
+
+def _own_nodes(function):
+    """The nodes of ``function``'s body, its arguments' and its comprehensions', but not those of
+    the functions, lambdas and classes defined inside it."""
+    stack = [function.body] if isinstance(function, ast.Lambda) else list(function.body)
+    while stack:
+        node = stack.pop()
+        yield node
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
+            stack.extend(ast.iter_child_nodes(node))
 
 
 def _passes_lasting(call: ast.Call, lasting: set[str], base_name) -> bool:
@@ -301,6 +320,13 @@ def _passes_lasting(call: ast.Call, lasting: set[str], base_name) -> bool:
     return any(base_name(value) in lasting and not _MODULE_LIKE.fullmatch(base_name(value)) for value in values)
 
 
+#: The methods of lists, dicts, sets and arrays that change the object they are called on.
+_MUTATORS = frozenset({
+    "append", "extend", "insert", "pop", "remove", "clear", "sort", "reverse", "update", "setdefault",
+    "popitem", "add", "discard", "difference_update", "intersection_update", "symmetric_difference_update",
+    "fill", "resize", "put", "itemset", "setfield", "setflags", "partition", "byteswap", "__setitem__",
+    "__delitem__", "__iadd__", "__isub__", "__imul__", "__itruediv__", "__imatmul__",
+})
 #: Built-ins that read their arguments and write into none of them.
 _READS_ONLY = frozenset({
     "abs", "all", "any", "bool", "callable", "complex", "dict", "divmod", "enumerate", "filter", "float",

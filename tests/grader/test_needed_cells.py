@@ -182,6 +182,9 @@ def test_a_left_out_cell_changes_nothing_but_the_names_it_defines(name):
             if isinstance(node, ast.Call) and not in_with:
                 called = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
                 assert called not in STATEFUL, (source[:60], ast.unparse(node))
+                # and no draw from a shared random generator: only a generator of the cell's own
+                if isinstance(node.func, ast.Attribute) and "random" in ast.unparse(node.func).split("."):
+                    assert called == "default_rng", (source[:60], ast.unparse(node))
 
 
 @pytest.mark.parametrize("name", list(EXERCISES))
@@ -262,6 +265,14 @@ STATE_KEEPERS = [
     "import operator\nSEEN = {}\ndef skew(w):\n    operator.setitem(SEEN, 0, w)\n    return np.zeros((3, 3))",
     "LAST = np.zeros(3)\ndef skew(w):\n    np.copyto(LAST, w)\n    return np.zeros((3, 3))",
     "ACC = np.zeros((3, 3))\ndef skew(w):\n    np.add(ACC, 1, out=ACC)\n    return ACC.copy()",
+    # into what the caller handed over, which a try cell may have taken from a global
+    "def skew(w):\n    w += 0.0\n    return np.zeros((3, 3))",
+    "def skew(w):\n    w.fill(0.0)\n    return np.zeros((3, 3))",
+    # a decorator: the check cell's calls fill a cache, or a counter, that the graded calls meet
+    "import functools\n@functools.lru_cache\ndef _skew(w):\n    return np.zeros((3, 3))\ndef skew(w):\n    return _skew(tuple(w))",
+    "def counted(f):\n    return f\n@counted\ndef skew(w):\n    return np.zeros((3, 3))",
+    # a helper defined inside writes into a closure's variable that outlives the call
+    "def make():\n    seen = []\n    def skew(w):\n        def note():\n            seen.append(w)\n        note()\n        return np.zeros((3, 3))\n    return skew\nskew = make()",
 ]
 
 
