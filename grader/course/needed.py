@@ -3,22 +3,29 @@
 A graded run drops every output and calls the graded functions itself, on its own cases. So of
 the cells the course hands out, the ones that only draw (``figure``), show (``try``) or check
 (``check``, and ``checks``, which defines ``check``) do nothing for it, as long as the student
-left them as they were handed out and nothing the run keeps uses a name they define. Every
-other cell is run: the setup and the given helpers, every answer, every cell the student wrote
-or changed, and any handed-out cell that defines a name one of those uses (``l1`` from a figure
-cell, say), and what that one uses in turn.
+left them as they were handed out and they do not reach the student's code. Every other cell is
+run: the setup and the given helpers, every answer, every cell the student wrote or changed, any
+handed-out cell that defines a name one of those uses (``l1`` from a figure cell, say), and what
+that one uses in turn.
+
+A handed-out cell that uses a name the student's code binds (their functions, a given helper
+they redefined, a value) is run too, and so is one that uses a name bound by a cell that does:
+every call into the student's code happens as it would in a run of every cell. Their functions
+may keep state between calls (a cache, a counter, a list that grows, a random generator, in
+more ways than a reading of the code could follow), and the graded calls then find what the
+check and try cells left behind. What is left out are the figures, and the try cells that show
+only the course's own code.
 
 Nothing a student sends is trusted for this: a cell counts as handed out when its source is,
 character for character, one of the released notebook's own; its metadata is not looked at.
-When a student's cell cannot be read as Python (a magic, a shell line) or reaches names in ways
-that cannot be seen in its text (``globals()``, ``eval``, ``getattr``, ``get_ipython``, frames,
-``__main__``, IPython's history such as ``_`` and ``Out[3]``, which depends on what ran before),
-every cell is run. Where the student's functions may keep state between calls (a ``global``, a
-list as a default argument, a cache, a random generator), the cells that call them are run too,
-so that the graded calls find what they would have found.
+When a student's cell cannot be read as Python (a magic, a shell line) or reaches names, or the
+kernel's own state, in ways that cannot be seen in its text (``globals()``, ``eval``,
+``getattr``, ``get_ipython``, ``sys``, frames, ``__main__``, IPython's history such as ``_`` and
+``Out[3]``, which depends on what ran before), every cell is run.
 
-One difference is deliberate: a cell left out cannot spend the notebook's time budget or kill
-its kernel. A function that hangs in a try cell costs its own task, not the cells after it.
+Two differences are deliberate: a cell left out cannot spend the notebook's time budget or kill
+its kernel (a function that hangs in a try cell costs its own task, not the cells after it), and
+it takes no time, so code that reads the clock between cells reads less.
 
 Examples
 --------
@@ -56,6 +63,12 @@ DYNAMIC = frozenset({
     "__getattribute__", "attrgetter", "methodcaller", "resolve_name", "get_type_hints", "get_annotations",
     "importlib", "pkgutil", "inspect", "gc", "ctypes", "runpy", "pickle", "marshal", "dill", "shelve",
     "cloudpickle", "copyreg",
+    # the kernel's own state: the interpreter's (the last error, the modules), the IPython shell's
+    # (how many cells ran, every namespace), reached from sys, from IPython or from exit and quit
+    "sys", "displayhook", "excepthook", "last_value", "last_type", "last_traceback", "last_exc", "shell",
+    "_ip", "exit", "quit", "IPython", "InteractiveShell", "ipykernel", "matplotlib_inline", "traitlets",
+    "execution_count", "prompt_count", "user_global_ns", "user_module", "history_manager",
+    "__warningregistry__",
 })
 #: What a string may not hold (``"__ma" "in__"`` is one constant; a name built at run time needs
 #: one of the ``DYNAMIC`` calls above).
@@ -75,10 +88,9 @@ class _Analysis:
     binds: frozenset[str]
     uses: frozenset[str]
     dynamic: bool
-    #: calling what it defines may leave state behind (``_keeps_state``); False for trusted cells
-    keeps_state: bool = False
-    #: the names among ``binds`` that only an import binds (a module, or a library's function)
-    imports: frozenset[str] = frozenset()
+    #: the names among ``binds`` that only an import binds, with what they import
+    #: (``("np", "numpy")``, ``("norm", "numpy.linalg.norm")``)
+    imports: frozenset[tuple[str, str]] = frozenset()
 
     @classmethod
     def of(cls, source: str, *, trusted: bool) -> _Analysis | None:
@@ -99,12 +111,12 @@ class _Analysis:
         binds = set()
         uses = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Del)}  # del x
         uses |= {n.target.id for n in ast.walk(tree) if isinstance(n, ast.AugAssign) and isinstance(n.target, ast.Name)}
-        imports = set()
+        only_imported = set()
         for sym in table.get_symbols():
             if sym.is_assigned() or sym.is_imported() or sym.is_namespace():
                 binds.add(sym.get_name())
             if sym.is_imported() and not (sym.is_assigned() or sym.is_namespace()):
-                imports.add(sym.get_name())
+                only_imported.add(sym.get_name())
             if sym.is_referenced():
                 uses.add(sym.get_name())
         stack = list(table.get_children())
@@ -119,8 +131,20 @@ class _Analysis:
         if trusted:  # the course's own cells: a name the cell binds before it reads it is not a use
             uses &= _read_before_bound(tree.body, set())
         dynamic = not trusted and (_reaches_dynamically(tree) or any(map(_HISTORY.fullmatch, uses)))
-        return cls(frozenset(binds), frozenset(uses), dynamic, not trusted and _keeps_state(tree, table),
-                   frozenset(imports))
+        imports = frozenset(pair for pair in _imported(tree) if pair[0] in only_imported)
+        return cls(frozenset(binds), frozenset(uses), dynamic, imports)
+
+
+def _imported(tree: ast.AST):
+    """``(name, what)`` for each name an import in ``tree`` binds at the top level."""
+    for node in tree.body if isinstance(tree, ast.Module) else []:
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield (alias.asname, alias.name) if alias.asname else (alias.name.split(".")[0], alias.name.split(".")[0])
+        elif isinstance(node, ast.ImportFrom):
+            module = "." * node.level + (node.module or "")
+            for alias in node.names:
+                yield alias.asname or alias.name, f"{module}.{alias.name}"
 
 
 def _read_before_bound(body: list[ast.stmt], bound: set[str]) -> set[str]:
@@ -201,162 +225,11 @@ def _reaches_dynamically(tree: ast.AST) -> bool:
     return False
 
 
-def _keeps_state(tree: ast.AST, table: symtable.SymbolTable) -> bool:
-    """Whether calling the functions ``tree`` defines may leave something behind that a later call
-    sees: a ``global`` or ``nonlocal``, a default argument that is a new object (a list that
-    grows), a write into anything but the call's own locals (its arguments' objects, a global's or
-    a closure's items or attributes), a method called on a global or a closure's variable
-    (``cache.append``), ``next`` on one, a global handed to code that may write into it, a
-    parameter's object changed in place (``w += 1``, ``w.fill(0)``), a decorator, or the random
-    generators. Conservative: a pure function
-    may be taken for one that keeps state, never the other way round."""
-    scopes = {}
-    stack = [table]
-    while stack:
-        t = stack.pop()
-        stack.extend(t.get_children())
-        if t.get_type() == "function":
-            scopes.setdefault((t.get_name(), t.get_lineno()), t)
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.Global, ast.Nonlocal)):
-            return True
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and node.decorator_list:
-            return True  # a decorator may wrap the function in anything (a cache, a counter)
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
-            defaults = node.args.defaults + [d for d in node.args.kw_defaults if d is not None]
-            if not all(_constant(d) or isinstance(d, ast.Name) for d in defaults):
-                return True
-            scope = scopes.get(("lambda" if isinstance(node, ast.Lambda) else node.name, node.lineno))
-            if scope is None or _function_keeps_state(node, scope):
-                return True
-    return False
-
-
-def _function_keeps_state(node, scope: symtable.SymbolTable) -> bool:
-    # names that outlive a call: globals, and the closure's variables of the function itself (a
-    # comprehension's free variables are the function's own locals); and the parameters
-    # (a function defined inside is read on its own, with its own parameters and closure)
-    lasting = {sym.get_name() for sym in scope.get_symbols() if sym.is_free()}
-    stack = [scope]
-    while stack:
-        t = stack.pop()
-        stack.extend(child for child in t.get_children() if child.get_name() in _COMPREHENSIONS)
-        lasting |= {sym.get_name() for sym in t.get_symbols() if sym.is_global() or sym.is_declared_global()}
-    args = node.args
-    parameters = {a.arg for a in args.posonlyargs + args.args + args.kwonlyargs + [args.vararg, args.kwarg] if a}
-    positional = args.posonlyargs + args.args
-    for arg, default in zip(positional[len(positional) - len(args.defaults):], args.defaults):
-        if isinstance(default, ast.Name):  # a global object, shared by every call
-            lasting.add(arg.arg)
-    for arg, default in zip(args.kwonlyargs, args.kw_defaults):
-        if isinstance(default, ast.Name):
-            lasting.add(arg.arg)
-
-    def base_name(expr):
-        while isinstance(expr, (ast.Subscript, ast.Attribute)):
-            expr = expr.value
-        return expr.id if isinstance(expr, ast.Name) else None
-
-    for inner in _own_nodes(node):
-        if isinstance(inner, (ast.Subscript, ast.Attribute)) and isinstance(inner.ctx, (ast.Store, ast.Del)):
-            name = base_name(inner.value)
-            if name is None or name in lasting or name in parameters:
-                return True  # into an object the call did not make
-        if isinstance(inner, ast.AugAssign) and isinstance(inner.target, ast.Name) and inner.target.id in parameters:
-            return True  # w += 1 writes into an array or a list the caller handed over
-        if isinstance(inner, ast.Call):
-            func = inner.func
-            if isinstance(func, ast.Name) and func.id == "next" and inner.args \
-                    and base_name(inner.args[0]) in lasting | {None}:
-                return True  # a lasting iterator moves on
-            if isinstance(func, ast.Attribute):
-                chain, base = [func.attr], func.value
-                while isinstance(base, ast.Attribute):
-                    chain.append(base.attr)
-                    base = base.value
-                if "random" in chain or (isinstance(base, ast.Name) and base.id in ("random", "rng")):
-                    return True
-                if len(chain) == 1 and isinstance(base, ast.Name) and base.id in lasting \
-                        and not _MODULE_LIKE.fullmatch(base.id):
-                    return True  # a method of a lasting object (cache.append)
-                if len(chain) == 1 and isinstance(base, ast.Name) and base.id in parameters and func.attr in _MUTATORS:
-                    return True  # w.fill(0): into the caller's object, which may be a global
-            if _passes_lasting(inner, lasting, base_name):
-                return True  # helper(cache), list.append(cache, w): the callee may write into it
-    return False
-
-
-_COMPREHENSIONS = frozenset({"listcomp", "setcomp", "dictcomp", "genexpr"})
-
-
-def _own_nodes(function):
-    """The nodes of ``function``'s body, its arguments' and its comprehensions', but not those of
-    the functions, lambdas and classes defined inside it."""
-    stack = [function.body] if isinstance(function, ast.Lambda) else list(function.body)
-    while stack:
-        node = stack.pop()
-        yield node
-        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
-            stack.extend(ast.iter_child_nodes(node))
-
-
-def _passes_lasting(call: ast.Call, lasting: set[str], base_name) -> bool:
-    """Whether ``call`` hands a lasting object (not a module) to code that may write into it:
-    anything but a built-in that only reads, or a numeric library's function that writes into no
-    argument (``np.copyto`` and ``out=`` do)."""
-    func = call.func
-    if isinstance(func, ast.Name) and func.id in _READS_ONLY:
-        return False
-    if isinstance(func, ast.Attribute) and isinstance(func.value, ast.Constant):  # ", ".join(names)
-        return False
-    if isinstance(func, ast.Attribute):
-        base = func.value
-        while isinstance(base, ast.Attribute):
-            base = base.value
-        if isinstance(base, ast.Name) and _NUMERIC.fullmatch(base.id) and func.attr not in _NUMPY_WRITES \
-                and not any(keyword.arg == "out" for keyword in call.keywords):
-            return False
-    values = [a.value if isinstance(a, ast.Starred) else a for a in call.args] + [k.value for k in call.keywords]
-    return any(base_name(value) in lasting and not _MODULE_LIKE.fullmatch(base_name(value)) for value in values)
-
-
-#: The methods of lists, dicts, sets and arrays that change the object they are called on.
-_MUTATORS = frozenset({
-    "append", "extend", "insert", "pop", "remove", "clear", "sort", "reverse", "update", "setdefault",
-    "popitem", "add", "discard", "difference_update", "intersection_update", "symmetric_difference_update",
-    "fill", "resize", "put", "itemset", "setfield", "setflags", "partition", "byteswap", "__setitem__",
-    "__delitem__", "__iadd__", "__isub__", "__imul__", "__itruediv__", "__imatmul__",
-})
-#: Built-ins that read their arguments and write into none of them.
-_READS_ONLY = frozenset({
-    "abs", "all", "any", "bool", "callable", "complex", "dict", "divmod", "enumerate", "filter", "float",
-    "format", "frozenset", "hash", "id", "int", "isinstance", "issubclass", "iter", "len", "list", "map",
-    "max", "min", "pow", "print", "range", "repr", "reversed", "round", "set", "sorted", "str", "sum",
-    "tuple", "type", "zip",
-})
-#: The numeric libraries, as the notebooks name them, and their functions that write into an argument.
-_NUMERIC = re.compile(r"np|sp|math|cmath|numpy|sympy|mpmath|scipy|la|linalg")
-_NUMPY_WRITES = frozenset({"copyto", "put", "place", "putmask", "fill_diagonal", "put_along_axis", "at",
-                           "shuffle", "seterr", "setflags"})
-
-
-#: The names the notebooks give the libraries (``np.cos``, ``sp.Matrix``), and the built-in types
-#: (``dict.fromkeys``): calling a function of one leaves nothing behind (the random generators
-#: are caught by name).
-_MODULE_LIKE = re.compile(r"np|sp|plt|math|cmath|numpy|sympy|mpmath|scipy|la|linalg|itertools|functools|operator"
-                          r"|dict|list|set|frozenset|tuple|str|bytes|int|float|complex|bool|range|object")
-
-
-def _constant(node) -> bool:
-    if isinstance(node, ast.Constant):
-        return True
-    if isinstance(node, ast.UnaryOp) and isinstance(node.operand, ast.Constant):
-        return True
-    if isinstance(node, ast.Tuple):
-        return all(_constant(e) for e in node.elts)
-    if isinstance(node, ast.Attribute):  # np.pi
-        return isinstance(node.value, ast.Name)
-    return False
+@functools.lru_cache(maxsize=None)
+def _course_imports(notebook: str) -> frozenset[tuple[str, str]]:
+    """What the released notebook's own cells import (``("np", "numpy")``, ...)."""
+    _, every = _released(notebook)
+    return frozenset(pair for source in every if (a := _Analysis.of(source, trusted=True)) for pair in a.imports)
 
 
 @functools.lru_cache(maxsize=None)
@@ -398,10 +271,11 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
     optional, released = _released(exercise.name)
     if not optional:
         return frozenset()
+    course_imports = _course_imports(exercise.name)
     tasks = {task.name for task in exercise.tasks}
     needed = set(tasks)
-    students = set(tasks)  # what the student's own code defines, and the graded functions
-    keeps_state = False
+    students = set(tasks)  # the graded functions, and what the student's own code binds
+    handed_out: list[_Analysis] = []  # the course's own cells that are run
     left_out: dict[int, _Analysis] = {}
     for index, cell in enumerate(nb.cells):
         if cell.get("cell_type") != "code":
@@ -415,16 +289,27 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
         if analysis is None or analysis.dynamic:
             return frozenset()
         needed |= analysis.uses
-        if cell.source not in released:
-            students |= analysis.binds - analysis.imports
-            keeps_state |= analysis.keeps_state
+        if cell.source in released:
+            handed_out.append(analysis)
+        else:  # an import the course's own cells make (numpy as np) is not the student's
+            students |= analysis.binds - {name for name, what in analysis.imports if (name, what) in course_imports}
+    # what may reach the student's code: their names, and what a handed-out cell that uses one
+    # binds (a helper that calls their function, a value their function returned and may hold)
+    reach = set(students)
+    changed = True
+    while changed:
+        changed = False
+        for analysis in handed_out + list(left_out.values()):
+            if analysis.uses & reach and not analysis.binds <= reach:
+                reach |= analysis.binds
+                changed = True
     changed = True
     while changed:  # a left-out cell that defines a needed name is run, and what it uses is needed in turn
         changed = False
         for index, analysis in list(left_out.items()):
-            # where the student's code may keep state, a cell that calls it (a check, a try) is run
-            # too: what the call leaves behind is what the graded calls would find
-            if analysis.binds & needed or (keeps_state and analysis.uses & students):
+            # a cell that may call the student's code is run: their functions may keep state (a
+            # cache, a counter, a list that grows), and the graded calls find what it left behind
+            if analysis.binds & needed or analysis.uses & reach:
                 needed |= analysis.uses
                 del left_out[index]
                 changed = True

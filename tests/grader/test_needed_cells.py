@@ -106,12 +106,12 @@ def test_metadata_does_not_make_a_students_cell_a_handed_out_one():
     assert len(nb.cells) - 1 not in needed.not_needed(nb, EXERCISES["01_rigid_motion"])
 
 
-def test_a_student_who_calls_check_keeps_the_cell_that_defines_it():
+def test_the_check_cells_call_the_students_functions_so_they_and_the_cell_defining_check_run():
     nb = solved("06_singularities")
     checks = next(i for i, c in enumerate(nb.cells) if cells.role(c) == "checks")
-    assert checks in needed.not_needed(nb, EXERCISES["06_singularities"])
-    nb = with_cell(nb, len(nb.cells), 'check("is_singular", lambda J, tol=1e-9: False)')
-    assert checks not in assert_closed(nb, EXERCISES["06_singularities"])
+    left_out = assert_closed(nb, EXERCISES["06_singularities"])
+    assert checks not in left_out
+    assert not any(cells.role(nb.cells[i]) == "check" for i in left_out)
 
 
 @pytest.mark.parametrize("code", [
@@ -136,6 +136,13 @@ def test_a_student_who_calls_check_keeps_the_cell_that_defines_it():
     "import pkgutil\nr = pkgutil.resolve_name('__ma' + 'in__:rng')",
     "import operator\nf = operator.attrgetter('f_globals')",
     "import pickle\nx = pickle.loads(data)",
+    # the kernel's own state (the second red team's): how many cells ran, every namespace, the last error
+    "import sys\n_N0 = sys.displayhook.prompt_count",
+    "from sys import displayhook as _d\nns = _d.shell.user_global_ns",
+    "def skew_ok():\n    return not hasattr(__import__('s' + 'ys'), 'last_value')",
+    "n = exit._ip.execution_count",
+    "from IPython.core.interactiveshell import InteractiveShell as _S\nns = _S.instance().user_ns",
+    "seen = __warningregistry__",
     "%timeit fk_all([[0, 0, 0, 0]], 'R', [0.1])",
     "!ls",
     "def broken(:\n    pass",
@@ -145,13 +152,17 @@ def test_code_that_reaches_names_unseen_or_is_not_python_runs_every_cell(code):
     assert needed.not_needed(nb, EXERCISES["06_singularities"]) == frozenset()
 
 
-#: Calls that change what later code sees, not allowed at a left-out cell's top level outside a
-#: ``with`` (which restores them). ``np.set_printoptions`` is allowed: it changes how arrays print,
-#: and a graded run reads values, never printed text.
+#: Calls that change what later code sees, not allowed in a cell that may be left out outside a
+#: ``with`` (which restores them).
 STATEFUL = {"seed", "simplefilter", "filterwarnings", "init_printing", "use", "rc", "setrecursionlimit", "chdir",
-            "putenv", "setattr", "delattr", "update",
+            "putenv", "setattr", "delattr", "update", "set_printoptions", "seterr", "seterrcall", "setlocale",
+            "switch_backend", "ion", "ioff", "register", "settrace", "setprofile",
             # and nothing is written to a file that a student's code could read
             "open", "savefig", "save", "savez", "savetxt", "tofile", "write_text", "write_bytes", "dump", "mkdir"}
+#: Of those, the ones that change the whole process wherever they are called (in a function too).
+PROCESS_WIDE = {"seed", "simplefilter", "filterwarnings", "init_printing", "setrecursionlimit", "chdir", "putenv",
+                "set_printoptions", "seterr", "seterrcall", "setlocale", "switch_backend", "ion", "ioff",
+                "settrace", "setprofile"}
 
 
 @pytest.mark.parametrize("name", list(EXERCISES))
@@ -162,8 +173,16 @@ def test_a_left_out_cell_changes_nothing_but_the_names_it_defines(name):
     import ast
 
     optional, _ = needed._released(name)
+    tasks = {task.name for task in EXERCISES[name].tasks}
     for source, analysis in optional.items():
+        if analysis.uses & tasks:
+            continue  # a cell that calls a graded function is always run (03's try cell sets print options)
         tree = ast.parse("\n".join(line for line in source.splitlines() if not line.lstrip().startswith(("%", "!"))))
+        restored = {id(n) for w in ast.walk(tree) if isinstance(w, ast.With) for n in ast.walk(w)}
+        for node in ast.walk(tree):  # nor inside the functions it defines and calls
+            if isinstance(node, ast.Call) and id(node) not in restored:
+                called = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+                assert called not in PROCESS_WIDE, (source[:60], ast.unparse(node))
 
         def top_level(node, in_with=False):
             for child in ast.iter_child_nodes(node):
@@ -273,13 +292,26 @@ STATE_KEEPERS = [
     "def counted(f):\n    return f\n@counted\ndef skew(w):\n    return np.zeros((3, 3))",
     # a helper defined inside writes into a closure's variable that outlives the call
     "def make():\n    seen = []\n    def skew(w):\n        def note():\n            seen.append(w)\n        note()\n        return np.zeros((3, 3))\n    return skew\nskew = make()",
+    # the second red team's: more ways than a reading could follow
+    "CALLS = []\ndef skew(w):\n    c = CALLS\n    c.append(1)\n    return np.zeros((3, 3))",
+    "class _S:\n    pass\nSTATE = _S()\nSTATE.log = []\ndef skew(w):\n    STATE.log.append(1)\n    return np.zeros((3, 3))",
+    "BOX = [[]]\ndef skew(w):\n    BOX[0].append(1)\n    return np.zeros((3, 3))",
+    "import itertools\ntick = itertools.count().__next__\ndef skew(w):\n    return np.zeros((3, 3)) + tick()",
+    "ACC = np.zeros(1)\ndef skew(w):\n    np.add(ACC, 1, ACC)\n    return np.zeros((3, 3))",
+    "def _c():\n    n = 0\n    while True:\n        yield n\n        n += 1\nGEN = _c()\ndef skew(w):\n    for n in GEN:\n        break\n    return np.zeros((3, 3)) + n",
+    "class _Skew:\n    log = []\n    def __call__(self, w):\n        self.log.append(1)\n        return np.zeros((3, 3))\nskew = _Skew()",
+    "def skew(w):\n    first = np.geterr()['under'] == 'ignore'\n    np.seterr(under='warn')\n    return np.zeros((3, 3)) + first",
+    "from numpy.random import rand\ndef skew(w):\n    return np.zeros((3, 3)) + (rand() < 0.5)",
+    "import functools\n_store = functools.lru_cache(maxsize=None)(lambda key: [])\ndef skew(w):\n    _store(0).append(1)\n    return np.zeros((3, 3))",
+    "import os\ndef skew(w):\n    os.environ.setdefault('N', '0')\n    os.environ.update(N=str(int(os.environ['N']) + 1))\n    return np.zeros((3, 3))",
 ]
 
 
 @pytest.mark.parametrize("answer", STATE_KEEPERS)
 def test_where_the_students_functions_may_keep_state_the_cells_that_call_them_run(answer):
     """The red team's first find: a list as a default argument grows with every call, so the
-    check and try cells' calls change what the graded calls return."""
+    check and try cells' calls change what the graded calls return. Every cell that calls the
+    student's code runs, however the state is kept; the figures, which call none, are left out."""
     nb = solved("01_rigid_motion")
     nb.cells[answer_index(nb, "skew")].source = answer
     left_out = needed.not_needed(nb, EXERCISES["01_rigid_motion"])
@@ -287,23 +319,6 @@ def test_where_the_students_functions_may_keep_state_the_cells_that_call_them_ru
         if cell.cell_type == "code" and "skew" in needed._Analysis.of(cell.source, trusted=True).uses:
             assert i not in left_out, cell.source[:60]
     assert left_out, "the figures, which call no student function, are still left out"
-
-
-def test_the_sample_answer_styles_are_not_taken_for_functions_that_keep_state():
-    """The rule is conservative, but not so much that honest answers lose the saving."""
-    from grader.course import styles
-
-    for tasks in styles.answer_styles().values():
-        for versions in tasks.values():
-            for style, source in versions.items():
-                analysis = needed._Analysis.of(source, trusted=False)
-                assert analysis is not None and not analysis.keeps_state and not analysis.dynamic, style
-    for name in EXERCISES:  # and the reference's own answers, as jgrade solve writes them
-        nb = solved(name)
-        for cell in nb.cells:
-            if cells.role(cell) == "answer":
-                analysis = needed._Analysis.of(cell.source, trusted=False)
-                assert not analysis.keeps_state and not analysis.dynamic, (name, cell.source[:60])
 
 
 def test_a_throwaway_underscore_is_not_history():
@@ -353,6 +368,38 @@ def test_a_function_whose_default_list_grows_scores_alike_either_way(tmp_path):
     strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
     assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
     assert some.score < some.max_score  # the bug costs points, the same either way
+
+
+#: The second red team's: each graded function of 01 right for its first five calls only, counting
+#: them where no reading of the code would look (an alias, a class attribute, a bound method, an
+#: item of a global).
+COUNTED = {
+    "skew": "CALLS = []\ndef skew(*args):\n    c = CALLS\n    c.append(1)\n    return _ok(*args) if len(c) <= 5 else -_ok(*args)",
+    "unskew": "class _U:\n    log = []\n    def __call__(self, *args):\n        self.log.append(1)\n"
+              "        return _ok(*args) if len(self.log) <= 5 else -_ok(*args)\nunskew = _U()",
+    "point_velocity": "import itertools\ntick = itertools.count().__next__\n"
+                      "def point_velocity(*args):\n    return _ok(*args) if tick() < 5 else -_ok(*args)",
+    "point_velocity_in_base": "BOX = [[]]\ndef point_velocity_in_base(*args):\n    BOX[0].append(1)\n"
+                              "    return _ok(*args) if len(BOX[0]) <= 5 else -_ok(*args)",
+}
+
+
+@pytest.mark.kernel
+def test_functions_that_count_their_calls_unseen_score_alike_either_way(tmp_path):
+    """Real kernels: every call into the student's code happens as in a run of every cell, so
+    the counting answers lose the same marks either way."""
+    nb = solved("01_rigid_motion")
+    for task, wrapper in COUNTED.items():
+        k = answer_index(nb, task)
+        nb.cells[k].source += f"\n\n_ok_{task} = {task}\n" + wrapper.replace("_ok(", f"_ok_{task}(") + "\n"
+    path = tmp_path / "01_rigid_motion.ipynb"
+    cells.write(nb, path)
+    every = grade_notebook(path, "s1", SECRET, Options(run_every_cell=True))
+    some = grade_notebook(path, "s1", SECRET, Options())
+    strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
+    assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
+    assert all(t.passed < t.total for t in some.tasks), [(t.name, t.passed, t.total) for t in some.tasks]
+    assert some.run.cells_not_needed, "the figures call none of them and are still left out"
 
 
 A1_ANSWER = """def propagate_velocities(dh, joint_types, q, qd, omegas=[], vs=[]):
