@@ -8,13 +8,15 @@ run: the setup and the given helpers, every answer, every cell the student wrote
 handed-out cell that defines a name one of those uses (``l1`` from a figure cell, say), and what
 that one uses in turn.
 
-A handed-out cell that uses a name the student's code binds (their functions, a given helper
-they redefined, a value) is run too, and so is one that uses a name bound by a cell that does:
-every call into the student's code happens as it would in a run of every cell. Their functions
-may keep state between calls (a cache, a counter, a list that grows, a random generator, in
-more ways than a reading of the code could follow), and the graded calls then find what the
-check and try cells left behind. What is left out are the figures, and the try cells that show
-only the course's own code.
+A handed-out cell that may call the student's code is run too, unless what it calls is *plain*
+(``grader.course.purity``): a function that reads nothing but its arguments, the numeric
+libraries and other plain functions, and so can keep nothing between calls. Any other function
+may keep state (a cache, a counter, a list that grows, a random generator, in more ways than a
+reading could follow), and the graded calls would find what the check and try cells left behind:
+so a cell that uses a name the student's code binds, other than a plain function, runs, as does
+one that uses a name bound by such a cell, and one that hands a plain function an object that a
+cell the run keeps holds (a plain function may change its arguments). Every call that could
+leave something behind then happens as in a run of every cell.
 
 Nothing a student sends is trusted for this: a cell counts as handed out when its source is,
 character for character, one of the released notebook's own; its metadata is not looked at.
@@ -39,6 +41,7 @@ True
 from __future__ import annotations
 
 import ast
+import dataclasses
 import functools
 import re
 import symtable
@@ -46,7 +49,7 @@ from dataclasses import dataclass
 
 from exercises.spec import Exercise
 
-from grader.course import cells
+from grader.course import cells, purity
 from grader.layout import NOTEBOOKS_DIR
 
 #: The roles of handed-out cells that a graded run needs only for the names they define.
@@ -91,6 +94,10 @@ class _Analysis:
     #: the names among ``binds`` that only an import binds, with what they import
     #: (``("np", "numpy")``, ``("norm", "numpy.linalg.norm")``)
     imports: frozenset[tuple[str, str]] = frozenset()
+    #: its top-level functions, with what they read when called (``purity``)
+    definitions: purity.CellDefinitions | None = None
+    #: the names it hands to a call: in an argument, or as what a method is called on
+    passes: frozenset[str] = frozenset()
 
     @classmethod
     def of(cls, source: str, *, trusted: bool) -> _Analysis | None:
@@ -132,7 +139,17 @@ class _Analysis:
             uses &= _read_before_bound(tree.body, set())
         dynamic = not trusted and (_reaches_dynamically(tree) or any(map(_HISTORY.fullmatch, uses)))
         imports = frozenset(pair for pair in _imported(tree) if pair[0] in only_imported)
-        return cls(frozenset(binds), frozenset(uses), dynamic, imports)
+        definitions = purity.read_cell(tree, table)
+        if trusted:  # the course's own cells set attributes only of what they make (the checks cell's module)
+            definitions = dataclasses.replace(definitions, sets_attributes=False)
+        passes = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call):
+                handed = node.args + [k.value for k in node.keywords]
+                if isinstance(node.func, ast.Attribute):
+                    handed.append(node.func.value)
+                passes |= {n.id for arg in handed for n in ast.walk(arg) if isinstance(n, ast.Name)}
+        return cls(frozenset(binds), frozenset(uses), dynamic, imports, definitions, frozenset(passes))
 
 
 def _imported(tree: ast.AST):
@@ -225,6 +242,16 @@ def _reaches_dynamically(tree: ast.AST) -> bool:
     return False
 
 
+def _only_imported(analyses: list[_Analysis]) -> dict[str, str]:
+    """The names that only imports bind, in every cell that binds them, all of the same thing."""
+    found: dict[str, set[str]] = {}
+    for analysis in analyses:
+        imported = dict(analysis.imports)
+        for name in analysis.binds:
+            found.setdefault(name, set()).add(imported.get(name, ""))  # "": bound otherwise
+    return {name: next(iter(whats)) for name, whats in found.items() if len(whats) == 1 and "" not in whats}
+
+
 @functools.lru_cache(maxsize=None)
 def _course_imports(notebook: str) -> frozenset[tuple[str, str]]:
     """What the released notebook's own cells import (``("np", "numpy")``, ...)."""
@@ -276,6 +303,7 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
     needed = set(tasks)
     students = set(tasks)  # the graded functions, and what the student's own code binds
     handed_out: list[_Analysis] = []  # the course's own cells that are run
+    kept: list[_Analysis] = []  # every cell that is run
     left_out: dict[int, _Analysis] = {}
     for index, cell in enumerate(nb.cells):
         if cell.get("cell_type") != "code":
@@ -289,28 +317,47 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
         if analysis is None or analysis.dynamic:
             return frozenset()
         needed |= analysis.uses
+        kept.append(analysis)
         if cell.source in released:
             handed_out.append(analysis)
         else:  # an import the course's own cells make (numpy as np) is not the student's
             students |= analysis.binds - {name for name, what in analysis.imports if (name, what) in course_imports}
-    # what may reach the student's code: their names, and what a handed-out cell that uses one
-    # binds (a helper that calls their function, a value their function returned and may hold)
-    reach = set(students)
-    changed = True
-    while changed:
-        changed = False
-        for analysis in handed_out + list(left_out.values()):
-            if analysis.uses & reach and not analysis.binds <= reach:
-                reach |= analysis.binds
-                changed = True
+    every = kept + list(left_out.values())
+    imports = _only_imported(every)
+    plain = purity.plain_functions([a.definitions for a in every], imports)
+    unseen = plain | purity.library_names(imports)  # names through which no call keeps anything
+
+    def spread(names: set[str]) -> set[str]:
+        # and what a handed-out cell that uses one of them binds (a helper that calls their
+        # function, a value their function returned and may hold)
+        names, changed = set(names), True
+        while changed:
+            changed = False
+            for analysis in handed_out + list(left_out.values()):
+                if analysis.uses & names and not analysis.binds <= names | unseen:
+                    names |= analysis.binds - unseen
+                    changed = True
+        return names
+
+    # what may keep state: the student's names but their plain functions (``purity``)
+    reach = spread(students - plain)
+    # what calls into the student's code at all: a call to a plain function changes nothing but
+    # its arguments, which matters where they are objects that cells the run keeps hold
+    calls_students = spread(students)
+    def data(analysis: _Analysis) -> set[str]:  # what a cell binds, but the functions it defines
+        d = analysis.definitions
+        return set(analysis.binds) - unseen - ({name for name, _ in d.functions} - d.other_binds)
+
+    held = set().union(*(data(a) for a in kept))
     changed = True
     while changed:  # a left-out cell that defines a needed name is run, and what it uses is needed in turn
         changed = False
         for index, analysis in list(left_out.items()):
             # a cell that may call the student's code is run: their functions may keep state (a
             # cache, a counter, a list that grows), and the graded calls find what it left behind
-            if analysis.binds & needed or analysis.uses & reach:
+            if analysis.binds & needed or analysis.uses & reach or (analysis.uses & calls_students and analysis.passes & held):
                 needed |= analysis.uses
+                held |= data(analysis)
                 del left_out[index]
                 changed = True
     return frozenset(left_out)

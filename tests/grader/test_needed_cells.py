@@ -106,12 +106,23 @@ def test_metadata_does_not_make_a_students_cell_a_handed_out_one():
     assert len(nb.cells) - 1 not in needed.not_needed(nb, EXERCISES["01_rigid_motion"])
 
 
-def test_the_check_cells_call_the_students_functions_so_they_and_the_cell_defining_check_run():
+def test_a_student_who_calls_check_keeps_the_cell_that_defines_it():
     nb = solved("06_singularities")
     checks = next(i for i, c in enumerate(nb.cells) if cells.role(c) == "checks")
+    assert checks in needed.not_needed(nb, EXERCISES["06_singularities"])  # the reference's answers are plain
+    nb = with_cell(nb, len(nb.cells), 'check("is_singular", lambda J, tol=1e-9: False)')
+    assert checks not in assert_closed(nb, EXERCISES["06_singularities"])
+
+
+def test_the_check_cells_of_an_answer_that_is_not_plain_run_and_the_cell_defining_check():
+    nb = solved("06_singularities")
+    k = answer_index(nb, "is_singular")
+    nb.cells[k].source += "\n_seen = []\n_real = is_singular\ndef is_singular(J, tol=1e-9):\n    _seen.append(1)\n    return _real(J, tol)\n"
     left_out = assert_closed(nb, EXERCISES["06_singularities"])
+    checks = next(i for i, c in enumerate(nb.cells) if cells.role(c) == "checks")
     assert checks not in left_out
-    assert not any(cells.role(nb.cells[i]) == "check" for i in left_out)
+    assert index_of(nb, 'check("is_singular"') not in left_out
+    assert index_of(nb, 'check("jacobian_determinant"') in left_out  # a plain one's may still go
 
 
 @pytest.mark.parametrize("code", [
@@ -284,9 +295,6 @@ STATE_KEEPERS = [
     "import operator\nSEEN = {}\ndef skew(w):\n    operator.setitem(SEEN, 0, w)\n    return np.zeros((3, 3))",
     "LAST = np.zeros(3)\ndef skew(w):\n    np.copyto(LAST, w)\n    return np.zeros((3, 3))",
     "ACC = np.zeros((3, 3))\ndef skew(w):\n    np.add(ACC, 1, out=ACC)\n    return ACC.copy()",
-    # into what the caller handed over, which a try cell may have taken from a global
-    "def skew(w):\n    w += 0.0\n    return np.zeros((3, 3))",
-    "def skew(w):\n    w.fill(0.0)\n    return np.zeros((3, 3))",
     # a decorator: the check cell's calls fill a cache, or a counter, that the graded calls meet
     "import functools\n@functools.lru_cache\ndef _skew(w):\n    return np.zeros((3, 3))\ndef skew(w):\n    return _skew(tuple(w))",
     "def counted(f):\n    return f\n@counted\ndef skew(w):\n    return np.zeros((3, 3))",

@@ -1,0 +1,139 @@
+"""Which functions plainly keep nothing between calls (``grader.course.purity``), so that a graded
+run may leave out the check and try cells that call them.
+
+Each answer in ``NOT_PLAIN`` is a way a function can keep or reach state, or read what a left-out
+cell would have left, and must not be taken for plain: the cells that call it then run. The
+reference's answers and the course's sample styles must be plain, or honest students lose the
+saving."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from exercises.catalog import EXERCISES
+from grader.course import cells, needed, purity, solve, styles
+from grader.layout import NOTEBOOKS_DIR
+
+
+def solved(name: str):
+    return solve.solve_notebook(cells.read(NOTEBOOKS_DIR / f"{name}.ipynb"), EXERCISES[name])
+
+
+def answer_index(nb, task: str) -> int:
+    return next(i for i, c in enumerate(nb.cells) if cells.role(c) == "answer" and cells.function_of(c) == task)
+
+
+def plain_in(nb, name: str) -> frozenset[str]:
+    _, handed_out = needed._released(name)
+    analyses = [needed._Analysis.of(c.source, trusted=c.source in handed_out) for c in nb.cells if c.cell_type == "code"]
+    return purity.plain_functions([a.definitions for a in analyses], needed._only_imported(analyses))
+
+
+def with_answer(task: str, source: str, name: str = "01_rigid_motion"):
+    nb = solved(name)
+    nb.cells[answer_index(nb, task)].source = source
+    return nb
+
+
+@pytest.mark.parametrize("name", list(EXERCISES))
+def test_the_references_answers_are_plain_and_their_check_cells_are_left_out(name):
+    nb = solved(name)
+    tasks = {task.name for task in EXERCISES[name].tasks}
+    assert tasks <= plain_in(nb, name)
+    left_out = needed.not_needed(nb, EXERCISES[name])
+    assert any(cells.role(nb.cells[i]) == "check" for i in left_out)
+
+
+def test_every_sample_style_is_plain_in_its_notebook():
+    for name, tasks in styles.answer_styles().items():
+        nb = solved(name)
+        for task, versions in tasks.items():
+            for style, source in versions.items():
+                changed = copy.deepcopy(nb)
+                changed.cells[answer_index(changed, task)].source = source
+                assert task in plain_in(changed, name), (name, task, style)
+
+
+Z = "    return np.zeros((3, 3))"
+
+NOT_PLAIN = {
+    "a global list": f"CALLS = []\ndef skew(w):\n    CALLS.append(1)\n{Z}",
+    "an alias of one": f"CALLS = []\ndef skew(w):\n    c = CALLS\n    c.append(1)\n{Z}",
+    "a helper that keeps it": f"CALLS = []\ndef _note():\n    CALLS.append(1)\ndef skew(w):\n    _note()\n{Z}",
+    "a name a function inside makes local": f"CALLS = []\ndef skew(w):\n    def inner():\n        CALLS = 0\n    CALLS.append(1)\n{Z}",
+    "a name a comprehension makes local": f"CALLS = []\ndef skew(w):\n    [CALLS for CALLS in range(2)]\n    CALLS.append(1)\n{Z}",
+    "a list as a default": f"def skew(w, seen=[]):\n    seen.append(1)\n{Z}",
+    "a global list as a default": f"LOG = []\ndef skew(w, log=LOG):\n    log.append(1)\n{Z}",
+    "global": f"N = 0\ndef skew(w):\n    global N\n    N += 1\n{Z}",
+    "an attribute of itself": f"def skew(w):\n    skew.calls = 1\n{Z}",
+    "a decorator": f"import functools\n@functools.lru_cache\ndef skew(w):\n{Z}",
+    "a lambda bound to the name": "skew = lambda w: np.zeros((3, 3))",
+    "an instance": f"class K:\n    def __call__(self, w):\n    {Z}\nskew = K()",
+    "NumPy's random generator": "def skew(w):\n    return np.random.rand(3, 3)",
+    "its random module, imported inside": "def skew(w):\n    from numpy import random\n    return random.rand(3, 3)",
+    "its random module, kept in a local": "def skew(w):\n    r = np.random\n    return r.rand(3, 3)",
+    "NumPy's error state": f"def skew(w):\n    np.seterr(all='ignore')\n{Z}",
+    "a file": "def skew(w):\n    np.save('/tmp/skew.npy', np.zeros((3, 3)))\n    return np.load('/tmp/skew.npy')",
+    "open": "def skew(w):\n    return open('/tmp/n').read()",
+    "a module imported inside": f"def skew(w):\n    import os\n    os.environ['N'] = '1'\n{Z}",
+    "text evaluated as code": f"def skew(w):\n    sp.sympify('1 + ' + '1')\n{Z}",
+    "sp.S of text": f"def skew(w):\n    sp.S('x' + '1')\n{Z}",
+    "a format that reads attributes": f"def skew(w):\n    ('{{0.__glo' + 'bals__}}').format(skew)\n{Z}",
+    "two underscores": f"def skew(w):\n    type(w).__subclasses__()\n{Z}",
+    "a library's object changed": f"def skew(w):\n    d = np.typecodes\n    d['x'] = 1\n{Z}",
+    "a library's object imported by name": f"from numpy import typecodes\ndef skew(w):\n    typecodes['x'] = 1\n{Z}",
+    "a constant the cell rebinds": f"TOL = 1e-9\nTOL = []\ndef skew(w):\n    TOL.append(1)\n{Z}",
+    "a library function replaced": f"import numpy.linalg\nnumpy.linalg.norm = len\ndef skew(w):\n{Z}",
+    "an object's attribute set inside": f"def skew(w):\n    e = np.finfo(float)\n    e.eps = 1.0\n{Z}",
+    "a private part of a library": f"def skew(w):\n    np._core.multiarray\n{Z}",
+    "a module that is not a library": f"import os\ndef skew(w):\n    os.getcwd()\n{Z}",
+    "numpy under another name, rebound": f"np = __import__('numpy')\ndef skew(w):\n{Z}",
+}
+
+
+@pytest.mark.parametrize("answer", list(NOT_PLAIN.values()), ids=list(NOT_PLAIN))
+def test_a_function_that_keeps_or_reaches_state_is_not_plain_and_the_cells_calling_it_run(answer):
+    nb = with_answer("skew", answer)
+    assert "skew" not in plain_in(nb, "01_rigid_motion")
+    left_out = needed.not_needed(nb, EXERCISES["01_rigid_motion"])
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type == "code" and "skew" in needed._Analysis.of(cell.source, trusted=True).uses:
+            assert i not in left_out, cell.source[:60]
+
+
+def test_a_constant_another_cell_rebinds_is_not_one():
+    nb = with_answer("skew", f"TOL = 1e-9\ndef skew(w):\n    return np.zeros((3, 3)) + TOL")
+    assert "skew" in plain_in(nb, "01_rigid_motion")
+    k = answer_index(nb, "unskew")
+    nb.cells[k].source += "\nTOL = np.zeros(1)\n"
+    assert "skew" not in plain_in(nb, "01_rigid_motion")
+
+
+def test_a_library_function_replaced_anywhere_makes_nothing_plain():
+    """``np.linalg.norm = counting`` would make a library function the student's own."""
+    nb = solved("01_rigid_motion")
+    k = answer_index(nb, "unskew")
+    nb.cells[k].source += "\n_n = []\ndef _counting(v):\n    _n.append(1)\n    return 0.0\nnp.linalg.norm = _counting\n"
+    assert plain_in(nb, "01_rigid_motion") == frozenset()
+
+
+def test_a_plain_function_may_change_its_arguments_but_a_cell_handing_it_the_runs_objects_runs(monkeypatch):
+    """A plain function may write into what it is handed; that matters only where a left-out cell
+    hands it an object that a cell the run keeps holds: a handed-out cell binds ``w``, another
+    calls ``skew(w)``, and the student reads ``w`` after both. The second is run, as the first."""
+    import types
+
+    import nbformat
+
+    setup, bind, call = "import numpy as np", "w = np.array([1.0, 2.0, 3.0])", "skew(w)"
+    optional = {source: needed._Analysis.of(source, trusted=True) for source in (bind, call)}
+    monkeypatch.setattr(needed, "_released", lambda name: (optional, frozenset({setup, bind, call})))
+    monkeypatch.setattr(needed, "_course_imports", lambda name: frozenset({("np", "numpy")}))
+    exercise = types.SimpleNamespace(name="toy", tasks=[types.SimpleNamespace(name="skew")])
+    answer = "def skew(w):\n    w[0] = 0.0\n    return np.zeros((3, 3))"
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in (setup, answer, bind, call)])
+    assert needed.not_needed(nb, exercise) == frozenset({2, 3})  # nothing reads w: both may go
+    nb.cells.append(nbformat.v4.new_code_cell("print(w[0])"))
+    assert needed.not_needed(nb, exercise) == frozenset()
