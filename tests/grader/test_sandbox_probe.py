@@ -73,7 +73,7 @@ def test_a_probe_begun_early_is_waited_for_and_runs_its_self_test_once(machine, 
     assert calls == ["jgrade-probe"]
     threading.Timer(0.2, release.set).start()
     assert sandbox.probe(options) == FULL  # waits for the thread's answer, does not probe again
-    assert calls == ["jgrade-probe"] and not sandbox._early
+    assert calls == ["jgrade-probe"] and sandbox._probe_key(options) not in sandbox._early
 
 
 def test_a_kernel_without_bubblewrap_is_started_through_setpriv():
