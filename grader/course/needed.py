@@ -27,7 +27,8 @@ kernel's own state, in ways that cannot be seen in its text (``globals()``, ``ev
 
 Two differences are deliberate: a cell left out cannot spend the notebook's time budget or kill
 its kernel (a function that hangs in a try cell costs its own task, not the cells after it), and
-it takes no time, so code that reads the clock between cells reads less.
+it takes no time and no memory, so code that reads the clock, or the process's own use of memory
+and time (``/proc/self``), between cells reads less: such readings differ from run to run anyway.
 
 Examples
 --------
@@ -72,6 +73,9 @@ DYNAMIC = frozenset({
     "_ip", "exit", "quit", "IPython", "InteractiveShell", "ipykernel", "matplotlib_inline", "traitlets",
     "execution_count", "prompt_count", "user_global_ns", "user_module", "history_manager",
     "__warningregistry__",
+    # what a run leaves in the process that tells which cells ran: the sources of the cells run
+    # (kept for tracebacks), the warnings shown once, the libraries' caches
+    "linecache", "onceregistry", "_onceregistry", "cache_info", "print_cache",
 })
 #: What a string may not hold (``"__ma" "in__"`` is one constant; a name built at run time needs
 #: one of the ``DYNAMIC`` calls above).
