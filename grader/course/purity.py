@@ -49,6 +49,8 @@ STATEFUL = frozenset({
     "fromfile", "tofile", "fromregex", "memmap", "DataSource", "lib", "ctypeslib", "testing", "f2py",
     "distutils", "core", "var", "init_printing", "init_session", "global_parameters", "sympify", "S",
     "parse_expr", "lambdify", "preview", "interactive", "plot", "plotting", "format", "format_map",
+    # SymPy numbers its dummy symbols from a counter shared by the whole process
+    "Dummy", "dummy_index", "srepr", "Wild", "uniquely_named_symbol", "numbered_symbols",
 })
 
 #: What a plain function may read from a library without calling it: constants and types.

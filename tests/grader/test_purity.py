@@ -89,6 +89,7 @@ NOT_PLAIN = {
     "an object's attribute set inside": f"def skew(w):\n    e = np.finfo(float)\n    e.eps = 1.0\n{Z}",
     "a private part of a library": f"def skew(w):\n    np._core.multiarray\n{Z}",
     "a module that is not a library": f"import os\ndef skew(w):\n    os.getcwd()\n{Z}",
+    "SymPy's counter of dummy symbols": "def skew(w):\n    return np.zeros((3, 3)) + sp.Dummy().dummy_index",
     "numpy under another name, rebound": f"np = __import__('numpy')\ndef skew(w):\n{Z}",
 }
 
