@@ -76,10 +76,20 @@ DYNAMIC = frozenset({
     # what a run leaves in the process that tells which cells ran: the sources of the cells run
     # (kept for tracebacks), the warnings shown once, the libraries' caches
     "linecache", "onceregistry", "_onceregistry", "cache_info", "print_cache",
+    # frames, reached through an exception or a generator
+    "__traceback__", "tb_frame", "tb_next", "f_builtins", "gi_frame", "cr_frame", "ag_frame", "traceback",
+    # code that runs at another moment than the cell's: finalisers, threads, signals, callbacks that a
+    # library calls (when it prints, warns, logs or meets a floating-point error), a function's code
+    # replaced under it
+    "__del__", "weakref", "threading", "_thread", "concurrent", "multiprocessing", "asyncio", "signal",
+    "sched", "atexit", "logging", "faulthandler", "set_printoptions", "seterrcall", "set_string_function",
+    "init_printing", "register", "addHandler", "mpl_connect", "showwarning", "formatwarning",
+    "update_wrapper", "wraps", "__code__", "__setattr__", "__delattr__",
 })
 #: What a string may not hold (``"__ma" "in__"`` is one constant; a name built at run time needs
 #: one of the ``DYNAMIC`` calls above).
-_DYNAMIC_TEXT = ("__main__", "builtins", "__globals__", "f_globals", "__dict__", "_getframe")
+_DYNAMIC_TEXT = ("__main__", "builtins", "__globals__", "f_globals", "__dict__", "_getframe", "__del__", "__code__",
+                 "f_builtins", "tb_frame")
 
 
 #: IPython's output and input history (``_``, ``__``, ``Out[3]``, ``_3``, ``_i3``, ...): what they
@@ -96,7 +106,7 @@ class _Analysis:
     uses: frozenset[str]
     dynamic: bool
     #: the names among ``binds`` that only an import binds, with what they import
-    #: (``("np", "numpy")``, ``("norm", "numpy.linalg.norm")``)
+    #: (``("np", "numpy")``, ``("norm", "numpy.linalg:norm")``)
     imports: frozenset[tuple[str, str]] = frozenset()
     #: its top-level functions, with what they read when called (``purity``)
     definitions: purity.CellDefinitions | None = None
@@ -165,7 +175,7 @@ def _imported(tree: ast.AST):
         elif isinstance(node, ast.ImportFrom):
             module = "." * node.level + (node.module or "")
             for alias in node.names:
-                yield alias.asname or alias.name, f"{module}.{alias.name}"
+                yield alias.asname or alias.name, f"{module}:{alias.name}"  # a member, perhaps not a module
 
 
 def _read_before_bound(body: list[ast.stmt], bound: set[str]) -> set[str]:
@@ -230,7 +240,21 @@ def _stores(target: ast.AST) -> set[str]:
 
 
 def _reaches_dynamically(tree: ast.AST) -> bool:
+    """Whether a student's cell reaches names, the kernel's state or the libraries in ways a
+    reading cannot follow; also when it sets an attribute anywhere (``np.cross = mine`` would run
+    the student's code in the figures), builds a class with ``type(name, bases, namespace)``, or
+    has a generator that cleans up (its ``finally`` runs whenever the generator is collected)."""
     for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and isinstance(node.ctx, (ast.Store, ast.Del)):
+            return True
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "type" \
+                and len(node.args) + len(node.keywords) != 1:
+            return True
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and any(
+                isinstance(n, (ast.Yield, ast.YieldFrom, ast.Await)) for n in ast.walk(node)) and any(
+                isinstance(n, (ast.With, ast.AsyncWith)) or (isinstance(n, ast.Try) and n.finalbody)
+                for n in ast.walk(node)):
+            return True
         if isinstance(node, ast.Name) and node.id in DYNAMIC:
             return True
         if isinstance(node, ast.Attribute) and node.attr in DYNAMIC:
@@ -359,7 +383,9 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
         for index, analysis in list(left_out.items()):
             # a cell that may call the student's code is run: their functions may keep state (a
             # cache, a counter, a list that grows), and the graded calls find what it left behind
-            if analysis.binds & needed or analysis.uses & reach or (analysis.uses & calls_students and analysis.passes & held):
+            # and a cell that rebinds a name of the student's: the object it held may be freed then
+            if analysis.binds & (needed | students) or analysis.uses & reach \
+                    or (analysis.uses & calls_students and analysis.passes & held):
                 needed |= analysis.uses
                 held |= data(analysis)
                 del left_out[index]

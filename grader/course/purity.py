@@ -51,6 +51,8 @@ STATEFUL = frozenset({
     "parse_expr", "lambdify", "preview", "interactive", "plot", "plotting", "format", "format_map",
     # SymPy numbers its dummy symbols from a counter shared by the whole process
     "Dummy", "dummy_index", "srepr", "Wild", "uniquely_named_symbol", "numbered_symbols",
+    # and what sets attributes for the caller
+    "update_wrapper", "wraps",
 })
 
 #: What a plain function may read from a library without calling it: constants and types.
@@ -60,23 +62,25 @@ CONSTANTS = frozenset({
     "number", "generic", "I", "oo", "zoo", "E", "Matrix", "ImmutableMatrix", "Symbol", "Expr", "Basic",
     "Rational", "Integer", "Float", "sin", "cos", "tan", "exp", "log", "sqrt", "atan2", "asin", "acos", "sinh",
     "cosh", "tanh", "Abs", "sign", "re", "im", "conjugate", "Add", "Mul", "Pow", "r_", "c_", "norm", "det",
-    "cross", "dot", "Zero", "One", "Half", "NegativeOne", "Infinity", "NaN", "true", "false", "EmptySet", "Reals",
+    "cross", "dot", "default_sort_key", "Zero", "One", "Half", "NegativeOne", "Infinity", "NaN", "true", "false", "EmptySet", "Reals",
 })
 _EXCEPTION = re.compile(r"[A-Z]\w*(Error|Exception|Warning)")
 
 #: The attributes with two underscores a plain function may read.
-_DUNDERS = frozenset({"__name__", "__qualname__", "__doc__"})
+_DUNDERS = frozenset({"__name__", "__qualname__"})
+#: The parts of a library a plain function may reach through (``np.linalg.norm``).
+SUBMODULES = frozenset({"linalg", "fft", "emath"})
+#: The modules a plain function may import for itself: they hold nothing that changes.
+LOCAL_IMPORTS = frozenset({"math", "cmath", "itertools", "functools"})
 
 
 @dataclass(frozen=True)
 class Reads:
-    """The global names a function's body reads when it is called: ``names``, called, or the
-    start of something called (``np`` in ``np.linalg.norm(x)``, ``f`` in ``f(x)``), and
-    ``values``, ``(name, attribute)`` pairs read without a call (``("np", "pi")``; ``("TOL", "")``
-    for a name read as it is)."""
+    """The global names a function's body reads when it is called, each as ``(name, attributes,
+    called)``: ``("np", ("linalg", "norm"), True)`` for ``np.linalg.norm(x)``, ``("np", ("pi",),
+    False)`` for ``np.pi``, ``("f", (), True)`` for ``f(x)``, ``("TOL", (), False)`` for ``TOL``."""
 
-    names: frozenset[str]
-    values: frozenset[tuple[str, str]]
+    chains: frozenset[tuple[str, tuple[str, ...], bool]]
 
 
 @dataclass(frozen=True)
@@ -115,6 +119,12 @@ def read_cell(tree: ast.Module, table: symtable.SymbolTable) -> CellDefinitions:
             other.add(node.id)
         elif isinstance(node, (ast.Import, ast.ImportFrom)):
             other |= {(alias.asname or alias.name).split(".")[0] for alias in node.names}
+        elif isinstance(node, (ast.MatchAs, ast.MatchStar)) and node.name:  # case skew:
+            other.add(node.name)
+        elif isinstance(node, ast.MatchMapping) and node.rest:
+            other.add(node.rest)
+        elif isinstance(node, ast.ExceptHandler) and node.name:  # except E as skew
+            other.add(node.name)
         elif isinstance(node, (ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and node not in tree.body:
             other.add(node.name)  # a def inside a function or a branch: bound when that runs
         elif isinstance(node, ast.ClassDef):
@@ -128,30 +138,45 @@ def read_cell(tree: ast.Module, table: symtable.SymbolTable) -> CellDefinitions:
 def plain_functions(cells: list[CellDefinitions], imports: dict[str, str]) -> frozenset[str]:
     """The names, across ``cells`` (every code cell of a notebook that may run), bound only to
     plain functions. ``imports``: the names bound by nothing but imports, all of the same thing
-    (``{"np": "numpy", "norm": "numpy.linalg.norm"}``); the ones from :data:`LIBRARIES` may be used."""
+    (``{"np": "numpy", "norm": "numpy.linalg:norm"}``); the ones from :data:`LIBRARIES` may be used."""
     if any(cell.sets_attributes for cell in cells):
         return frozenset()
     rebound = set().union(*(cell.other_binds for cell in cells))
-    libraries = library_names(imports)
+    modules, members = _library_modules(imports), _library_members(imports)
     reads: dict[str, list[Reads | None]] = {}
     for cell in cells:
         for name, read in cell.functions:
             reads.setdefault(name, []).append(read)
     plain = {name for name, found in reads.items() if name not in rebound and None not in found}
-    defined = set(reads)
-    constant = {name for cell in cells for name in cell.constants} - rebound - defined
+    constant = {name for cell in cells for name in cell.constants} - rebound - set(reads)
+
+    def allowed(root: str, parts: tuple[str, ...], called: bool) -> bool:
+        if root in plain:  # a plain function, called, handed on, or its name read
+            return not parts or parts in (("__name__",), ("__qualname__",))
+        if root in constant:  # a number, a string or a tuple of them: nothing to change
+            return True
+        if root in BUILTINS:  # float, float.fromhex(...), int.__name__
+            return not parts or (len(parts) == 1 and (called or parts[0] in _DUNDERS))
+        if root in members:  # norm(x), pi: a library's function, called, or one of its constants
+            return not parts and (called or members[root] in CONSTANTS)
+        if root in modules and parts:  # np.linalg.norm(x), np.pi, sp.S.Zero; never np itself, nor np.typecodes
+            inner, last = parts[:-1], parts[-1]
+            if inner == ("S",):
+                return last in CONSTANTS
+            if not called and _EXCEPTION.fullmatch(last):  # except sp.polys.polyerrors.PolynomialError
+                return True
+            # through a part of the library, or a class of it (sp.Matrix.hstack(...), sp.Mul.make_args(...))
+            return all(p in SUBMODULES or p in CONSTANTS for p in inner) and (
+                called or last in CONSTANTS or bool(_EXCEPTION.fullmatch(last)))
+        return False
+
     changed = True
-    while changed:  # a function is plain only if what it calls is
+    while changed:  # a function is plain only if what it reads is
         changed = False
         for name in list(plain):
-            for read in reads[name]:
-                if not all(n in plain or n in BUILTINS or n in libraries or n in constant for n in read.names) or not all(
-                        n in plain or n in constant or (n in BUILTINS and not attribute)
-                        or (n in libraries and (attribute in CONSTANTS or _EXCEPTION.fullmatch(attribute)))
-                        or (n in BUILTINS and attribute in _DUNDERS) for n, attribute in read.values):
-                    plain.discard(name)
-                    changed = True
-                    break
+            if not all(allowed(*chain) for read in reads[name] for chain in read.chains):
+                plain.discard(name)
+                changed = True
     return frozenset(plain)
 
 
@@ -171,10 +196,31 @@ def _outside_functions(tree: ast.Module):
 
 
 def library_names(imports: dict[str, str]) -> frozenset[str]:
-    """Of ``imports`` (name -> what it imports), the names of :data:`LIBRARIES` and their public,
-    stateless parts."""
-    return frozenset(name for name, what in imports.items() if what.split(".")[0] in LIBRARIES
-                     and not any(part in STATEFUL or part.startswith("_") for part in what.split(".")[1:]))
+    """Of ``imports`` (name -> what it imports), the names bound to a library (``np``, ``la`` for
+    ``numpy.linalg``) or to one of its functions or constants (``norm``, ``pi``)."""
+    return _library_modules(imports) | set(_library_members(imports))
+
+
+def _is_library(module: str) -> bool:
+    """A module of a library, as an import names it (an import can only name modules on the way)."""
+    root, *rest = module.split(".")
+    return root in LIBRARIES and not any(part in STATEFUL or part.startswith("_") for part in rest)
+
+
+def _library_modules(imports: dict[str, str]) -> frozenset[str]:
+    """Names bound by ``import <library module> [as name]``."""
+    return frozenset(name for name, what in imports.items() if ":" not in what and _is_library(what))
+
+
+def _library_members(imports: dict[str, str]) -> dict[str, str]:
+    """Names bound by ``from <library module> import <member>`` (``"numpy.linalg:norm"``), with
+    the member's name: it may be anything, so it may only be called, or be a known constant."""
+    members = {}
+    for name, what in imports.items():
+        module, _, member = what.partition(":")
+        if member and _is_library(module) and not member.startswith("_") and member not in STATEFUL:
+            members[name] = member
+    return members
 
 
 def _reads(function: ast.FunctionDef | ast.AsyncFunctionDef, scope: symtable.SymbolTable | None) -> Reads | None:
@@ -185,7 +231,8 @@ def _reads(function: ast.FunctionDef | ast.AsyncFunctionDef, scope: symtable.Sym
     defaults = args.defaults + [d for d in args.kw_defaults if d]
     if scope is None or function.decorator_list or not all(_constant(d) or isinstance(d, ast.Name) for d in defaults):
         return None
-    named_defaults = {d.id for d in defaults if isinstance(d, ast.Name)}  # tol=SINGULAR_TOL: must be constant too
+    # tol=SINGULAR_TOL: the default is read once, and must be a constant (or a plain function)
+    chains = {(d.id, (), False) for d in defaults if isinstance(d, ast.Name)}
     global_names, stack = set(), [scope]
     while stack:
         t = stack.pop()
@@ -200,41 +247,31 @@ def _reads(function: ast.FunctionDef | ast.AsyncFunctionDef, scope: symtable.Sym
                 getattr(node, "decorator_list", None)
                 or not all(_constant(d) for d in node.args.defaults + [d for d in node.args.kw_defaults if d])):
             return None
-        if isinstance(node, (ast.Import, ast.ImportFrom)):  # only a library, imported where it is used
-            modules = [node.module or ""] if isinstance(node, ast.ImportFrom) else [a.name for a in node.names]
-            parts = [part for m in modules for part in m.split(".")[1:]] + (
-                [a.name for a in node.names] if isinstance(node, ast.ImportFrom) else [])
-            if getattr(node, "level", 0) or not all(m.split(".")[0] in LIBRARIES for m in modules) \
-                    or any(part in STATEFUL or part.startswith("_") for part in parts):
-                return None
+        if isinstance(node, ast.Import) and not all(a.name in LOCAL_IMPORTS for a in node.names):
+            return None  # a module imported inside is a local name no rule would follow
+        if isinstance(node, ast.ImportFrom) and (node.level or node.module not in LOCAL_IMPORTS or any(
+                a.name in STATEFUL or a.name.startswith("_") for a in node.names)):
+            return None
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "type" \
+                and len(node.args) + len(node.keywords) != 1:
+            return None  # type(name, bases, namespace) makes a class
         if isinstance(node, ast.Attribute):
             if isinstance(node.ctx, (ast.Store, ast.Del)) or (node.attr in STATEFUL and not _sympy_singleton(node, parents)):
                 return None
             if node.attr.startswith("__") and node.attr not in _DUNDERS:
                 return None
-    names, values = set(named_defaults), set()
     for node in nodes:
-        parent = parents.get(id(node))
-        if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load) and node.id in global_names \
-                and isinstance(parent, ast.Attribute):
-            chain, top = [parent.attr], parent
-            while isinstance(parents.get(id(top)), ast.Attribute):
-                top = parents[id(top)]
-                chain.append(top.attr)
-            if any(part.startswith("_") and part not in _DUNDERS for part in chain):
-                return None
-            above = parents.get(id(top))
-            if isinstance(above, ast.Call) and above.func is top:
-                names.add(node.id)
-            else:
-                values.add((node.id, chain[-1]))
-        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load) and node.id in global_names:
-            above = parents.get(id(node))
-            if isinstance(above, ast.Call) and above.func is node:
-                names.add(node.id)
-            else:  # read, not called: a plain function, a built-in or a constant, never a library's object
-                values.add((node.id, ""))
-    return Reads(frozenset(names), frozenset(values))
+        if not (isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load) and node.id in global_names):
+            continue
+        parts, top = [], node
+        while isinstance(parents.get(id(top)), ast.Attribute):
+            top = parents[id(top)]
+            parts.append(top.attr)
+        if any(part.startswith("_") and part not in _DUNDERS for part in parts):
+            return None
+        above = parents.get(id(top))
+        chains.add((node.id, tuple(parts), isinstance(above, ast.Call) and above.func is top))
+    return Reads(frozenset(chains))
 
 
 def _sympy_singleton(node: ast.Attribute, parents: dict) -> bool:

@@ -329,7 +329,9 @@ def test_where_the_students_functions_may_keep_state_the_cells_that_call_them_ru
     for i, cell in enumerate(nb.cells):
         if cell.cell_type == "code" and "skew" in needed._Analysis.of(cell.source, trusted=True).uses:
             assert i not in left_out, cell.source[:60]
-    assert left_out, "the figures, which call no student function, are still left out"
+    # the figures, which call no student function, are still left out, unless the answer sets an
+    # attribute (it might have replaced a library function the figures call): then every cell runs
+    assert left_out or needed._Analysis.of(answer, trusted=False).dynamic, "the figures are still left out"
 
 
 def test_a_throwaway_underscore_is_not_history():

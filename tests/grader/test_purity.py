@@ -90,6 +90,21 @@ NOT_PLAIN = {
     "a private part of a library": f"def skew(w):\n    np._core.multiarray\n{Z}",
     "a module that is not a library": f"import os\ndef skew(w):\n    os.getcwd()\n{Z}",
     "SymPy's counter of dummy symbols": "def skew(w):\n    return np.zeros((3, 3)) + sp.Dummy().dummy_index",
+    # the third red team's
+    "a library's object changed through a call": "def skew(w):\n    calls = np.typecodes.setdefault('calls', [])\n"
+                                                  f"    calls.append(1)\n{Z}",
+    "a library as a default": f"def skew(w, lib=np):\n    lib.typecodes['n'] = 1\n{Z}",
+    "a library's object imported inside": f"def skew(w):\n    from numpy import typecodes\n    typecodes['n'] = 1\n{Z}",
+    "a library's object imported by name, its method called": "from numpy import typecodes\ndef skew(w):\n"
+                                                              f"    typecodes.setdefault('c', []).append(1)\n{Z}",
+    "a library imported inside": f"def skew(w):\n    import numpy\n    numpy.typecodes['n'] = 1\n{Z}",
+    "rebound by a match capture": f"def skew(w):\n{Z}\nCALLS = []\ndef _counted(w):\n    CALLS.append(1)\n{Z}\n"
+                                  "match _counted:\n    case skew:\n        pass",
+    "rebound by except-as": f"def skew(w):\n{Z}\ntry:\n    raise ValueError\nexcept ValueError as skew:\n    pass",
+    "attributes set by functools": f"import functools\ndef skew(w):\n    functools.update_wrapper(skew, len, assigned=('__doc__',), updated=())\n{Z}",
+    "NumPy's polynomial print style": f"def skew(w):\n    np.polynomial.set_default_printstyle('ascii')\n{Z}",
+    "SymPy's polynomial switches": f"def skew(w):\n    sp.polys.polyconfig.setup('USE_COLLINS_RESULTANT', True)\n{Z}",
+    "a class made by type": f"def skew(w):\n    type('K', (), {{}})\n{Z}",
     "numpy under another name, rebound": f"np = __import__('numpy')\ndef skew(w):\n{Z}",
 }
 
@@ -138,3 +153,27 @@ def test_a_plain_function_may_change_its_arguments_but_a_cell_handing_it_the_run
     assert needed.not_needed(nb, exercise) == frozenset({2, 3})  # nothing reads w: both may go
     nb.cells.append(nbformat.v4.new_code_cell("print(w[0])"))
     assert needed.not_needed(nb, exercise) == frozenset()
+
+
+@pytest.mark.parametrize("answer", [
+    # the third red team's: a library function replaced, then called by the figures
+    "_np_cross = np.cross\n_crossed = []\ndef _logged(a, b, *args, **kwargs):\n    _crossed.append(1)\n"
+    "    return _np_cross(a, b, *args, **kwargs)\nnp.cross = _logged",
+    # a finaliser, run when a figure rebinds the name that holds its object
+    "_gone = []\nclass _Marker:\n    def __del__(self):\n        _gone.append(1)\nfig = _Marker()",
+    # the namespace, through a frame
+    "def _namespace():\n    try:\n        raise ValueError\n    except ValueError as e:\n"
+    "        return e.__traceback__.tb_frame.f_builtins['glob' + 'als']()",
+    # a generator that cleans up when it is collected, at a moment the figures' garbage decides
+    "_done = []\ndef _g():\n    try:\n        yield 1\n    finally:\n        _done.append(1)",
+    "import threading\nthreading.Thread(target=lambda: None).start()",
+    "np.set_printoptions(formatter={'float': lambda x: str(x)})",
+])
+def test_code_that_could_notice_a_left_out_figure_keeps_it(answer):
+    """Not only calls: a figure runs the student's code when they replace a library function or
+    a finaliser fires on a rebinding, and a frame or a thread sees the namespace. Each keeps the
+    figures (and every cell, where the reading cannot follow)."""
+    nb = solved("01_rigid_motion")
+    nb.cells[answer_index(nb, "skew")].source += "\n\n" + answer + "\n"
+    left_out = needed.not_needed(nb, EXERCISES["01_rigid_motion"])
+    assert not any(cells.role(nb.cells[i]) == "figure" for i in left_out)
