@@ -92,8 +92,19 @@ def same_source(a, b) -> bool:
         return True
     if role(a) != "checks" or role(b) != "checks":
         return False
-    (code_a, data_a), (code_b, data_b) = _split_checks(a.source), _split_checks(b.source)
-    return code_a == code_b and data_a is not None and data_b is not None and _close(data_a, data_b)
+    return same_checks(a.source, b.source)
+
+
+def same_checks(source: str, released: str) -> bool:
+    """Whether ``source`` is the checks cell ``released`` as another machine's NumPy writes it:
+    the same code, character for character, and the same public data but for the last digits
+    (see :func:`same_source`). ``source`` may be anything a student sent: data that is not JSON,
+    or nested too deeply to compare, is not the same."""
+    try:
+        (code_a, data_a), (code_b, data_b) = _split_checks(source), _split_checks(released)
+        return code_a == code_b and data_a is not None and data_b is not None and _close(data_a, data_b)
+    except (ValueError, TypeError, RecursionError, MemoryError):
+        return False
 
 
 def _split_checks(source: str) -> tuple[str, object]:

@@ -19,7 +19,9 @@ cell the run keeps holds (a plain function may change its arguments). Every call
 leave something behind then happens as in a run of every cell.
 
 Nothing a student sends is trusted for this: a cell counts as handed out when its source is,
-character for character, one of the released notebook's own; its metadata is not looked at.
+character for character, one of the released notebook's own (the checks cell: its code so, and
+its public data but for the last digits, which depend on the machine that wrote it); its
+metadata is not looked at.
 When a student's cell cannot be read as Python (a magic, a shell line) or reaches names, or the
 kernel's own state, in ways that cannot be seen in its text (``globals()``, ``eval``,
 ``getattr``, ``get_ipython``, ``sys``, frames, ``__main__``, IPython's history such as ``_`` and
@@ -130,8 +132,9 @@ class _Analysis:
                 if attempt == 2:
                     return None  # not read: the cell counts as one that may use anything
         binds = set()
-        uses = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Del)}  # del x
-        uses |= {n.target.id for n in ast.walk(tree) if isinstance(n, ast.AugAssign) and isinstance(n.target, ast.Name)}
+        nodes = list(ast.walk(tree))  # walked once: a cell is read for every submission
+        uses = {n.id for n in nodes if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Del)}  # del x
+        uses |= {n.target.id for n in nodes if isinstance(n, ast.AugAssign) and isinstance(n.target, ast.Name)}
         only_imported = set()
         for sym in table.get_symbols():
             if sym.is_assigned() or sym.is_imported() or sym.is_namespace():
@@ -151,13 +154,13 @@ class _Analysis:
                     binds.add(sym.get_name())
         if trusted:  # the course's own cells: a name the cell binds before it reads it is not a use
             uses &= _read_before_bound(tree.body, set())
-        dynamic = not trusted and (_reaches_dynamically(tree) or any(map(_HISTORY.fullmatch, uses)))
+        dynamic = not trusted and (_reaches_dynamically(nodes) or any(map(_HISTORY.fullmatch, uses)))
         imports = frozenset(pair for pair in _imported(tree) if pair[0] in only_imported)
-        definitions = purity.read_cell(tree, table)
+        definitions = purity.read_cell(tree, table, nodes)
         if trusted:  # the course's own cells set attributes only of what they make (the checks cell's module)
             definitions = dataclasses.replace(definitions, sets_attributes=False)
         passes = set()
-        for node in ast.walk(tree):
+        for node in nodes:
             if isinstance(node, ast.Call):
                 handed = node.args + [k.value for k in node.keywords]
                 if isinstance(node.func, ast.Attribute):
@@ -239,21 +242,19 @@ def _stores(target: ast.AST) -> set[str]:
     return set()
 
 
-def _reaches_dynamically(tree: ast.AST) -> bool:
+def _reaches_dynamically(nodes: list[ast.AST]) -> bool:
     """Whether a student's cell reaches names, the kernel's state or the libraries in ways a
     reading cannot follow; also when it sets an attribute anywhere (``np.cross = mine`` would run
     the student's code in the figures), builds a class with ``type(name, bases, namespace)``, or
-    has a generator that cleans up (its ``finally`` runs whenever the generator is collected)."""
-    for node in ast.walk(tree):
+    has a generator and cleans up (a generator's ``finally`` runs whenever it is collected)."""
+    if any(isinstance(n, (ast.Yield, ast.YieldFrom, ast.Await)) for n in nodes) and any(
+            isinstance(n, (ast.With, ast.AsyncWith)) or (isinstance(n, ast.Try) and n.finalbody) for n in nodes):
+        return True
+    for node in nodes:
         if isinstance(node, ast.Attribute) and isinstance(node.ctx, (ast.Store, ast.Del)):
             return True
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "type" \
                 and len(node.args) + len(node.keywords) != 1:
-            return True
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and any(
-                isinstance(n, (ast.Yield, ast.YieldFrom, ast.Await)) for n in ast.walk(node)) and any(
-                isinstance(n, (ast.With, ast.AsyncWith)) or (isinstance(n, ast.Try) and n.finalbody)
-                for n in ast.walk(node)):
             return True
         if isinstance(node, ast.Name) and node.id in DYNAMIC:
             return True
@@ -280,11 +281,39 @@ def _only_imported(analyses: list[_Analysis]) -> dict[str, str]:
     return {name: next(iter(whats)) for name, whats in found.items() if len(whats) == 1 and "" not in whats}
 
 
+def _as_released(source: str, optional: dict[str, _Analysis], notebook: str) -> str:
+    """``source``, or the released checks cell's when ``source`` is that cell as another machine
+    writes it (``jgrade release`` computes the public data where it runs; the last digits may differ)."""
+    if source in optional:
+        return source
+    checks = _released_checks(notebook)
+    if checks and source.partition("\n")[0] == checks.partition("\n")[0] \
+            and abs(len(source) - len(checks)) < len(checks) // 10 and cells.same_checks(source, checks):
+        return checks
+    return source
+
+
+@functools.lru_cache(maxsize=None)
+def _released_checks(notebook: str) -> str | None:
+    """The source of the released notebook's checks cell, if it has one."""
+    try:
+        nb = cells.read(NOTEBOOKS_DIR / f"{notebook}.ipynb")
+    except (OSError, ValueError):
+        return None
+    return next((c.source for c in nb.cells if c.cell_type == "code" and cells.role(c) == "checks"), None)
+
+
+@functools.lru_cache(maxsize=None)
+def _handed_out(notebook: str) -> dict[str, _Analysis]:
+    """The analysis of each of the released notebook's code cells, by source (read once)."""
+    _, every = _released(notebook)
+    return {source: a for source in every if (a := _Analysis.of(source, trusted=True)) is not None}
+
+
 @functools.lru_cache(maxsize=None)
 def _course_imports(notebook: str) -> frozenset[tuple[str, str]]:
     """What the released notebook's own cells import (``("np", "numpy")``, ...)."""
-    _, every = _released(notebook)
-    return frozenset(pair for source in every if (a := _Analysis.of(source, trusted=True)) for pair in a.imports)
+    return frozenset(pair for a in _handed_out(notebook).values() for pair in a.imports)
 
 
 @functools.lru_cache(maxsize=None)
@@ -338,10 +367,11 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
             continue
         if not isinstance(cell.get("source"), str):  # nbformat joins a list of lines: anything else is not read
             return frozenset()
-        if cell.source in optional:
-            left_out[index] = optional[cell.source]
+        source = _as_released(cell.source, optional, exercise.name)
+        if source in optional:
+            left_out[index] = optional[source]
             continue
-        analysis = _Analysis.of(cell.source, trusted=cell.source in released)
+        analysis = _handed_out(exercise.name).get(cell.source) or _Analysis.of(cell.source, trusted=cell.source in released)
         if analysis is None or analysis.dynamic:
             return frozenset()
         needed |= analysis.uses

@@ -96,10 +96,11 @@ class CellDefinitions:
     constants: frozenset[str] = frozenset()
 
 
-def read_cell(tree: ast.Module, table: symtable.SymbolTable) -> CellDefinitions:
+def read_cell(tree: ast.Module, table: symtable.SymbolTable, nodes: list[ast.AST] | None = None) -> CellDefinitions:
     """What the top-level ``def`` statements of ``tree`` read; see :class:`CellDefinitions`.
     ``table``: the symbol table of the same source, which says which of a function's names are
-    its own and which are the notebook's."""
+    its own and which are the notebook's; ``nodes``: every node of ``tree``, when already walked."""
+    nodes = list(ast.walk(tree)) if nodes is None else nodes
     scopes = {(t.get_name(), t.get_lineno()): t for t in table.get_children() if t.get_type() == "function"}
     functions = tuple((node.name, _reads(node, scopes.get((node.name, node.lineno)))) for node in tree.body
                       if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)))
@@ -129,9 +130,9 @@ def read_cell(tree: ast.Module, table: symtable.SymbolTable) -> CellDefinitions:
             other.add(node.name)  # a def inside a function or a branch: bound when that runs
         elif isinstance(node, ast.ClassDef):
             other.add(node.name)
-    other |= {name for node in ast.walk(tree) if isinstance(node, ast.Global) for name in node.names}
+    other |= {name for node in nodes if isinstance(node, ast.Global) for name in node.names}
     other |= {name for name in defined if defined.count(name) > 1}  # defined twice in one cell: rebound
-    sets = any(isinstance(node, ast.Attribute) and isinstance(node.ctx, (ast.Store, ast.Del)) for node in ast.walk(tree))
+    sets = any(isinstance(node, ast.Attribute) and isinstance(node.ctx, (ast.Store, ast.Del)) for node in nodes)
     return CellDefinitions(functions, frozenset(other), sets, frozenset(constants))
 
 

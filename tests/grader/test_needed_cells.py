@@ -458,3 +458,31 @@ def test_a_graded_run_scores_alike_with_and_without_the_left_out_cells(tmp_path)
     left_out = some.run.cells_not_needed
     assert left_out and index_of(nb, "# Try it: the literal formula") not in left_out
     assert some.run.cells_run == every.run.cells_run - len(left_out)
+
+
+def test_the_checks_cell_as_another_machine_writes_it_is_still_the_handed_out_one():
+    """``jgrade release`` computes the public data where it runs, so the checks cell a student
+    has may differ from the committed one in the last digits: it is still left out. Changed code,
+    data changed beyond the last digits, or data that is not JSON make it the student's."""
+    nb = solved("01_rigid_motion")
+    k = next(i for i, c in enumerate(nb.cells) if cells.role(c) == "checks")
+    source = nb.cells[k].source
+    line = next(line for line in source.splitlines() if line.startswith(cells._DATA_LINE))
+    data = json.loads(json.loads(line[len(cells._DATA_LINE):-1]))
+    number = next(v for v in data["skew"]["cases"][0]["expected"]["data"] if v)
+
+    def with_data(changed) -> str:
+        return source.replace(line, cells._DATA_LINE + json.dumps(json.dumps(changed)) + ")")
+
+    def nudged(factor):
+        changed = copy.deepcopy(data)
+        values = changed["skew"]["cases"][0]["expected"]["data"]
+        values[values.index(number)] = number * factor
+        return changed
+
+    for other, kept in ((with_data(nudged(1 + 1e-15)), False), (with_data(nudged(1.001)), True),
+                        (source.replace("check = _checks_.check", "check = _checks_.check\nprint(1)"), True),
+                        (source.replace(line, cells._DATA_LINE + '"not json")'), True),
+                        (source.replace(line, cells._DATA_LINE + json.dumps("[" * 100000 + "]" * 100000) + ")"), True)):
+        nb.cells[k].source = other
+        assert (k not in needed.not_needed(nb, EXERCISES["01_rigid_motion"])) == kept
