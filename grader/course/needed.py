@@ -159,14 +159,16 @@ class _Analysis:
         definitions = purity.read_cell(tree, table, nodes)
         if trusted:  # the course's own cells set attributes only of what they make (the checks cell's module)
             definitions = dataclasses.replace(definitions, sets_attributes=False)
-        passes = set()
+        handed_on = set()
         for node in nodes:
             if isinstance(node, ast.Call):
                 handed = node.args + [k.value for k in node.keywords]
                 if isinstance(node.func, ast.Attribute):
                     handed.append(node.func.value)
-                passes |= {n.id for arg in handed for n in ast.walk(arg) if isinstance(n, ast.Name)}
-        return cls(frozenset(binds), frozenset(uses), dynamic, imports, definitions, frozenset(passes))
+                handed_on |= {n.id for arg in handed for n in ast.walk(arg) if isinstance(n, ast.Name)}
+        if trusted:
+            handed_on &= uses
+        return cls(frozenset(binds), frozenset(uses), dynamic, imports, definitions, frozenset(handed_on))
 
 
 def _imported(tree: ast.AST):
@@ -402,9 +404,9 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
     # what calls into the student's code at all: a call to a plain function changes nothing but
     # its arguments, which matters where they are objects that cells the run keeps hold
     calls_students = spread(students)
-    def data(analysis: _Analysis) -> set[str]:  # what a cell binds, but the functions it defines
+    def data(analysis: _Analysis) -> set[str]:  # what a cell binds, but the functions it defines and modules
         d = analysis.definitions
-        return set(analysis.binds) - unseen - ({name for name, _ in d.functions} - d.other_binds)
+        return set(analysis.binds) - unseen - set(imports) - ({name for name, _ in d.functions} - d.other_binds)
 
     held = set().union(*(data(a) for a in kept))
     changed = True

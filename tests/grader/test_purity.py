@@ -38,12 +38,15 @@ def with_answer(task: str, source: str, name: str = "01_rigid_motion"):
 
 
 @pytest.mark.parametrize("name", list(EXERCISES))
-def test_the_references_answers_are_plain_and_their_check_cells_are_left_out(name):
-    nb = solved(name)
-    tasks = {task.name for task in EXERCISES[name].tasks}
-    assert tasks <= plain_in(nb, name)
-    left_out = needed.not_needed(nb, EXERCISES[name])
-    assert any(cells.role(nb.cells[i]) == "check" for i in left_out)
+def test_the_references_answers_are_plain_and_every_figure_and_check_cell_is_left_out(name):
+    """As ``jgrade solve`` writes them on this machine (its checks cell's data computed here)."""
+    exercise = EXERCISES[name]
+    nb = solve.solve_notebook(cells.refresh(cells.read(NOTEBOOKS_DIR / f"{name}.ipynb"), exercise), exercise)
+    assert {task.name for task in exercise.tasks} <= plain_in(nb, name)
+    left_out = needed.not_needed(nb, exercise)
+    for i, cell in enumerate(nb.cells):
+        if cells.role(cell) in ("figure", "check", "checks"):
+            assert i in left_out, cell.source[:60]
 
 
 def test_every_sample_style_is_plain_in_its_notebook():
