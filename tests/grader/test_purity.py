@@ -26,8 +26,9 @@ def answer_index(nb, task: str) -> int:
 
 
 def plain_in(nb, name: str) -> frozenset[str]:
-    _, handed_out = needed._released(name)
-    analyses = [needed._Analysis.of(c.source, trusted=c.source in handed_out) for c in nb.cells if c.cell_type == "code"]
+    optional, handed_out = needed._released(name)
+    sources = [needed._as_released(c.source, optional, name) for c in nb.cells if c.cell_type == "code"]
+    analyses = [needed._Analysis.of(source, trusted=source in handed_out) for source in sources]
     return purity.plain_functions([a.definitions for a in analyses], needed._only_imported(analyses))
 
 
