@@ -404,6 +404,7 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
     # what calls into the student's code at all: a call to a plain function changes nothing but
     # its arguments, which matters where they are objects that cells the run keeps hold
     calls_students = spread(students)
+
     def data(analysis: _Analysis) -> set[str]:  # what a cell binds, but the functions it defines and modules
         d = analysis.definitions
         return set(analysis.binds) - unseen - set(imports) - ({name for name, _ in d.functions} - d.other_binds)
@@ -414,8 +415,9 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
         changed = False
         for index, analysis in list(left_out.items()):
             # a cell that may call the student's code is run: their functions may keep state (a
-            # cache, a counter, a list that grows), and the graded calls find what it left behind
-            # and a cell that rebinds a name of the student's: the object it held may be freed then
+            # cache, a counter, a list that grows), and the graded calls find what it left behind;
+            # and so is a cell that rebinds a name of the student's: the object it held may be
+            # freed then, and run the student's code as it goes
             if analysis.binds & (needed | students) or analysis.uses & reach \
                     or (analysis.uses & calls_students and analysis.passes & held):
                 needed |= analysis.uses
