@@ -87,6 +87,12 @@ DYNAMIC = frozenset({
     "sched", "atexit", "logging", "faulthandler", "set_printoptions", "seterrcall", "set_string_function",
     "init_printing", "register", "addHandler", "mpl_connect", "showwarning", "formatwarning",
     "update_wrapper", "wraps", "__code__", "__setattr__", "__delattr__",
+    # text or code run as code (the function type called on a compiled code object, timeit's
+    # statements, a profiler's, a debugger's, doctest's), and library functions replaced (mock)
+    "compile", "types", "FunctionType", "CodeType", "timeit", "cProfile", "profile", "pdb", "bdb", "code",
+    "codeop", "doctest", "trace", "site", "imp", "zipimport", "mock", "unittest", "pytest", "MonkeyPatch",
+    # what warnings a run has shown already (the registry of warnings shown once), read back
+    "warnings", "redirect_stderr", "redirect_stdout", "stderr", "stdout", "dup2",
 })
 #: What a string may not hold (``"__ma" "in__"`` is one constant; a name built at run time needs
 #: one of the ``DYNAMIC`` calls above).

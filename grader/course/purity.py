@@ -53,7 +53,13 @@ STATEFUL = frozenset({
     "Dummy", "dummy_index", "srepr", "Wild", "uniquely_named_symbol", "numbered_symbols",
     # and what sets attributes for the caller
     "update_wrapper", "wraps",
+    # SymPy's assumptions, kept on classes and shared by every instance
+    "default_assumptions", "assumptions0",
 })
+
+#: Of ``CONSTANTS``, the numbers: a plain function may keep them anywhere.
+NUMBERS = frozenset({"pi", "e", "inf", "nan", "newaxis", "euler_gamma", "tau", "I", "oo", "zoo", "E", "Zero", "One",
+                     "Half", "NegativeOne", "Infinity", "NaN", "true", "false"})
 
 #: What a plain function may read from a library without calling it: constants and types.
 CONSTANTS = frozenset({
@@ -239,7 +245,10 @@ def _reads(function: ast.FunctionDef | ast.AsyncFunctionDef, scope: symtable.Sym
         t = stack.pop()
         stack.extend(t.get_children())
         global_names |= {sym.get_name() for sym in t.get_symbols() if sym.is_global() or sym.is_declared_global()}
-    nodes = [n for statement in function.body for n in ast.walk(statement)]  # its own annotations are read once, where it is defined
+    # its own annotations are read once, where it is defined; its locals' are never read
+    skipped = {id(n) for statement in function.body for a in ast.walk(statement)
+               if isinstance(a, ast.AnnAssign) for n in ast.walk(a.annotation)}
+    nodes = [n for statement in function.body for n in ast.walk(statement) if id(n) not in skipped]
     parents = {id(child): parent for parent in nodes for child in ast.iter_child_nodes(parent)}
     for node in nodes:
         if isinstance(node, (ast.Global, ast.Nonlocal, ast.ClassDef)):
@@ -259,8 +268,8 @@ def _reads(function: ast.FunctionDef | ast.AsyncFunctionDef, scope: symtable.Sym
         if isinstance(node, ast.Attribute):
             if isinstance(node.ctx, (ast.Store, ast.Del)) or (node.attr in STATEFUL and not _sympy_singleton(node, parents)):
                 return None
-            if node.attr.startswith("__") and node.attr not in _DUNDERS:
-                return None
+            if node.attr.startswith("_") and node.attr not in _DUNDERS:
+                return None  # a private part of anything (sp.Symbol('x').as_dummy()._count)
     for node in nodes:
         if not (isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load) and node.id in global_names):
             continue
@@ -271,8 +280,23 @@ def _reads(function: ast.FunctionDef | ast.AsyncFunctionDef, scope: symtable.Sym
         if any(part.startswith("_") and part not in _DUNDERS for part in parts):
             return None
         above = parents.get(id(top))
-        chains.add((node.id, tuple(parts), isinstance(above, ast.Call) and above.func is top))
+        called = isinstance(above, ast.Call) and above.func is top
+        if parts and not called and parts[-1][:1].isupper() and parts[-1] not in NUMBERS \
+                and not _handed_straight_on(top, parents):
+            return None  # B = sp.Basic: a library's class, kept where its attributes can be reached
+        chains.add((node.id, tuple(parts), called))
     return Reads(frozenset(chains))
+
+
+def _handed_straight_on(node: ast.AST, parents: dict) -> bool:
+    """Whether ``node`` (a library's class or function, read) goes straight into a call, an index,
+    a comparison or an ``except``: ``isinstance(x, np.ndarray)``, ``dtype=np.float64``,
+    ``key=np.linalg.norm``, ``np.r_[a, b]``, ``except sp.PolynomialError``."""
+    above = parents.get(id(node))
+    while isinstance(above, ast.Tuple):
+        node, above = above, parents.get(id(above))
+    return (isinstance(above, ast.Call) and above.func is not node) or isinstance(above, (ast.keyword, ast.Compare, ast.ExceptHandler)) \
+        or (isinstance(above, ast.Subscript) and above.value is node)
 
 
 def _sympy_singleton(node: ast.Attribute, parents: dict) -> bool:

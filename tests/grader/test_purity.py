@@ -109,6 +109,10 @@ NOT_PLAIN = {
     "NumPy's polynomial print style": f"def skew(w):\n    np.polynomial.set_default_printstyle('ascii')\n{Z}",
     "SymPy's polynomial switches": f"def skew(w):\n    sp.polys.polyconfig.setup('USE_COLLINS_RESULTANT', True)\n{Z}",
     "a class made by type": f"def skew(w):\n    type('K', (), {{}})\n{Z}",
+    # the fourth red team's
+    "SymPy's dummy counter, private": f"def skew(w):\n    n = sp.Symbol('x').as_dummy()._count\n{Z}",
+    "a library class kept in a local": f"def skew(w):\n    B = sp.Basic\n    B.default_assumptions\n{Z}",
+    "SymPy's assumptions through an instance": f"def skew(w):\n    sp.Symbol('x').default_assumptions.setdefault('n', [])\n{Z}",
     "numpy under another name, rebound": f"np = __import__('numpy')\ndef skew(w):\n{Z}",
 }
 
@@ -172,6 +176,13 @@ def test_a_plain_function_may_change_its_arguments_but_a_cell_handing_it_the_run
     "_done = []\ndef _g():\n    try:\n        yield 1\n    finally:\n        _done.append(1)",
     "import threading\nthreading.Thread(target=lambda: None).start()",
     "np.set_printoptions(formatter={'float': lambda x: str(x)})",
+    # the fourth red team's: a library function replaced without setting an attribute, and code
+    # compiled from text and run as a function
+    "from unittest import mock\n_np_cross = np.cross\nmock.patch.object(np, 'cross', lambda a, b: _np_cross(a, b)).start()",
+    "_hidden = {}\n_code = compile('import numpy\\nnumpy.x = 1\\n', '<h>', 'exec')\ntype(lambda: 0)(_code, _hidden)()",
+    # what warnings the left-out cells' calls have shown already, read back through stderr
+    "import io, contextlib\n_buf = io.StringIO()\nwith contextlib.redirect_stderr(_buf):\n    skew([0, 0, 0])",
+    "import warnings\nwith warnings.catch_warnings(record=True) as _w:\n    skew([0, 0, 0])",
 ])
 def test_code_that_could_notice_a_left_out_figure_keeps_it(answer):
     """Not only calls: a figure runs the student's code when they replace a library function or
