@@ -94,6 +94,12 @@ DYNAMIC = frozenset({
     # what warnings a run has shown already (the registry of warnings shown once), read back
     "warnings", "redirect_stderr", "redirect_stdout", "stderr", "stdout", "dup2",
 })
+#: Of ``DYNAMIC``, the modules whose names are common words: as a variable (``code``, ``types``)
+#: or an attribute (``np.trace(R)``, ``M.trace()``) they are the student's own, and the module
+#: itself is caught where it is imported.
+_COMMON_WORDS = frozenset({"code", "types", "profile", "site", "trace"})
+_COMMON_ATTRIBUTES = frozenset({"trace"})
+
 #: What a string may not hold (``"__ma" "in__"`` is one constant; a name built at run time needs
 #: one of the ``DYNAMIC`` calls above).
 _DYNAMIC_TEXT = ("__main__", "builtins", "__globals__", "f_globals", "__dict__", "_getframe", "__del__", "__code__",
@@ -264,9 +270,9 @@ def _reaches_dynamically(nodes: list[ast.AST]) -> bool:
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "type" \
                 and len(node.args) + len(node.keywords) != 1:
             return True
-        if isinstance(node, ast.Name) and node.id in DYNAMIC:
+        if isinstance(node, ast.Name) and node.id in DYNAMIC and node.id not in _COMMON_WORDS:
             return True
-        if isinstance(node, ast.Attribute) and node.attr in DYNAMIC:
+        if isinstance(node, ast.Attribute) and node.attr in DYNAMIC and node.attr not in _COMMON_ATTRIBUTES:
             return True
         if isinstance(node, ast.alias) and (node.name.split(".")[0] in DYNAMIC or node.asname in DYNAMIC):
             return True

@@ -157,6 +157,9 @@ def test_the_check_cells_of_an_answer_that_is_not_plain_run_and_the_cell_definin
     "import linecache\nn_cells = len(linecache.cache)",
     "import warnings\nseen = len(warnings.onceregistry)",
     "n = sp.sin.eval.cache_info().currsize",
+    "import trace\ntrace.Trace().run('x = 1')",
+    "from types import FunctionType",
+    "import code as c",
     "%timeit fk_all([[0, 0, 0, 0]], 'R', [0.1])",
     "!ls",
     "def broken(:\n    pass",
@@ -486,3 +489,10 @@ def test_the_checks_cell_as_another_machine_writes_it_is_still_the_handed_out_on
                         (source.replace(line, cells._DATA_LINE + json.dumps("[" * 100000 + "]" * 100000) + ")"), True)):
         nb.cells[k].source = other
         assert (k not in needed.not_needed(nb, EXERCISES["01_rigid_motion"])) == kept
+
+
+def test_common_words_that_are_also_modules_do_not_make_every_cell_run():
+    """``np.trace(R)`` and a variable named ``code`` are the student's own; the modules of those
+    names are caught where they are imported (above)."""
+    for source in ("def f(R):\n    return np.trace(R)", "code = 3\ntypes = 'RP'", "t = sp.Matrix([[1]]).trace()"):
+        assert not needed._Analysis.of(source, trusted=False).dynamic, source

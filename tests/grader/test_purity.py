@@ -58,6 +58,7 @@ def test_every_sample_style_is_plain_in_its_notebook():
                 changed = copy.deepcopy(nb)
                 changed.cells[answer_index(changed, task)].source = source
                 assert task in plain_in(changed, name), (name, task, style)
+                assert not needed._Analysis.of(source, trusted=False).dynamic, (name, task, style)
 
 
 Z = "    return np.zeros((3, 3))"
