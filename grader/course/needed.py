@@ -8,15 +8,15 @@ run: the setup and the given helpers, every answer, every cell the student wrote
 handed-out cell that defines a name one of those uses (``l1`` from a figure cell, say), and what
 that one uses in turn.
 
-A handed-out cell that may call the student's code is run too, unless what it calls is *plain*
-(``grader.course.purity``): a function that reads nothing but its arguments, the numeric
-libraries and other plain functions, and so can keep nothing between calls. Any other function
-may keep state (a cache, a counter, a list that grows, a random generator, in more ways than a
-reading could follow), and the graded calls would find what the check and try cells left behind:
-so a cell that uses a name the student's code binds, other than a plain function, runs, as does
-one that uses a name bound by such a cell, and one that hands a plain function an object that a
-cell the run keeps holds (a plain function may change its arguments). Every call that could
-leave something behind then happens as in a run of every cell.
+Cells are left out only where the student's code is nothing but *plain* definitions
+(``grader.course.purity``): functions that read nothing but their arguments, the numeric
+libraries and other plain functions, so that a call can keep nothing for a later one, with
+constants and library imports beside them. Anything else (a function that is not plain, a test
+call or a print left at a cell's top level) could keep state between calls, read what a left-out
+cell leaves in the libraries (SymPy's counters and caches, a file) or plant a callback a left-out
+figure would call, in more ways than a reading could follow; then every cell runs. Among plain
+definitions, a cell that hands a plain function an object a cell the run keeps holds (a plain
+function may change its arguments) runs too, as does one that rebinds a name of the student's.
 
 Nothing a student sends is trusted for this: a cell counts as handed out when its source is,
 character for character, one of the released notebook's own (the checks cell: its code so, and
@@ -375,6 +375,7 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
     students = set(tasks)  # the graded functions, and what the student's own code binds
     handed_out: list[_Analysis] = []  # the course's own cells that are run
     kept: list[_Analysis] = []  # every cell that is run
+    students_cells: list[_Analysis] = []  # the cells the student wrote or changed
     left_out: dict[int, _Analysis] = {}
     for index, cell in enumerate(nb.cells):
         if cell.get("cell_type") != "code":
@@ -394,10 +395,19 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
             handed_out.append(analysis)
         else:  # an import the course's own cells make (numpy as np) is not the student's
             students |= analysis.binds - {name for name, what in analysis.imports if (name, what) in course_imports}
+            students_cells.append(analysis)
     every = kept + list(left_out.values())
     imports = _only_imported(every)
     plain = purity.plain_functions([a.definitions for a in every], imports)
     unseen = plain | purity.library_names(imports)  # names through which no call keeps anything
+    # The student's code must be nothing but plain definitions: a function that is not plain, or
+    # a statement that runs (a test call, a print), could read what a left-out cell leaves in the
+    # libraries (SymPy's counters and caches, a file, a registry) or plant a callback that a
+    # left-out figure would call; then every cell runs.
+    constants = set().union(*(a.definitions.constants for a in kept))
+    if not all(a.definitions.only_definitions for a in students_cells) \
+            or students - plain - constants - set(imports):
+        return frozenset()
 
     def spread(names: set[str]) -> set[str]:
         # and what a handed-out cell that uses one of them binds (a helper that calls their

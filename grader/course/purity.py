@@ -45,7 +45,7 @@ LIBRARIES = frozenset({"numpy", "sympy", "math", "cmath", "itertools", "functool
 #: files, strings evaluated as code, plots, sympy's global switches): a plain function uses none.
 STATEFUL = frozenset({
     "random", "seterr", "seterrcall", "seterrobj", "set_printoptions", "printoptions", "setbufsize",
-    "set_string_function", "save", "savez", "savez_compressed", "savetxt", "load", "loadtxt", "genfromtxt",
+    "set_string_function", "save", "savez", "dump", "savez_compressed", "savetxt", "load", "loadtxt", "genfromtxt",
     "fromfile", "tofile", "fromregex", "memmap", "DataSource", "lib", "ctypeslib", "testing", "f2py",
     "distutils", "core", "var", "init_printing", "init_session", "global_parameters", "sympify", "S",
     "parse_expr", "lambdify", "preview", "interactive", "plot", "plotting", "format", "format_map",
@@ -100,6 +100,9 @@ class CellDefinitions:
     sets_attributes: bool
     #: names the cell's top level binds to a value no code can change (``TOL = 1e-9``, a tuple of strings)
     constants: frozenset[str] = frozenset()
+    #: the cell does nothing but define: every top-level statement is a ``def``, an import of a
+    #: library, a constant or a docstring (no test call, no print, no loop)
+    only_definitions: bool = False
 
 
 def read_cell(tree: ast.Module, table: symtable.SymbolTable, nodes: list[ast.AST] | None = None) -> CellDefinitions:
@@ -139,7 +142,23 @@ def read_cell(tree: ast.Module, table: symtable.SymbolTable, nodes: list[ast.AST
     other |= {name for node in nodes if isinstance(node, ast.Global) for name in node.names}
     other |= {name for name in defined if defined.count(name) > 1}  # defined twice in one cell: rebound
     sets = any(isinstance(node, ast.Attribute) and isinstance(node.ctx, (ast.Store, ast.Del)) for node in nodes)
-    return CellDefinitions(functions, frozenset(other), sets, frozenset(constants))
+    return CellDefinitions(functions, frozenset(other), sets, frozenset(constants),
+                           all(_a_definition(node, targets) for node in tree.body))
+
+
+def _a_definition(node: ast.stmt, constant_targets: set[int]) -> bool:
+    if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Pass)):
+        return True
+    if isinstance(node, ast.Expr):
+        return isinstance(node.value, ast.Constant)  # a docstring
+    if isinstance(node, (ast.Assign, ast.AnnAssign)):
+        targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+        return all(id(t) in constant_targets for t in targets)
+    if isinstance(node, ast.Import):
+        return all(a.name.split(".")[0] in LIBRARIES | LOCAL_IMPORTS for a in node.names)
+    if isinstance(node, ast.ImportFrom):
+        return not node.level and (node.module or "").split(".")[0] in LIBRARIES | LOCAL_IMPORTS | {"__future__"}
+    return False
 
 
 def plain_functions(cells: list[CellDefinitions], imports: dict[str, str]) -> frozenset[str]:

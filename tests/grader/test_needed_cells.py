@@ -71,15 +71,31 @@ def test_only_handed_out_figure_try_and_check_cells_are_left_out(name):
                 assert i not in left_out
 
 
-def test_an_answer_that_uses_a_name_from_a_try_cell_keeps_that_cell_and_what_it_uses():
+def test_an_answer_that_uses_a_name_from_a_try_cell_runs_every_cell():
+    """A function that reads a try cell's variable is not plain: it reads what other code may
+    change, so every cell runs."""
     nb = solved("06_singularities")
     k = answer_index(nb, "manipulability")
     nb.cells[k].source += "\n\ndef _scale():\n    return l1_ / l1_\n"
-    left_out = assert_closed(nb, EXERCISES["06_singularities"])
-    for start in ("# Try it: the stretched 2R", "# Try it: the literal formula"):  # both define l1_
-        assert index_of(nb, start) not in left_out
-    # that try cell binds J before it reads it, so the figure that also binds J is not needed
-    assert index_of(nb, "# The manipulability ellipse") in left_out
+    assert needed.not_needed(nb, EXERCISES["06_singularities"]) == frozenset()
+
+
+TOOL_POINT_ANSWER = ("\n\ndef tool_jacobian(dh, joint_types, q, p_tool):\n"
+                     "    return _tool_jacobian(dh, joint_types, q, p_tool) + 0.0 * float(np.sum(tool_point(dh, joint_types, q, p_tool)))\n")
+
+
+def with_tool_point(nb):
+    """04 solved, its tool_jacobian calling ``tool_point``, which a handed-out try cell defines."""
+    k = answer_index(nb, "tool_jacobian")
+    nb.cells[k].source = nb.cells[k].source.replace("def tool_jacobian(", "def _tool_jacobian(", 1) + TOOL_POINT_ANSWER
+    return nb
+
+
+def test_a_plain_answer_that_calls_a_try_cells_function_keeps_that_cell_and_what_it_uses():
+    nb = with_tool_point(solved("04_jacobian_frames"))
+    left_out = assert_closed(nb, EXERCISES["04_jacobian_frames"])
+    assert left_out
+    assert index_of(nb, "# Compare your tool_jacobian with finite differences") not in left_out
 
 
 def test_a_student_cell_that_uses_a_try_cells_variable_keeps_it_in_a_chain():
@@ -114,15 +130,11 @@ def test_a_student_who_calls_check_keeps_the_cell_that_defines_it():
     assert checks not in assert_closed(nb, EXERCISES["06_singularities"])
 
 
-def test_the_check_cells_of_an_answer_that_is_not_plain_run_and_the_cell_defining_check():
+def test_an_answer_that_is_not_plain_runs_every_cell():
     nb = solved("06_singularities")
     k = answer_index(nb, "is_singular")
     nb.cells[k].source += "\n_seen = []\n_real = is_singular\ndef is_singular(J, tol=1e-9):\n    _seen.append(1)\n    return _real(J, tol)\n"
-    left_out = assert_closed(nb, EXERCISES["06_singularities"])
-    checks = next(i for i, c in enumerate(nb.cells) if cells.role(c) == "checks")
-    assert checks not in left_out
-    assert index_of(nb, 'check("is_singular"') not in left_out
-    assert index_of(nb, 'check("jacobian_determinant"') in left_out  # a plain one's may still go
+    assert needed.not_needed(nb, EXERCISES["06_singularities"]) == frozenset()
 
 
 @pytest.mark.parametrize("code", [
@@ -324,21 +336,21 @@ STATE_KEEPERS = [
 @pytest.mark.parametrize("answer", STATE_KEEPERS)
 def test_where_the_students_functions_may_keep_state_the_cells_that_call_them_run(answer):
     """The red team's first find: a list as a default argument grows with every call, so the
-    check and try cells' calls change what the graded calls return. Every cell that calls the
-    student's code runs, however the state is kept; the figures, which call none, are left out."""
+    check and try cells' calls change what the graded calls return. Every cell runs, however the
+    state is kept."""
     nb = solved("01_rigid_motion")
     nb.cells[answer_index(nb, "skew")].source = answer
     left_out = needed.not_needed(nb, EXERCISES["01_rigid_motion"])
     for i, cell in enumerate(nb.cells):
         if cell.cell_type == "code" and "skew" in needed._Analysis.of(cell.source, trusted=True).uses:
             assert i not in left_out, cell.source[:60]
-    # the figures, which call no student function, are still left out, unless the answer sets an
-    # attribute (it might have replaced a library function the figures call): then every cell runs
-    assert left_out or needed._Analysis.of(answer, trusted=False).dynamic, "the figures are still left out"
+    # and the rest too: code that keeps state could as well read what a figure leaves behind
+    assert left_out == frozenset()
 
 
 def test_a_throwaway_underscore_is_not_history():
-    nb = with_cell(solved("01_rigid_motion"), 4, "for _ in range(2):\n    pass\na, _ = 1, 2\nxs = [0 for _ in 'ab']")
+    nb = with_cell(solved("01_rigid_motion"), 4,
+                   "def _f():\n    for _ in range(2):\n        pass\n    a, _ = 1, 2\n    return [0 for _ in 'ab']")
     assert needed.not_needed(nb, EXERCISES["01_rigid_motion"])
 
 
@@ -415,7 +427,7 @@ def test_functions_that_count_their_calls_unseen_score_alike_either_way(tmp_path
     strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
     assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
     assert all(t.passed < t.total for t in some.tasks), [(t.name, t.passed, t.total) for t in some.tasks]
-    assert some.run.cells_not_needed, "the figures call none of them and are still left out"
+    assert some.run.cells_not_needed == [] and every.run.cells_not_needed == []
 
 
 A1_ANSWER = """def propagate_velocities(dh, joint_types, q, qd, omegas=[], vs=[]):
@@ -445,12 +457,10 @@ A1_ANSWER = """def propagate_velocities(dh, joint_types, q, qd, omegas=[], vs=[]
 
 @pytest.mark.kernel
 def test_a_graded_run_scores_alike_with_and_without_the_left_out_cells(tmp_path):
-    """Real kernels: a solved notebook, and one whose answer works only with a try cell's
-    variable, score the same either way; the result names the cells left out."""
-    nb = solved("06_singularities")
-    k = answer_index(nb, "manipulability")
-    nb.cells[k].source += "\n\n_real = manipulability\n\ndef manipulability(J):\n    return _real(J) * (l1_ / l1_)\n"
-    path = tmp_path / "06_singularities.ipynb"
+    """Real kernels: a solved notebook whose answer calls a function a try cell defines scores
+    the same either way; the result names the cells left out, and the try cell is not one."""
+    nb = with_tool_point(solved("04_jacobian_frames"))
+    path = tmp_path / "04_jacobian_frames.ipynb"
     cells.write(nb, path)
     every = grade_notebook(path, "s1", SECRET, Options(run_every_cell=True))
     some = grade_notebook(path, "s1", SECRET, Options())
@@ -459,7 +469,7 @@ def test_a_graded_run_scores_alike_with_and_without_the_left_out_cells(tmp_path)
     assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
     assert every.run.cells_not_needed == []
     left_out = some.run.cells_not_needed
-    assert left_out and index_of(nb, "# Try it: the literal formula") not in left_out
+    assert left_out and index_of(nb, "# Compare your tool_jacobian with finite differences") not in left_out
     assert some.run.cells_run == every.run.cells_run - len(left_out)
 
 

@@ -193,3 +193,38 @@ def test_code_that_could_notice_a_left_out_figure_keeps_it(answer):
     nb.cells[answer_index(nb, "skew")].source += "\n\n" + answer + "\n"
     left_out = needed.not_needed(nb, EXERCISES["01_rigid_motion"])
     assert not any(cells.role(nb.cells[i]) == "figure" for i in left_out)
+
+
+READ_ELSEWHERE = {
+    # the fifth red team's: a plain skew writes state a function that is not plain reads back
+    "SymPy's dummy counter": ("import numpy as np\ndef skew(w):\n    sp.Symbol('x').as_dummy()\n"
+                              "    return np.zeros((3, 3))",
+                              "def point_velocity(v_a, omega, p, v_rel=None):\n    n = sp.Dummy().dummy_index\n"
+                              "    return np.cross(omega, p) + n"),
+    "a file": ("import os\nos.makedirs('/tmp/skew-dumps', exist_ok=True)\ndef skew(w):\n"
+               "    np.zeros(3).dump('/tmp/skew-dumps/x')\n    return np.zeros((3, 3))",
+               "import os\ndef point_velocity(v_a, omega, p, v_rel=None):\n"
+               "    return np.cross(omega, p) + len(os.listdir('/tmp/skew-dumps'))"),
+    "SymPy's cache": ("ANCHOR = sp.Symbol('anchor')\ndef skew(w):\n    for i in range(1100):\n"
+                      "        sp.Symbol('t' + str(i))\n    return np.zeros((3, 3))", None),
+    # or plants a callback a left-out figure or try cell would call
+    "matplotlib's units registry": ("import matplotlib.units as munits\nCALLS = []\n"
+                                    "class Conv(munits.ConversionInterface):\n    pass\n"
+                                    "munits.registry[np.ndarray] = Conv()\ndef skew(w):\n    return np.zeros((3, 3))", None),
+    "print options entered": ("CALLS = []\ndef fmt(x):\n    CALLS.append(1)\n    return repr(float(x))\n"
+                              "_po = np.printoptions(formatter={'float_kind': fmt})\n_po.__enter__()\n"
+                              "def skew(w):\n    return np.zeros((3, 3))", None),
+    # or is a test the student left in: it runs where it is, and could read what is left behind
+    "a test call": ("def skew(w):\n    return np.zeros((3, 3))\nprint(skew([1, 2, 3]))", None),
+}
+
+
+@pytest.mark.parametrize("skew_cell, point_velocity_cell", list(READ_ELSEWHERE.values()), ids=list(READ_ELSEWHERE))
+def test_code_that_is_not_only_plain_definitions_runs_every_cell(skew_cell, point_velocity_cell):
+    """A plain function may still write what the libraries keep (a counter, a cache, a file);
+    only code that is not plain could read it back, and a statement at a cell's top level could
+    plant a callback: where the student's code is anything but plain definitions, every cell runs."""
+    nb = with_answer("skew", skew_cell)
+    if point_velocity_cell:
+        nb.cells[answer_index(nb, "point_velocity")].source = point_velocity_cell
+    assert needed.not_needed(nb, EXERCISES["01_rigid_motion"]) == frozenset()
