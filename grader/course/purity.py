@@ -147,13 +147,19 @@ def read_cell(tree: ast.Module, table: symtable.SymbolTable, nodes: list[ast.AST
 
 
 def _a_definition(node: ast.stmt, constant_targets: set[int]) -> bool:
-    if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Pass)):
+    if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):  # its annotations run where it is defined
+        args = node.args
+        annotations = [a.annotation for a in args.posonlyargs + args.args + args.kwonlyargs + [args.vararg, args.kwarg]
+                       if a is not None and a.annotation is not None] + ([node.returns] if node.returns else [])
+        return all(_type_expression(a) for a in annotations)
+    if isinstance(node, ast.Pass):
         return True
     if isinstance(node, ast.Expr):
         return isinstance(node.value, ast.Constant)  # a docstring
     if isinstance(node, (ast.Assign, ast.AnnAssign)):
         targets = node.targets if isinstance(node, ast.Assign) else [node.target]
-        return all(id(t) in constant_targets for t in targets)
+        return all(id(t) in constant_targets for t in targets) and (
+            not isinstance(node, ast.AnnAssign) or _type_expression(node.annotation))
     if isinstance(node, ast.Import):
         return all(a.name.split(".")[0] in LIBRARIES | LOCAL_IMPORTS for a in node.names)
     if isinstance(node, ast.ImportFrom):
@@ -316,6 +322,13 @@ def _handed_straight_on(node: ast.AST, parents: dict) -> bool:
         node, above = above, parents.get(id(above))
     return (isinstance(above, ast.Call) and above.func is not node) or isinstance(above, (ast.keyword, ast.Compare, ast.ExceptHandler)) \
         or (isinstance(above, ast.Subscript) and above.value is node)
+
+
+def _type_expression(node: ast.AST) -> bool:
+    """An annotation that only names types (``float``, ``np.ndarray``, ``list[int] | None``): no
+    call, so evaluating it where the function is defined runs nothing."""
+    return all(isinstance(n, (ast.Name, ast.Attribute, ast.Subscript, ast.Constant, ast.Tuple, ast.List, ast.BinOp,
+                              ast.BitOr, ast.expr_context)) for n in ast.walk(node))
 
 
 def _sympy_singleton(node: ast.Attribute, parents: dict) -> bool:

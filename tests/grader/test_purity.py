@@ -214,6 +214,9 @@ READ_ELSEWHERE = {
     "print options entered": ("CALLS = []\ndef fmt(x):\n    CALLS.append(1)\n    return repr(float(x))\n"
                               "_po = np.printoptions(formatter={'float_kind': fmt})\n_po.__enter__()\n"
                               "def skew(w):\n    return np.zeros((3, 3))", None),
+    # or runs code where a function is defined, in an annotation
+    "an annotation that calls": ("def skew(w: np.seterr(all='raise')) -> None:\n    return np.zeros((3, 3))", None),
+    "a constant's annotation that calls": ("N: print('planted') = 3\ndef skew(w):\n    return np.zeros((3, 3))", None),
     # or is a test the student left in: it runs where it is, and could read what is left behind
     "a test call": ("def skew(w):\n    return np.zeros((3, 3))\nprint(skew([1, 2, 3]))", None),
 }
