@@ -214,13 +214,16 @@ def plain_functions(cells: list[CellDefinitions], imports: dict[str, str]) -> fr
 
 def _outside_functions(tree: ast.Module):
     """The nodes of ``tree`` that run when the cell does: not the bodies of its functions and
-    lambdas (their definitions, defaults and decorators included)."""
+    lambdas (their defaults, decorators and annotations included)."""
     stack = list(tree.body)
     while stack:
         node = stack.pop()
         yield node
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            stack.extend(node.decorator_list + node.args.defaults + [d for d in node.args.kw_defaults if d])
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):  # and its annotations (x: (LOG := []))
+            args = node.args
+            stack.extend(node.decorator_list + args.defaults + [d for d in args.kw_defaults if d]
+                         + [a.annotation for a in args.posonlyargs + args.args + args.kwonlyargs + [args.vararg, args.kwarg]
+                            if a is not None and a.annotation is not None] + ([node.returns] if node.returns else []))
         elif isinstance(node, ast.Lambda):
             stack.extend(node.args.defaults + [d for d in node.args.kw_defaults if d])
         else:

@@ -114,6 +114,8 @@ NOT_PLAIN = {
     "SymPy's dummy counter, private": f"def skew(w):\n    n = sp.Symbol('x').as_dummy()._count\n{Z}",
     "a library class kept in a local": f"def skew(w):\n    B = sp.Basic\n    B.default_assumptions\n{Z}",
     "SymPy's assumptions through an instance": f"def skew(w):\n    sp.Symbol('x').default_assumptions.setdefault('n', [])\n{Z}",
+    "a constant rebound in an annotation": "LOG = ()\ndef _note(x: (LOG := [])):\n    return x\n"
+                                           f"def skew(w, log=LOG):\n    log.append(1)\n{Z}",
     "numpy under another name, rebound": f"np = __import__('numpy')\ndef skew(w):\n{Z}",
 }
 
