@@ -105,12 +105,7 @@ def main(*, students: int = 40, repeat: int = 3, batch_students: int = 12, simil
         say("   * planning runs in a thread while the kernel starts and runs the notebook; 'wait' is what is left of it")
 
         say(f"\n4. a class: {students} student{'s' * (students != 1)} x {len(solved)} notebooks")
-        subs = tmp / "class"
-        for k in range(students):
-            folder = subs / f"s{k:03d}"
-            folder.mkdir(parents=True)
-            for path in solved.values():
-                shutil.copy(path, folder / path.name)
+        subs = class_folder(solved, students, tmp / "class")
         # Every setup grades the whole class, in parts of PART students, and the setups take turns
         # on each part, each time in another order: the machine's speed drifts by tens of percent
         # within minutes, and so each setup gets its share of the fast and the slow moments. Each
@@ -192,17 +187,22 @@ def similarity_section(students: int, root: Path, cores: int, say) -> list[str]:
             f" a rerun on the unchanged class takes {timed[runs[2][0]] / first:.2f}x the first run"]
 
 
-def batch_section(solved: dict[str, Path], students: int, root: Path, cores: int, bare_mean: float, say) -> list[str]:
-    """Time one whole-class ``jgrade grade``, a process of its own as from the command line, with
-    1 worker and with ``cores``, in turns (1, N, N, 1): each setup's best run is kept."""
-    say(f"\n5. one whole-class batch as an instructor runs it: {students} students x {len(solved)} notebooks,"
-        " jgrade grade in a process of its own, 1 worker and every core in turns (1, N, N, 1)")
-    subs = root / "class"
+def class_folder(solved: dict[str, Path], students: int, subs: Path) -> Path:
+    """``subs`` filled with ``students`` folders (``s000``, ...), each holding every solved notebook."""
     for k in range(students):
         folder = subs / f"s{k:03d}"
         folder.mkdir(parents=True)
         for path in solved.values():
             shutil.copy(path, folder / path.name)
+    return subs
+
+
+def batch_section(solved: dict[str, Path], students: int, root: Path, cores: int, bare_mean: float, say) -> list[str]:
+    """Time one whole-class ``jgrade grade``, a process of its own as from the command line, with
+    1 worker and with ``cores``, in turns (1, N, N, 1): each setup's best run is kept."""
+    say(f"\n5. one whole-class batch as an instructor runs it: {students} students x {len(solved)} notebooks,"
+        " jgrade grade in a process of its own, 1 worker and every core in turns (1, N, N, 1)")
+    subs = class_folder(solved, students, root / "class")
     secret = root / "secret.key"
     secret.write_bytes(SECRET)
     order = [1, cores, cores, 1] if cores > 1 else [1, 1]

@@ -14,12 +14,17 @@ from grader.course import solve
 pytestmark = pytest.mark.kernel
 
 
-def test_separate_batches_share_the_students_out_and_each_keeps_to_a_core_of_its_own(tmp_path):
+def a_class(tmp_path, students: int) -> None:
+    """``tmp_path/class/s0..``, each with the solved 02 notebook."""
     solve.main(out=tmp_path / "solved")
-    for k in range(3):
+    for k in range(students):
         folder = tmp_path / "class" / f"s{k}"
         folder.mkdir(parents=True)
         shutil.copy(tmp_path / "solved" / "02_velocity_propagation.ipynb", folder)
+
+
+def test_separate_batches_share_the_students_out_and_each_keeps_to_a_core_of_its_own(tmp_path):
+    a_class(tmp_path, 3)
 
     took, graded, _ = bench._separate_runs(tmp_path / "class", tmp_path / "out", 2)
 
@@ -37,11 +42,7 @@ def test_separate_batches_share_the_students_out_and_each_keeps_to_a_core_of_its
 
 
 def test_the_whole_class_batch_is_jgrade_grade_in_a_process_of_its_own(tmp_path):
-    solve.main(out=tmp_path / "solved")
-    for k in range(2):
-        folder = tmp_path / "class" / f"s{k}"
-        folder.mkdir(parents=True)
-        shutil.copy(tmp_path / "solved" / "02_velocity_propagation.ipynb", folder)
+    a_class(tmp_path, 2)
     (tmp_path / "secret.key").write_bytes(bench.SECRET)
 
     took, busy, peak = bench._user_batch(tmp_path / "class", tmp_path / "out", tmp_path / "secret.key", 2)

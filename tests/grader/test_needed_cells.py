@@ -45,6 +45,20 @@ def with_cell(nb, at: int, source: str, **metadata):
     return nb
 
 
+def graded_both_ways(nb, name: str, tmp_path):
+    """``nb`` graded by real kernels with every cell run, then with the cells not needed left out."""
+    path = tmp_path / f"{name}.ipynb"
+    cells.write(nb, path)
+    return (grade_notebook(path, "s1", SECRET, Options(run_every_cell=True)),
+            grade_notebook(path, "s1", SECRET, Options()))
+
+
+def alike(a, b) -> bool:
+    """The same results, but for the run log (which names the cells left out)."""
+    strip = lambda r: json.dumps({k: v for k, v in r.to_json().items() if k != "run"}, sort_keys=True)  # noqa: E731
+    return strip(a) == strip(b)
+
+
 def assert_closed(nb, exercise) -> frozenset[int]:
     """Nothing the run keeps uses a name that a left-out cell defines; returns the left-out cells."""
     left_out = needed.not_needed(nb, exercise)
@@ -389,12 +403,8 @@ def test_a_function_whose_default_list_grows_scores_alike_either_way(tmp_path):
     nb = solved("02_velocity_propagation")
     k = answer_index(nb, "propagate_velocities")
     nb.cells[k].source = A1_ANSWER
-    path = tmp_path / "02_velocity_propagation.ipynb"
-    cells.write(nb, path)
-    every = grade_notebook(path, "s1", SECRET, Options(run_every_cell=True))
-    some = grade_notebook(path, "s1", SECRET, Options())
-    strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
-    assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
+    every, some = graded_both_ways(nb, "02_velocity_propagation", tmp_path)
+    assert alike(every, some)
     assert some.score < some.max_score  # the bug costs points, the same either way
 
 
@@ -420,12 +430,8 @@ def test_functions_that_count_their_calls_unseen_score_alike_either_way(tmp_path
     for task, wrapper in COUNTED.items():
         k = answer_index(nb, task)
         nb.cells[k].source += f"\n\n_ok_{task} = {task}\n" + wrapper.replace("_ok(", f"_ok_{task}(") + "\n"
-    path = tmp_path / "01_rigid_motion.ipynb"
-    cells.write(nb, path)
-    every = grade_notebook(path, "s1", SECRET, Options(run_every_cell=True))
-    some = grade_notebook(path, "s1", SECRET, Options())
-    strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
-    assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
+    every, some = graded_both_ways(nb, "01_rigid_motion", tmp_path)
+    assert alike(every, some)
     assert all(t.passed < t.total for t in some.tasks), [(t.name, t.passed, t.total) for t in some.tasks]
     assert some.run.cells_not_needed == [] and every.run.cells_not_needed == []
 
@@ -460,13 +466,9 @@ def test_a_graded_run_scores_alike_with_and_without_the_left_out_cells(tmp_path)
     """Real kernels: a solved notebook whose answer calls a function a try cell defines scores
     the same either way; the result names the cells left out, and the try cell is not one."""
     nb = with_tool_point(solved("04_jacobian_frames"))
-    path = tmp_path / "04_jacobian_frames.ipynb"
-    cells.write(nb, path)
-    every = grade_notebook(path, "s1", SECRET, Options(run_every_cell=True))
-    some = grade_notebook(path, "s1", SECRET, Options())
+    every, some = graded_both_ways(nb, "04_jacobian_frames", tmp_path)
     assert some.score == some.max_score, [(t.name, t.feedback) for t in some.tasks if t.passed < t.total]
-    strip = lambda r: {k: v for k, v in r.to_json().items() if k != "run"}  # noqa: E731
-    assert json.dumps(strip(every), sort_keys=True) == json.dumps(strip(some), sort_keys=True)
+    assert alike(every, some)
     assert every.run.cells_not_needed == []
     left_out = some.run.cells_not_needed
     assert left_out and index_of(nb, "# Compare your tool_jacobian with finite differences") not in left_out
