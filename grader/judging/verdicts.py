@@ -93,6 +93,8 @@ def name_task(task: Task, planned: list[PlannedCase], results: list[CaseResult])
     raised, timed out or could not be read, nor when no name fits every case.
     """
     by_index = {r.index: r for r in results}
+    if len(by_index) == len(planned) and all(r.status == "passed" for r in results):
+        return results  # nothing to name, and no known-wrong value needs working out
     records, hints, generic = [], {}, set()
     for i, p in enumerate(planned):
         r = by_index.get(i)
@@ -136,6 +138,8 @@ def judge_all(task: Task, items: list[PlannedCase], raws: list[dict], options: O
         else:
             costly.append(r)
     if costly:
+        for raw in costly:  # worked out here, once, and not on the child's clock
+            items[raw["index"]].work_out()
         def work(raw):
             return asdict(judge(task, items[raw["index"]], raw))
 

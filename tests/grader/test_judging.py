@@ -114,3 +114,35 @@ def test_decoder_refuses_what_is_not_whitelisted():
 
     q1 = sp.Symbol("q1")
     assert codec.decode({"_type": "sympy", "tree": ["Mul", ["Integer", "2"], ["sin", ["Symbol", "q1"]]]}) == 2 * sp.sin(q1)
+
+
+def test_known_wrong_values_are_worked_out_only_for_a_task_with_a_wrong_answer():
+    """Planning leaves a case's known-wrong values for later (they were half of its time): a task
+    whose answers all pass never works them out; a wrong answer gets them, and its mistake named."""
+    import dataclasses
+
+    from exercises.spec import Exercise, Mistake
+
+    ex = EXERCISES["03_explicit_jacobian"]
+    task = ex.task("basic_jacobian")
+    worked: list[str] = []
+
+    def counted(m: Mistake) -> Mistake:
+        def wrong(*args, **kwargs):
+            worked.append(m.name)
+            return m.wrong(*args, **kwargs)
+        return Mistake(m.name, m.hint, wrong)
+
+    watched = dataclasses.replace(task, mistakes=tuple(counted(m) for m in task.mistakes))
+    planned = plan(Exercise(ex.name, ex.title, (watched,)), b"s" * 32, "student-1", Options())[task.name]
+    assert not worked  # planning itself works out none of them
+    wire = [p.wire for p in planned]
+
+    right = [judge(watched, planned[s["index"]], s) for s in run_harness({task.name: task.reference}, task.name, wire)]
+    assert {r.status for r in name_task(watched, planned, right)} == {"passed"}
+    assert not worked
+
+    mistake = task.mistakes[0]
+    sent = run_harness({task.name: mistake.wrong}, task.name, wire)
+    named = name_task(watched, planned, [judge(watched, planned[s["index"]], s) for s in sent])
+    assert worked and {r.mistake for r in named if r.status == "wrong"} == {mistake.name}
