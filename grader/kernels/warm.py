@@ -142,6 +142,8 @@ class WarmParent:
     def close(self) -> None:
         if self.proc.returncode is not None and not self.sessions.exists():
             return  # closed already
+        if self._hello is None and self.proc.poll() is None:
+            self.proc.kill()  # still importing (no kernel forked yet): nothing to wait for
         try:
             self.proc.stdin.close()
         except OSError:

@@ -142,6 +142,20 @@ def test_a_dead_warm_parent_is_replaced():
     assert not os.path.exists(parent.sessions)
 
 
+@needs_warm
+def test_a_warm_parent_closed_while_it_imports_is_stopped_not_waited_for():
+    """A batch with nothing left to grade (or interrupted at once) closes a parent that has not
+    finished importing: it has forked no kernel, so it is killed rather than waited for."""
+    parent = warm.WarmParent(OPTIONS)
+    parent.close()
+    assert parent.proc.returncode == -9
+    assert not os.path.exists(parent.sessions)
+    ready = warm.parent_for(OPTIONS)  # one that has said hello is asked to end, and ends by itself
+    assert ready.ready()["ready"]
+    warm.close_all()
+    assert ready.proc.returncode == 0
+
+
 @pytest.mark.parametrize("warm_kernels", [pytest.param(True, marks=needs_warm), False], ids=["warm", "cold"])
 def test_input_history_is_kept_in_memory_and_never_written(warm_kernels):
     """Kernels start with sandbox.KERNEL_ARGUMENTS, cold or forked: a student's ``_``, ``Out``,
