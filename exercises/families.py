@@ -163,12 +163,23 @@ def planar_3r(rng: np.random.Generator) -> Family:
     )
 
 
+@functools.lru_cache(maxsize=1)
+def _elbow_jacobian_in_lengths() -> tuple[sp.Matrix, tuple[sp.Symbol, ...]]:
+    """The elbow arm's Jacobian with its lengths as symbols: differentiated once, and each member's
+    lengths put in (the Matrix differentiating with them gives, in a twentieth of the time)."""
+    l1, l2, l3 = lengths = sp.symbols("l1 l2 l3")
+    q1, q2, q3 = q = _symbols(3)
+    reach = l2 * sp.cos(q2) + l3 * sp.cos(q2 + q3)
+    p = sp.Matrix([sp.cos(q1) * reach, sp.sin(q1) * reach, l1 + l2 * sp.sin(q2) + l3 * sp.sin(q2 + q3)])
+    return p.jacobian(q), lengths
+
+
 def elbow_3r(rng: np.random.Generator) -> Family:
     l1, l2, l3 = (random_length(rng) for _ in range(3))
     q1, q2, q3 = q = _symbols(3)
     reach = l2 * sp.cos(q2) + l3 * sp.cos(q2 + q3)  # distance of the wrist from axis 1
-    p = sp.Matrix([sp.cos(q1) * reach, sp.sin(q1) * reach, l1 + l2 * sp.sin(q2) + l3 * sp.sin(q2 + q3)])
-    J = p.jacobian(q)
+    J_lengths, symbols = _elbow_jacobian_in_lengths()
+    J = J_lengths.xreplace(dict(zip(symbols, (l1, l2, l3))))
     robot = Robot(
         "elbow-3r",
         [[0, 0, float(l1), 0], [math.pi / 2, 0, 0, 0], [0, float(l2), 0, 0]],

@@ -23,6 +23,21 @@ def test_closed_form_jacobian_matches_the_dh_robot(name):
             np.testing.assert_allclose(J[list(fam.row_index)], fam.jacobian_at(q), atol=1e-12)
 
 
+def test_the_elbow_jacobian_is_its_wrist_position_differentiated_with_its_lengths():
+    """The elbow's Jacobian is differentiated once with its lengths as symbols and then given each
+    member's lengths: it must be the very Matrix (same expression trees, so the same cases and the
+    same expected values) that differentiating the member's own position gives."""
+    rng = np.random.default_rng(22)
+    for _ in range(40):
+        fam = make_family("elbow_3r", rng)
+        l1, l2, l3 = fam.lengths["l1"], fam.lengths["l2"], fam.lengths["l3"]
+        q1, q2, q3 = fam.q
+        reach = l2 * sp.cos(q2) + l3 * sp.cos(q2 + q3)
+        p = sp.Matrix([sp.cos(q1) * reach, sp.sin(q1) * reach, l1 + l2 * sp.sin(q2) + l3 * sp.sin(q2 + q3)])
+        assert sp.srepr(fam.jacobian) == sp.srepr(p.jacobian(fam.q))
+        assert fam.conditions[1] == reach
+
+
 @pytest.mark.parametrize("name", list(FAMILIES))
 def test_determinant_vanishes_exactly_on_the_known_sets(name):
     rng = np.random.default_rng(21)
