@@ -146,3 +146,21 @@ def test_known_wrong_values_are_worked_out_only_for_a_task_with_a_wrong_answer()
     sent = run_harness({task.name: mistake.wrong}, task.name, wire)
     named = name_task(watched, planned, [judge(watched, planned[s["index"]], s) for s in sent])
     assert worked and {r.mistake for r in named if r.status == "wrong"} == {mistake.name}
+
+
+def test_working_out_the_known_wrong_values_leaves_every_case_as_it_was():
+    """The known-wrong values are worked out after the calls now, from the same case objects the
+    wire was encoded from and that judging reads (``findings``, ``ruled_out``): no known mistake or
+    generic wrong answer may change a case's arguments in place, or expected values, in any task."""
+    from exercises.wire import encode
+
+    options = Options(cases={"jacobian_by_differentiation": 4, "jacobian_determinant": 5, "singular_conditions": 5})
+    for ex in EXERCISES.values():
+        planned = plan(ex, b"w" * 32, "student-2", options)  # its own: none worked out yet
+        for task in ex.tasks:
+            for p in planned[task.name]:
+                before = (encode(list(p.case.args)), encode(dict(p.case.kwargs)), encode(p.expected))
+                p.work_out()
+                assert (encode(list(p.case.args)), encode(dict(p.case.kwargs)), encode(p.expected)) == before, \
+                    f"{task.name}: {p.case.label}"
+                assert before[:2] == (p.wire["args"], p.wire["kwargs"])
