@@ -110,11 +110,17 @@ def _add_nbgrader(p: argparse.ArgumentParser) -> None:
 
 def _add_grading_options(p: argparse.ArgumentParser) -> None:
     """The options of a batch: ``jgrade grade``'s and ``jgrade nbgrader grade``'s."""
-    p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
+    p.add_argument("--secret-file", type=Path,
+                   help="the instructor's secret (default: the config folder's, created on first use; a file named "
+                        "here is never created, unless with --new-secret)")
+    p.add_argument("--new-secret", action="store_true",
+                   help="start from a new secret: create --secret-file when absent, and regrade results drawn with "
+                        "another secret (every student's hidden cases change)")
     p.add_argument("--attempt", default=DEFAULT.attempt, metavar="ID",
                    help="the attempt to grade (a Gradescope submission id: each attempt has hidden cases of its own; "
                         "default: none, the first)")
-    p.add_argument("--workers", type=int, default=DEFAULT.workers, help="parallel submissions (default: one per core)")
+    p.add_argument("--workers", type=_at_least_one, default=DEFAULT.workers, metavar="N",
+                   help="parallel submissions, at least 1 (default: one per core)")
     p.add_argument("--no-pin", action="store_true",
                    help="let the system move workers between cores (default: each worker keeps a core of its own)")
     p.add_argument("--force", action="store_true", help="regrade even unchanged submissions")
@@ -122,13 +128,15 @@ def _add_grading_options(p: argparse.ArgumentParser) -> None:
                    help="run every cell, even the figure, try and check cells a student left as handed out "
                         "(default: those are run only when something the student kept uses a name they define)")
     p.add_argument("--cases", action="append", default=[], metavar="TASK=K", help="hidden cases for a task")
-    p.add_argument("--cell-timeout", type=float, default=DEFAULT.cell_timeout, help="seconds per notebook cell")
-    p.add_argument("--call-timeout", type=float, default=DEFAULT.call_timeout, help="seconds per call of a function")
+    p.add_argument("--cell-timeout", type=_positive_seconds, default=DEFAULT.cell_timeout, help="seconds per notebook cell")
+    p.add_argument("--call-timeout", type=_positive_seconds, default=DEFAULT.call_timeout,
+                   help="seconds per call of a function")
     p.add_argument("--gradebook", type=Path, help="SQLite gradebook (default: OUT/gradebook.sqlite)")
     p.add_argument("--no-sandbox", action="store_true",
                    help="run kernels without bubblewrap (they can then read this machine's files; see SECURITY.md)")
-    p.add_argument("--memory-mib", type=int, default=DEFAULT.memory_mib, help="address-space limit of a kernel")
-    p.add_argument("--max-processes", type=int, default=DEFAULT.max_processes, help="process limit of a kernel")
+    p.add_argument("--memory-mib", type=_at_least_one, default=DEFAULT.memory_mib, help="address-space limit of a kernel")
+    p.add_argument("--max-processes", type=_at_least_one, default=DEFAULT.max_processes,
+                   help="process limit of a kernel")
     p.add_argument("--scheduler", metavar="ADDRESS", default=DEFAULT.scheduler,
                    help="grade on the workers of this Dask scheduler, e.g. tcp://host:8786 (needs the 'cluster' extra)")
 
@@ -177,11 +185,14 @@ def _grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from grader.kernels import sandbox
 
     options = _grading_options(args, parser)
+    for path in args.paths:  # before anything slow starts, and before the results folder is made
+        if not path.exists() and not path.is_symlink():
+            parser.error(f"{path}: no such file or folder")
     sandbox.probe_early(options)  # the kernels' test start runs while the grader is imported
     from grader.batch import command as grade
 
     return grade.main(paths=args.paths, out=args.out, secret_file=args.secret_file, student=args.student,
-                      options=options)
+                      options=options, new_secret=args.new_secret)
 
 
 def _grading_options(args: argparse.Namespace, parser: argparse.ArgumentParser):
@@ -206,7 +217,7 @@ def _nbgrader_grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -
     from grader.nbgrader_course import grade
 
     return grade.main(course=args.course, assignments=args.assignments, folder=args.folder, out=args.out,
-                      db_url=args.db, secret_file=args.secret_file, options=options)
+                      db_url=args.db, secret_file=args.secret_file, options=options, new_secret=args.new_secret)
 
 
 def _similarity(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -271,6 +282,27 @@ def _cases(args: argparse.Namespace, parser: argparse.ArgumentParser) -> dict[st
         return dict(_task_count(c) for c in args.cases)
     except ValueError as exc:
         parser.error(str(exc))
+
+
+def _at_least_one(text: str) -> int:
+    """An argument that counts something there must be one of at least (workers, MiB, processes)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
+    return value
 
 
 def _task_count(text: str) -> tuple[str, int]:

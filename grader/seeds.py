@@ -67,14 +67,35 @@ def check_secret(data: bytes, where: Path | str) -> bytes:
     return data
 
 
-def load_secret(path: Path | None, default_dir: Path) -> tuple[bytes, Path, bool]:
-    """Read the instructor's secret; create it (readable by its owner only) when absent.
+def fingerprint(secret: bytes) -> str:
+    """A public name of ``secret``, kept in the gradebook: it tells two secrets apart and reveals neither.
+
+    Examples
+    --------
+    >>> fingerprint(b"k" * 32) == fingerprint(b"k" * 32), fingerprint(b"k" * 32) == fingerprint(b"j" * 32)
+    (True, False)
+    >>> fingerprint(b"k" * 32).startswith("secret-")
+    True
+    """
+    return "secret-" + hashlib.blake2b(b"fingerprint", key=secret, digest_size=8).hexdigest()
+
+
+def load_secret(path: Path | None, default_dir: Path, *, create: bool = False) -> tuple[bytes, Path, bool]:
+    """Read the instructor's secret from ``path``, else from ``default_dir``.
+
+    The default file is created (readable by its owner only) when absent. A ``path`` named
+    explicitly is never created unless ``create`` is set: a mistyped name must not start a new
+    secret, which would draw other cases for everyone (``FileNotFoundError``).
 
     Returns ``(secret, path, created)``.
     """
-    path = Path(path) if path is not None else default_dir / "jgrade-secret.key"
+    explicit = path is not None
+    path = Path(path) if explicit else default_dir / "jgrade-secret.key"
     if path.exists():
         return check_secret(path.read_bytes(), path), path, False
+    if explicit and not create:
+        raise FileNotFoundError(f"{path}: no such secret file (give the file the results were graded with; "
+                                "to start a new secret there, add --new-secret)")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     with os.fdopen(fd, "w") as f:

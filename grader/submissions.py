@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,19 +33,57 @@ class Submission:
     path: Path
 
 
+@dataclass(frozen=True)
+class SetAside:
+    """A file a student handed in that is graded nowhere, and why (for their feedback and the summary).
+
+    ``why`` is in the grader's own words; the file names are the student's, and are quoted by
+    whoever shows them (``sentence``).
+    """
+
+    student: str
+    path: Path
+    #: The course notebook the file is (or its stem, when it is none of them).
+    notebook: str
+    why: str
+    #: The file graded in its place, when there is one.
+    instead: Path | None = None
+
+    def sentence(self, quote=repr) -> str:
+        """What happened to the file, with the student's names put through ``quote``.
+
+        >>> SetAside("ada", Path("01_rigid_motion (1).ipynb"), "01_rigid_motion", "it is not the newest",
+        ...          Path("01_rigid_motion.ipynb")).sentence()
+        "'01_rigid_motion (1).ipynb' is also 01_rigid_motion: '01_rigid_motion.ipynb' was graded instead (it is not the newest)"
+        """
+        if self.instead is not None:
+            return (f"{quote(self.path.name)} is also {self.notebook}: {quote(self.instead.name)} was graded "
+                    f"instead ({self.why})")
+        return f"{quote(self.path.name)}: {self.why}"
+
+
+#: How an LMS names a student's file in one flat folder: ``<login>_<the course's notebook>.ipynb``.
+_LMS_NAME = re.compile(r"^(?P<login>.+?)_(?P<notebook>\d\d_\w+)$")
+
+
 def discover(paths: list[Path], student: str | None = None) -> tuple[list[Submission], list[str]]:
     """Submissions in ``paths``, and every student id seen (also those with no notebook at all).
 
-    A path is a notebook (graded for ``student``, by default its folder's name), a folder of
-    notebooks (one student's), or a folder of student folders (``<student>/<notebook>.ipynb``).
+    A path is a notebook (graded for ``student``, by default its folder's name), a folder of one
+    student's notebooks, or a folder of student folders (``<student>/<notebook>.ipynb``).
     Inside a folder no link is followed: a notebook, or a student's folder, that is a link (or a
     named pipe, a device, a folder named ``x.ipynb``) is still a submission, which ``load``
     refuses with the reason, so its student is told.
+
+    Students are never merged: a folder of notebooks named the way an LMS names them
+    (``ssato_01_rigid_motion.ipynb``) is split by login; notebooks loose beside student
+    folders, or a flat folder mixing several logins with plain names, is a ``UsageError`` that
+    says how to lay the folder out.
     """
     subs: list[Submission] = []
     students: list[str] = []
     for p in map(Path, paths):
-        if not p.exists():
+        if not p.exists() and not p.is_symlink():
             raise UsageError(f"{p}: no such file or folder")
         if not p.is_dir():
             who = student or p.resolve().parent.name
@@ -53,20 +93,117 @@ def discover(paths: list[Path], student: str | None = None) -> tuple[list[Submis
         children = sorted(c for c in p.iterdir() if not c.name.startswith("."))
         folders = [c for c in children if c.is_dir() and not c.name.endswith(".ipynb")]
         notebooks = [c for c in children if c.suffix == ".ipynb" and c not in folders]
-        if folders:
-            for folder in folders:
-                students.append(folder.name)
-                if folder.is_symlink():  # another student's folder, or anything else: not followed
-                    subs.append(Submission(folder.name, folder))
-                    continue
-                files, others = untrusted.walk(folder)
-                candidates = [f for f in files if f.suffix == ".ipynb"] + [o for o, _ in others if o.suffix == ".ipynb"]
-                subs.extend(Submission(folder.name, nb) for nb in sorted(candidates))
-        if notebooks and not folders:
-            who = student or p.resolve().name
-            students.append(who)
-            subs.extend(Submission(who, nb) for nb in notebooks)
+        if folders and notebooks:
+            raise UsageError(_loose_notebooks(p, notebooks))
+        for folder in folders:
+            students.append(folder.name)
+            if folder.is_symlink():  # another student's folder, or anything else: not followed
+                subs.append(Submission(folder.name, folder))
+                continue
+            files, others = untrusted.walk(folder)
+            candidates = [f for f in files if f.suffix == ".ipynb"] + [o for o, _ in others if o.suffix == ".ipynb"]
+            subs.extend(Submission(folder.name, nb) for nb in sorted(candidates))
+        if notebooks:
+            for who, nbs in _flat_owners(p, notebooks, student).items():
+                students.append(who)
+                subs.extend(Submission(who, nb) for nb in nbs)
     return subs, students
+
+
+def lms_login(path: Path) -> str | None:
+    """The login an LMS put before the course's notebook name, or ``None`` for a plain name.
+
+    Examples
+    --------
+    >>> lms_login(Path("ssato_01_rigid_motion.ipynb")), lms_login(Path("01_rigid_motion-Copy1.ipynb"))
+    ('ssato', None)
+    """
+    stem = Path(path).stem
+    if stem[:3] in {name[:3] for name in EXERCISES}:
+        return None
+    match = _LMS_NAME.match(stem)
+    if match is None or match["notebook"][:3] not in {name[:3] for name in EXERCISES}:
+        return None
+    return match["login"]
+
+
+def _flat_owners(folder: Path, notebooks: list[Path], student: str | None) -> dict[str, list[Path]]:
+    """Whose each notebook of a flat folder is: the folder's student (or ``student``), or, when
+    every notebook is named ``<login>_<notebook>``, each login's."""
+    logins = {nb: lms_login(nb) for nb in notebooks}
+    named = {login for login in logins.values() if login is not None}
+    if not named:
+        return {student or folder.resolve().name: notebooks}
+    if not all(logins.values()):
+        plain = [nb.name for nb, login in logins.items() if login is None]
+        raise UsageError(
+            f"{folder}: some notebooks are named after a student ({len(notebooks) - len(plain)}, e.g. "
+            f"{next(nb.name for nb, login in logins.items() if login)!r}) and some are not ({len(plain)}, e.g. "
+            f"{plain[0]!r}), so whose each one is cannot be told; {_LAYOUT}")
+    if student is not None and len(named) == 1:
+        return {student: notebooks}
+    if student is not None:
+        raise UsageError(f"{folder}: the notebooks are named after {len(named)} students, not only {student!r}; "
+                         f"grade without --student to split them by login, or {_LAYOUT}")
+    owners: dict[str, list[Path]] = {}
+    for nb, login in logins.items():
+        owners.setdefault(login, []).append(nb)
+    return owners
+
+
+_LAYOUT = ("lay the submissions out as <folder>/<student>/<notebook>.ipynb, one folder per student "
+           "(named by their login), and grade <folder>")
+
+
+def _loose_notebooks(folder: Path, notebooks: list[Path]) -> str:
+    shown = ", ".join(repr(nb.name) for nb in notebooks[:3]) + (" ..." if len(notebooks) > 3 else "")
+    return (f"{folder}: {len(notebooks)} notebook(s) lie beside the student folders ({shown}), where no student "
+            f"is named; move each into its student's folder: {_LAYOUT}")
+
+
+def choose(subs: list[Submission], names: dict[Submission, str]) -> tuple[list[Submission], list[SetAside]]:
+    """One file per student and notebook, by a rule that gives the same choice every run.
+
+    Where a student handed in several files that are the same notebook (``names`` says which
+    each is: a Jupyter duplicate ``01_rigid_motion-Copy1.ipynb``, a download
+    ``03_explicit_jacobian (1).ipynb``), the one named exactly as the notebook is graded; of
+    several so named (in two folders), or of none, the newest (last modified); of files as new,
+    the first by path. The others are set aside, each with
+    why, for that student's feedback and the summary.
+
+    Examples
+    --------
+    >>> a, b = Submission("ada", Path("ada/01_rigid_motion (1).ipynb")), Submission("ada", Path("ada/01_rigid_motion.ipynb"))
+    >>> graded, aside = choose([a, b], {a: "01_rigid_motion", b: "01_rigid_motion"})
+    >>> [s.path.name for s in graded], [x.path.name for x in aside]
+    (['01_rigid_motion.ipynb'], ['01_rigid_motion (1).ipynb'])
+    """
+    groups: dict[tuple[str, str], list[Submission]] = {}
+    for sub in subs:
+        groups.setdefault((sub.student, names[sub]), []).append(sub)
+    graded: list[Submission] = []
+    aside: list[SetAside] = []
+    for (who, name), same in groups.items():
+        if len(same) == 1:
+            graded.append(same[0])
+            continue
+        exact = [s for s in same if s.path.name == f"{name}.ipynb"]
+        newest = min(exact or same, key=lambda s: (-_modified(s.path), str(s.path)))
+        pick, rule = (newest, "its name is exactly the notebook's") if len(exact) == 1 else \
+            (newest, "it is the newest of those named exactly as the notebook") if exact else \
+            (newest, "it is the newest of them")
+        graded.append(pick)
+        for other in sorted((s for s in same if s is not pick), key=lambda s: s.path.name):
+            aside.append(SetAside(who, other.path, name, f"{rule}; hand in one file per notebook", pick.path))
+    order = {sub: i for i, sub in enumerate(subs)}
+    return sorted(graded, key=order.__getitem__), aside
+
+
+def _modified(path: Path) -> int:
+    try:
+        return os.lstat(path).st_mtime_ns
+    except OSError:
+        return -1
 
 
 class SubmissionError(Exception):

@@ -9,7 +9,8 @@ import platformdirs
 
 from grader.batch import run as batch
 from grader.batch.run import Summary
-from grader.submissions import UsageError
+from grader.submissions import UsageError, discover
+from grader.untrusted import one_line
 from grader.kernels import sandbox, warm
 from grader.options import Options
 from grader.seeds import load_secret
@@ -21,11 +22,12 @@ def default_secret_dir() -> Path:
     return Path(platformdirs.user_config_dir("jgrade", appauthor=False))
 
 
-def open_secret(secret_file: Path | None, *, command: str, stream=sys.stdout) -> bytes | None:
-    """The instructor's secret (created on first use), saying which file it is; ``None`` after
-    saying on stderr why it cannot be used."""
+def open_secret(secret_file: Path | None, *, command: str, stream=sys.stdout, create: bool = False) -> bytes | None:
+    """The instructor's secret, saying which file it is; ``None`` after saying on stderr why it
+    cannot be used. The default file is created on first use; a file named by ``secret_file``
+    only when ``create`` (``--new-secret``)."""
     try:
-        secret, secret_path, created = load_secret(secret_file, default_secret_dir())
+        secret, secret_path, created = load_secret(secret_file, default_secret_dir(), create=create)
     except (OSError, ValueError) as exc:
         print(f"jgrade {command}: cannot use the secret: {exc}", file=sys.stderr)
         return None
@@ -38,14 +40,30 @@ def open_secret(secret_file: Path | None, *, command: str, stream=sys.stdout) ->
 
 
 def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, student: str | None = None,
-         options: Options = Options(), stream=sys.stdout) -> int:
-    """Grade ``paths`` into ``out``. Exit status 0 when every submission has its result file."""
-    secret = open_secret(secret_file, command="grade", stream=stream)
+         options: Options = Options(), new_secret: bool = False, stream=sys.stdout) -> int:
+    """Grade ``paths`` into ``out``. Exit status 0 when every submission has its result file.
+
+    What can be refused is refused first, before a kernel starts or the results folder is
+    made: paths that are not there or not laid out by student, a secret that is not the one
+    the results in ``out`` were drawn with (unless ``new_secret``).
+    """
+    try:
+        found = discover(paths, student)
+    except UsageError as exc:
+        print(f"jgrade grade: {exc}", file=sys.stderr)
+        return 2
+    secret = open_secret(secret_file, command="grade", stream=stream, create=new_secret)
     if secret is None:
+        return 2
+    try:
+        batch.check_secret(out, secret, options, new_secret=new_secret)
+    except UsageError as exc:
+        print(f"jgrade grade: {exc}", file=sys.stderr)
         return 2
     describe_kernels(options, command="grade", stream=stream)
     try:
-        summary = batch.run(paths=paths, out=out, secret=secret, options=options, student=student)
+        summary = batch.run(paths=paths, out=out, secret=secret, options=options, found=found,
+                            new_secret=new_secret)
     except UsageError as exc:
         print(f"jgrade grade: {exc}", file=sys.stderr)
         return 2
@@ -78,5 +96,19 @@ def format_summary(s: Summary, out: Path) -> str:
         lines.append("most common mistakes: " + "; ".join(f"{k} ({n})" for k, n in s.common_mistakes))
     for who, why in s.refused_ids:
         lines.append(f"NOT GRADED: the student folder {who!r} ({why}); rename it and grade again")
+    for r in sorted(s.not_graded, key=lambda r: (r.student, r.notebook)):
+        cause = "the grader failed on it; run again" if r.infrastructure else one_line(r.error or "", 200)
+        lines.append(f"NOT GRADED: {_who(r.student)}/{one_line(r.notebook, 80)} ({cause})")
+    for x in s.set_aside:
+        lines.append(f"set aside: {_who(x.student)}: {one_line(x.sentence(), 300)}")
+    if s.empty:
+        lines.append(f"no notebook at all from {len(s.empty)} student(s): {', '.join(map(_who, s.empty))}")
+    for who, notebooks in s.missing.items():
+        lines.append(f"missing: {_who(who)} has no {', '.join(notebooks)}")
     lines.append(f"results in {out}/ (grades.csv, <student>/feedback.md, <student>/<notebook>.json)")
     return "\n".join(lines)
+
+
+def _who(student: str) -> str:
+    """A student id (a folder's name: anything) on one line of the summary."""
+    return one_line(student, 80)

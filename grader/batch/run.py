@@ -2,7 +2,10 @@
 
 A submission that cannot be graded is a result (with ``error`` set); the batch goes on. Results
 reach the gradebook one transaction each as they complete, so an interrupted batch resumes on
-the next run with everything already graded reused, unless ``force`` is set. Where the grading
+the next run with everything already graded reused, unless ``force`` is set. Whatever the order
+of hand-ins, reverts and regrades, every output says what the file handed in now earns: a
+reused result becomes the latest again, and ``grades.csv`` and the feedback are written from the
+gradebook's latest results of every student it holds. Where the grading
 happens is a strategy: one after another, a pool of workers (:mod:`grader.batch.local`), or a
 Dask cluster (:mod:`grader.batch.cluster`); each yields results as they come.
 """
@@ -19,15 +22,17 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from exercises.catalog import EXERCISES
+
 from grader import __version__, untrusted
 from grader.batch import local
 from grader.batch.progress import Progress
 from grader.options import Options
 from grader.outputs.feedback import write_feedback
-from grader.outputs.gradebook import Gradebook, write_grades_csv, write_result
+from grader.outputs.gradebook import Gradebook, SecretMismatch, write_grades_csv, write_result
 from grader.results import SubmissionResult
-from grader.seeds import seed_label
-from grader.submissions import Submission, UsageError, content_hash, discover, name_for
+from grader.seeds import fingerprint, seed_label
+from grader.submissions import SetAside, Submission, UsageError, choose, content_hash, discover, name_for
 
 
 @dataclass(frozen=True)
@@ -47,20 +52,63 @@ class Summary:
     seconds: float
     #: Student folders not graded, with why (their name would land on the grader's own files).
     refused_ids: list[tuple[str, str]] = field(default_factory=list)
+    #: This run's result of each submission graded (or reused), by the file it holds.
+    results: dict[Submission, SubmissionResult] = field(default_factory=dict)
+    #: Files handed in but graded nowhere (a second file of the same notebook), with why.
+    set_aside: list[SetAside] = field(default_factory=list)
+    #: Students of this run with no notebook at all.
+    empty: list[str] = field(default_factory=list)
+    #: Student -> the course's notebooks the gradebook holds no result of, for the students of
+    #: this run who handed in something.
+    missing: dict[str, list[str]] = field(default_factory=dict)
+
+    @property
+    def not_graded(self) -> list[SubmissionResult]:
+        """This run's results that are not grades (an unreadable file, a grader failure)."""
+        return [r for r in self.results.values() if not r.graded]
 
 
 def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, student: str | None = None,
-        progress=sys.stderr, found: tuple[list[Submission], list[str]] | None = None) -> Summary:
+        progress=sys.stderr, found: tuple[list[Submission], list[str]] | None = None,
+        set_aside: list[SetAside] = (), new_secret: bool = False) -> Summary:
     """Grade everything in ``paths`` into ``out``; return a summary.
 
     ``found``, when given, is what to grade instead of what ``discover`` finds in ``paths``: the
-    submissions and every student id (an nbgrader course's layout, say).
+    submissions and every student id (an nbgrader course's layout, say); ``set_aside`` are
+    files the caller already decided not to grade, for the feedback and the summary. Of two
+    files of one student that are the same notebook, one is graded (``submissions.choose``).
+
+    Raises ``UsageError`` for bad paths, and for results drawn with another secret than
+    ``secret`` (unless ``new_secret``), before anything is written.
     """
+    found = found or discover(paths, student)
     out = Path(out)
+    check_secret(out, secret, options, new_secret=new_secret)
     out.mkdir(parents=True, exist_ok=True)
     with _only_grader(out):
-        return _run(found=found or discover(paths, student), out=out, secret=secret, options=options,
-                    progress=progress)
+        return _run(found=found, out=out, secret=secret, options=options, progress=progress,
+                    set_aside=list(set_aside), new_secret=new_secret)
+
+
+def check_secret(out: Path, secret: bytes, options: Options, *, new_secret: bool = False) -> None:
+    """``UsageError`` when the gradebook of ``out`` holds results drawn with another secret.
+
+    Reads only a gradebook that is already there (creating nothing), so a command can check it
+    before it starts anything slow.
+    """
+    path = Path(options.gradebook or Path(out) / "gradebook.sqlite")
+    if not path.exists():
+        return
+    book = Gradebook(path)
+    try:
+        book.hold_secret(fingerprint(secret), new_secret=new_secret,
+                         matches_results=lambda r: r.seed == seed_label(secret, r.student, r.notebook, r.attempt))
+    except SecretMismatch as exc:
+        raise UsageError(f"{path}: {exc}; grading with it would draw other hidden cases for every student. Give "
+                         "the secret these were graded with (--secret-file), or add --new-secret to regrade "
+                         "everyone on a new one") from None
+    finally:
+        book.close()
 
 
 @contextlib.contextmanager
@@ -85,16 +133,20 @@ def _only_grader(out: Path):
         lock.close()
 
 
-def _run(*, found, out, secret, options, progress) -> Summary:
+def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Summary:
     subs, students = found
     # a student id that would land on the grader's own files (grades.csv, the gradebook) is refused
     refused = {who: why for who in students if (why := untrusted.clashing_id(who))}
     subs = [sub for sub in subs if sub.student not in refused]
     students = [who for who in students if who not in refused]
     book = Gradebook(options.gradebook or out / "gradebook.sqlite")
+    book.hold_secret(fingerprint(secret), new_secret=new_secret, matches_results=lambda r: True)
+    book.note_students(students)
     started = time.time()
     names = {sub: name_for(sub.path) for sub in subs}  # what each result file will be called
-    done: list[SubmissionResult] = []
+    subs, doubles = choose(subs, names)
+    set_aside = [*set_aside, *doubles]
+    results: dict[Submission, SubmissionResult] = {}
     todo: list[tuple[Submission, str]] = []
     for sub in subs:
         digest = content_hash(sub.path, options.max_notebook_bytes)
@@ -102,31 +154,40 @@ def _run(*, found, out, secret, options, progress) -> Summary:
         cached = None if options.force else book.lookup(sub.student, name, digest, __version__,
                                                            seed_label(secret, sub.student, name, options.attempt))
         if cached is not None:
+            book.reuse(cached, digest)  # the file handed in now is this one, whatever was graded since
             write_result(out, cached)
-            done.append(cached)
+            results[sub] = cached
         else:
             todo.append((sub, digest))
-    reused = len(done)
+    reused = len(results)
     bar = Progress(len(subs), reused, progress)
     try:
         for sub, digest, result in _strategy(todo, names, secret, options):
-            if not result.infrastructure:  # the grader's own failures are regraded next run
-                book.store(result, digest)
+            book.store(result, digest)  # a grader failure too: never reused, but no earlier grade shows
             write_result(out, result)
-            done.append(result)
+            results[sub] = result
             bar.step(result)
     finally:
         bar.close()
-        mine = _this_run(book.latest(), done, {(s.student, names[s]) for s in subs})
-        write_grades_csv(out, students, mine)
-        by_student: dict[str, list[SubmissionResult]] = {}
-        for r in mine:
-            by_student.setdefault(r.student, []).append(r)
+        latest = book.latest()
+        everyone = book.students()
+        write_grades_csv(out, everyone, latest)  # the whole gradebook, whoever this run graded
+        mine = {r.student: [] for r in latest}
+        for r in latest:
+            mine[r.student].append(r)
+        aside_of: dict[str, list[SetAside]] = {}
+        for x in set_aside:
+            aside_of.setdefault(x.student, []).append(x)
         for who in set(students):
-            write_feedback(out, who, by_student.get(who, []))
+            write_feedback(out, who, mine.get(who, []), set_aside=aside_of.get(who, []))
         book.close()
-    return _summary(mine, students, reused, sum(r.infrastructure for r in done), len(todo),
-                    time.time() - started, sorted(refused.items()))
+    graded = {s.student for s in subs} | {x.student for x in set_aside}
+    held = {(r.student, r.notebook) for r in latest if r.graded or r.infrastructure}
+    missing = {who: [n for n in EXERCISES if (who, n) not in held] for who in sorted(graded)}
+    return _summary(list(results.values()), students, reused, sum(r.infrastructure for r in results.values()),
+                    len(todo), time.time() - started, sorted(refused.items()), results=results,
+                    set_aside=set_aside, empty=sorted(set(students) - graded),
+                    missing={who: nbs for who, nbs in missing.items() if nbs})
 
 
 def _strategy(todo, names, secret, options: Options):
@@ -141,31 +202,18 @@ def _strategy(todo, names, secret, options: Options):
     return local.grade_in_pool(todo, names, secret, options, workers)
 
 
-def _this_run(latest: list[SubmissionResult], done: list[SubmissionResult],
-              wanted: set[tuple[str, str]]) -> list[SubmissionResult]:
-    """The gradebook's latest result of each submission of this run, and the results it does not
-    hold (infrastructure failures), which still count for this run."""
-    mine = [r for r in latest if (r.student, r.notebook) in wanted]
-    stored = {(r.student, r.notebook) for r in mine}
-    for extra in done:
-        if (extra.student, extra.notebook) not in stored:
-            mine.append(extra)
-            stored.add((extra.student, extra.notebook))
-    return mine
-
-
-def _summary(results: list[SubmissionResult], students, reused, infrastructure, graded, seconds,
-             refused_ids) -> Summary:
+def _summary(done: list[SubmissionResult], students, reused, infrastructure, graded, seconds,
+             refused_ids, **found) -> Summary:
     per_nb: dict[str, list[float]] = {}
     mistakes: Counter = Counter()
-    for r in results:
+    for r in done:
         if r.graded:
             per_nb.setdefault(r.notebook, []).append(r.score / r.max_score if r.max_score else 0)
         for t in r.tasks:
             for name, count in t.feedback.mistakes.items():
                 mistakes[f"{t.name}: {name}"] += 1
     return Summary(
-        students=len(set(students)), submissions=len(results), graded_now=graded, reused=reused,
-        failed_to_grade=sum(not r.graded for r in results), infrastructure_failures=infrastructure,
+        students=len(set(students)), submissions=len(done), graded_now=graded, reused=reused,
+        failed_to_grade=sum(not r.graded for r in done), infrastructure_failures=infrastructure,
         mean_per_notebook={k: round(sum(v) / len(v), 4) for k, v in sorted(per_nb.items())},
-        common_mistakes=mistakes.most_common(5), seconds=round(seconds, 1), refused_ids=refused_ids)
+        common_mistakes=mistakes.most_common(5), seconds=round(seconds, 1), refused_ids=refused_ids, **found)

@@ -11,17 +11,19 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from exercises.catalog import EXERCISES
+
 from grader.batch import command as grade_command
 from grader.batch import run as batch
 from grader.nbgrader_course import gradebook, layout
 from grader.options import Options
-from grader.outputs.gradebook import Gradebook
-from grader.submissions import UsageError, name_for
+from grader.results import SubmissionResult
+from grader.submissions import SetAside, UsageError, name_for
 
 
 def main(*, course: Path, assignments: list[str] | None = None, folder: str = "submitted", out: Path | None = None,
          db_url: str | None = None, secret_file: Path | None = None, options: Options = Options(),
-         stream=sys.stdout) -> int:
+         new_secret: bool = False, stream=sys.stdout) -> int:
     """Grade ``course/folder/<student>/<assignment>/*.ipynb`` and write nbgrader's gradebook.
 
     Exit status 0 when every submission's score reached nbgrader's gradebook, 1 when some did
@@ -37,7 +39,6 @@ def main(*, course: Path, assignments: list[str] | None = None, folder: str = "s
         return 2
     try:
         found, students = layout.find(course, folder, assignments)
-        names = _result_names(found)
     except UsageError as exc:
         print(f"jgrade nbgrader: {exc}", file=sys.stderr)
         return 2
@@ -45,30 +46,36 @@ def main(*, course: Path, assignments: list[str] | None = None, folder: str = "s
         print(f"jgrade nbgrader: no notebooks in {course / folder}/<student>/<assignment>/"
               + (f" for {', '.join(assignments)}" if assignments else ""), file=sys.stderr)
         return 2
-    secret = grade_command.open_secret(secret_file, command="nbgrader grade", stream=stream)
+    found, misplaced = in_their_folders(found)
+    secret = grade_command.open_secret(secret_file, command="nbgrader grade", stream=stream, create=new_secret)
     if secret is None:
+        return 2
+    try:
+        batch.check_secret(out, secret, options, new_secret=new_secret)
+    except UsageError as exc:
+        print(f"jgrade nbgrader: {exc}", file=sys.stderr)
         return 2
     grade_command.describe_kernels(options, command="nbgrader grade", stream=stream)
     try:
-        summary = batch.run(paths=[], out=out, secret=secret, options=options,
-                            found=([s.submission for s in found], students))
+        summary = batch.run(paths=[], out=out, secret=secret, options=options, new_secret=new_secret,
+                            found=([s.submission for s in found], students), set_aside=[x for _, x in misplaced])
     except UsageError as exc:
         print(f"jgrade nbgrader: {exc}", file=sys.stderr)
         return 2
     print(grade_command.format_summary(summary, out), file=stream)
-    book = Gradebook(options.gradebook or out / "gradebook.sqlite")
-    try:
-        latest = {(r.student, r.notebook): r for r in book.latest()}
-    finally:
-        book.close()
     graded, missing = [], []
+    set_aside = {x.path for x in summary.set_aside}
     for sub in found:
-        result = latest.get((sub.student, names[sub]))
-        if result is None:  # the grader's own failure: not stored, regraded next run
+        result = summary.results.get(sub.submission)  # the result of the file this submission holds
+        if sub.path in set_aside:
+            continue
+        if result is None or result.infrastructure:  # the grader's own failure: regraded next run
             missing.append(f"{sub.student}/{sub.assignment}/{sub.notebook}: not graded (the grader failed on it; "
                            "run again)")
         else:
             graded.append((sub, result))
+    for sub, x in misplaced:  # zero where it was handed in, with why: no earlier score of that notebook stands
+        graded.append((sub, SubmissionResult.refused(x.student, x.notebook, 0.0, x.sentence())))
     written = gradebook.write(db_url, graded)
     print(f"wrote the hidden-case scores of {written.submissions} notebook(s) into nbgrader's gradebook ({db_url})",
           file=stream)
@@ -79,14 +86,23 @@ def main(*, course: Path, assignments: list[str] | None = None, folder: str = "s
     return 1 if missing or written.not_written else 0
 
 
-def _result_names(found: list[layout.CourseSubmission]) -> dict[layout.CourseSubmission, str]:
-    """The name of each submission's jgrade result; a usage error when two of a student's
-    notebooks would share one (the same notebook handed in for two assignments)."""
-    names, seen = {}, {}
+def in_their_folders(found: list[layout.CourseSubmission]
+                     ) -> tuple[list[layout.CourseSubmission], list[tuple[layout.CourseSubmission, SetAside]]]:
+    """The notebooks handed in for the assignment they belong to, and the others set aside.
+
+    Each of the course's assignments is one of its notebooks, named after it (``jgrade nbgrader
+    source``): a notebook that is another of the course's notebooks, found in such an
+    assignment's folder, is graded nowhere (it would otherwise stand in for what the student
+    handed in for its own assignment). In an assignment the course did not name, nothing is
+    set aside here.
+    """
+    kept, aside = [], []
     for sub in found:
-        name = names[sub] = name_for(sub.path)
-        other = seen.setdefault((sub.student, name), sub)
-        if other is not sub:
-            raise UsageError(f"{sub.student} handed in {name} for both {other.assignment} and {sub.assignment}; "
-                             "jgrade keeps one result per student and notebook: grade one assignment at a time")
-    return names
+        name = name_for(sub.path)
+        if sub.assignment in EXERCISES and name in EXERCISES and name != sub.assignment:
+            aside.append((sub, SetAside(sub.student, sub.path, name,
+                                        f"it is {name}, handed in for the assignment {sub.assignment}: graded for "
+                                        f"neither; hand it in for {name}")))
+        else:
+            kept.append(sub)
+    return kept, aside

@@ -36,8 +36,17 @@ STATUS_WORDS = {
 }
 
 
-def markdown(student: str, results: list[SubmissionResult]) -> str:
+def markdown(student: str, results: list[SubmissionResult], set_aside: list = ()) -> str:
+    """The student's feedback: each notebook's score and tasks, then the files graded nowhere.
+
+    ``set_aside`` holds ``submissions.SetAside`` values: files handed in that were not graded
+    (a second file of the same notebook, a notebook in another assignment's folder), each with why.
+    """
     lines = [f"# Feedback for {code_span(student, 120)}", ""]
+    if set_aside:
+        lines += ["## Files not graded", ""]
+        lines += [f"- {x.sentence(lambda name: code_span(name, 120))}." for x in set_aside]
+        lines.append("")
     for r in sorted(results, key=lambda r: r.notebook):
         known = r.notebook in EXERCISES
         title = EXERCISES[r.notebook].title if known else "not one of the course's notebooks"
@@ -87,7 +96,7 @@ def task_markdown(t: TaskResult) -> list[str]:
     return lines
 
 
-def to_html(student: str, results: list[SubmissionResult]) -> str:
+def to_html(student: str, results: list[SubmissionResult], set_aside: list = ()) -> str:
     """The same feedback as a standalone HTML page (no scripts, no outside resources).
 
     :func:`markdown`'s text rendered by mistune (CommonMark, with tables) with raw HTML escaped,
@@ -101,14 +110,16 @@ def to_html(student: str, results: list[SubmissionResult]) -> str:
     >>> "<code>&lt;img src=x&gt;</code>" in page, "<img" in page, "<title>Feedback for &lt;b&gt;ada" in page
     (True, False, True)
     """
-    body = Markup(_MARKDOWN(markdown(student, results)))  # safe: mistune escaped every raw HTML and text
+    body = Markup(_MARKDOWN(markdown(student, results, set_aside)))  # safe: mistune escaped every raw HTML and text
     return templates.render("feedback.html.j2", student=student, body=body)
 
 
-def write_feedback(out: Path, student: str, results: list[SubmissionResult]) -> None:
+def write_feedback(out: Path, student: str, results: list[SubmissionResult], set_aside: list = ()) -> None:
+    """``OUT/<student>/feedback.md`` and ``.html``, from every result of the student's (the
+    gradebook's latest) and the files of theirs that were graded nowhere."""
     folder = Path(out) / student
-    write_atomic(folder / "feedback.md", markdown(student, results))
-    write_atomic(folder / "feedback.html", to_html(student, results))
+    write_atomic(folder / "feedback.md", markdown(student, results, set_aside))
+    write_atomic(folder / "feedback.html", to_html(student, results, set_aside))
 
 
 def _sentence(text: str) -> str:

@@ -39,6 +39,14 @@ CREATE TABLE IF NOT EXISTS latest (
     seed TEXT NOT NULL,
     PRIMARY KEY (student, notebook)
 );
+CREATE TABLE IF NOT EXISTS students (
+    student TEXT PRIMARY KEY,
+    seen_at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS settings (
+    name  TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+);
 """
 
 
@@ -69,8 +77,18 @@ def write_result(out: Path, result: SubmissionResult) -> Path:
     return path
 
 
+class SecretMismatch(Exception):
+    """The gradebook's results were drawn with another instructor secret than the one given."""
+
+
 class Gradebook:
-    """Every result, keyed by student, notebook, content hash, grader version and seed label."""
+    """Every result, keyed by student, notebook, content hash, grader version and seed label.
+
+    ``latest`` points, for each student and notebook, at the result of the file graded last
+    (reused or graded again: either way it is what that student's file now earns); a grader
+    failure is kept there too, so no output shows an earlier file's grade in its place, but it is
+    never reused. ``students`` holds every student a batch has seen, with or without a notebook.
+    """
 
     def __init__(self, path: Path):
         self.path = Path(path)
@@ -79,31 +97,92 @@ class Gradebook:
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=FULL")
         self.db.executescript(SCHEMA)
+        columns = {row[1] for row in self.db.execute("PRAGMA table_info(results)")}
+        if "infrastructure" not in columns:  # a gradebook from before grader failures were kept
+            self.db.execute("ALTER TABLE results ADD COLUMN infrastructure INTEGER NOT NULL DEFAULT 0")
 
     def close(self) -> None:
         self.db.close()
 
     def lookup(self, student: str, notebook: str, content_hash: str, version: str, seed: str) -> SubmissionResult | None:
         row = self.db.execute(
-            "SELECT result FROM results WHERE student=? AND notebook=? AND content_hash=? AND grader_version=? AND seed=?",
+            "SELECT result FROM results WHERE student=? AND notebook=? AND content_hash=? AND grader_version=? AND seed=? "
+            "AND infrastructure=0",
             (student, notebook, content_hash, version, seed),
         ).fetchone()
         return SubmissionResult.from_json(json.loads(row[0])) if row else None
 
     def store(self, result: SubmissionResult, content_hash: str) -> None:
+        """Keep ``result`` as the latest of its student and notebook (a grader failure too, which
+        ``lookup`` never returns, so the next run grades that file again)."""
         key = (result.student, result.notebook, content_hash, result.grader_version, result.seed or "")
         text = json.dumps(result.to_json(), allow_nan=False)
+        failed = int(bool(result.infrastructure))
         with self.db:  # one transaction: both rows or neither
             self.db.execute("BEGIN IMMEDIATE")
-            self.db.execute("INSERT OR REPLACE INTO results VALUES (?, ?, ?, ?, ?, ?, ?)", (*key, text, time.time()))
+            if failed:  # never over a result of the same file that was graded
+                self.db.execute("INSERT OR IGNORE INTO results VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                                (*key, text, time.time(), failed))
+            else:
+                self.db.execute("INSERT OR REPLACE INTO results VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                                (*key, text, time.time(), failed))
+            self.db.execute("INSERT OR REPLACE INTO latest VALUES (?, ?, ?, ?, ?)", key)
+
+    def reuse(self, result: SubmissionResult, content_hash: str) -> None:
+        """Make the stored ``result`` (from ``lookup``) the latest again: the file it is the
+        result of is the one handed in now, whatever was graded in between."""
+        key = (result.student, result.notebook, content_hash, result.grader_version, result.seed or "")
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
             self.db.execute("INSERT OR REPLACE INTO latest VALUES (?, ?, ?, ?, ?)", key)
 
     def latest(self) -> list[SubmissionResult]:
+        """The latest result of every student and notebook, grader failures included
+        (``infrastructure`` set), sorted by student and notebook."""
         rows = self.db.execute(
-            "SELECT r.result FROM latest l JOIN results r USING (student, notebook, content_hash, grader_version, seed) "
+            "SELECT r.result, r.infrastructure FROM latest l "
+            "JOIN results r USING (student, notebook, content_hash, grader_version, seed) "
             "ORDER BY l.student, l.notebook"
         ).fetchall()
-        return [SubmissionResult.from_json(json.loads(r[0])) for r in rows]
+        return [_with_failure(SubmissionResult.from_json(json.loads(text)), failed) for text, failed in rows]
+
+    def note_students(self, students: list[str]) -> None:
+        """Remember every student a batch saw, those with nothing to grade too."""
+        now = time.time()
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.executemany("INSERT OR REPLACE INTO students VALUES (?, ?)", [(s, now) for s in set(students)])
+
+    def students(self) -> list[str]:
+        """Every student seen by a batch or holding a result, sorted."""
+        rows = self.db.execute("SELECT student FROM students UNION SELECT student FROM latest").fetchall()
+        return sorted(r[0] for r in rows)
+
+    def hold_secret(self, fingerprint: str, *, matches_results, new_secret: bool = False) -> None:
+        """Refuse a secret other than the one these results were drawn with.
+
+        ``fingerprint`` names the secret without revealing it (``seeds.fingerprint``). A
+        gradebook that holds results keeps the fingerprint of their secret; another one raises
+        ``SecretMismatch`` unless ``new_secret``. A gradebook from before fingerprints were kept
+        is checked with ``matches_results(result) -> bool`` (its seed labels) on a result.
+        """
+        row = self.db.execute("SELECT value FROM settings WHERE name='secret'").fetchone()
+        if row is None:
+            sample = self.db.execute(
+                "SELECT result FROM results WHERE seed != '' ORDER BY graded_at DESC LIMIT 1").fetchone()
+            if sample is not None and not matches_results(SubmissionResult.from_json(json.loads(sample[0]))) \
+                    and not new_secret:
+                raise SecretMismatch("the results here were drawn with another instructor secret")
+        elif row[0] != fingerprint and not new_secret:
+            raise SecretMismatch(f"the results here were drawn with another instructor secret (fingerprint "
+                                 f"{row[0]}, not {fingerprint})")
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.execute("INSERT OR REPLACE INTO settings VALUES ('secret', ?)", (fingerprint,))
+
+
+def _with_failure(result: SubmissionResult, failed: int) -> SubmissionResult:
+    return result.with_(infrastructure=True) if failed and not result.infrastructure else result
 
 
 def latest_results(results_dir: Path, gradebook: Path | None = None) -> list[SubmissionResult]:

@@ -77,11 +77,11 @@ def test_similarity_translates_its_options(monkeypatch, capsys):
 def test_nbgrader_grade_translates_its_own_options_and_the_batchs(monkeypatch):
     seen = _record(monkeypatch, "grader.nbgrader_course.grade")
     argv = ["nbgrader", "grade", "course", "a1", "a2", "--from", "autograded", "--out", "o", "--db", "sqlite:///x.db",
-            "--secret-file", "k", "--workers", "1", "--cases", "t=2", "--no-sandbox"]
+            "--secret-file", "k", "--workers", "1", "--cases", "t=2", "--no-sandbox", "--new-secret"]
     assert cli.main(argv) == 7
     o = seen.pop("options")
     assert seen == {"called": True, "course": Path("course"), "assignments": ["a1", "a2"], "folder": "autograded",
-                    "out": Path("o"), "db_url": "sqlite:///x.db", "secret_file": Path("k")}
+                    "out": Path("o"), "db_url": "sqlite:///x.db", "secret_file": Path("k"), "new_secret": True}
     assert (o.workers, o.cases, o.sandbox) == (1, {"t": 2}, False)
     seen = _record(monkeypatch, "grader.nbgrader_course.grade")
     assert cli.main(["nbgrader", "grade", "course"]) == 7
@@ -103,8 +103,11 @@ def test_each_command_reaches_its_modules_main(argv, module, expected, monkeypat
     assert seen.pop("called") and seen == expected
 
 
-def test_grade_translates_every_option(monkeypatch):
+def test_grade_translates_every_option(monkeypatch, tmp_path):
     seen = _record(monkeypatch, "grader.batch.command")
+    monkeypatch.chdir(tmp_path)  # the paths are checked before anything starts: they must be there
+    (tmp_path / "a.ipynb").write_text("{}")
+    (tmp_path / "b").mkdir()
     argv = ["grade", "a.ipynb", "b", "--out", "o", "--secret-file", "k", "--student", "zoe", "--attempt", "42",
             "--workers", "3", "--no-pin", "--force", "--cases", "t=2", "--cases", "u=1", "--cell-timeout", "5",
             "--call-timeout", "1.5", "--gradebook", "g.sqlite", "--no-sandbox", "--memory-mib", "512",
@@ -116,6 +119,7 @@ def test_grade_translates_every_option(monkeypatch):
     assert (o.attempt, o.workers, o.pin_workers, o.force, o.cases, o.cell_timeout, o.call_timeout, o.gradebook,
             o.sandbox, o.memory_mib, o.max_processes, o.scheduler, o.run_every_cell) == \
         ("42", 3, False, True, {"t": 2, "u": 1}, 5.0, 1.5, Path("g.sqlite"), False, 512, 9, "tcp://h:1", True)
+    assert seen["new_secret"] is False
 
 
 @pytest.mark.parametrize("command", ["grade", "gradescope"])
@@ -137,3 +141,27 @@ def test_a_missing_gradebook_is_a_message_and_exit_code_2(command, monkeypatch, 
     monkeypatch.setattr(importlib.import_module(f"grader.outputs.{command}"), "main", fail)
     assert cli.main([command, "r"]) == 2
     assert capsys.readouterr().err == f"jgrade {command}: no gradebook here\n"
+
+
+@pytest.mark.parametrize("bad", [["--workers", "-1"], ["--workers", "0"], ["--workers", "two"], ["--memory-mib", "0"],
+                                 ["--max-processes", "-3"], ["--cell-timeout", "0"], ["--call-timeout", "nan"],
+                                 ["--call-timeout", "-1"]])
+def test_grade_refuses_a_bad_number_at_once_and_makes_nothing(bad, tmp_path, capsys, monkeypatch):
+    """A bad count or time is a usage error naming the option, before a kernel starts or the
+    results folder is made (``--workers -1`` was a traceback, ``--workers 0`` accepted)."""
+    seen = _record(monkeypatch, "grader.batch.command")
+    (tmp_path / "subs").mkdir()
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["grade", str(tmp_path / "subs"), "--out", str(tmp_path / "out"), *bad])
+    assert stop.value.code == 2 and bad[0] in capsys.readouterr().err
+    assert not seen and not (tmp_path / "out").exists()
+
+
+def test_grade_names_a_wrong_path_before_anything_starts(tmp_path, capsys, monkeypatch):
+    started = []
+    monkeypatch.setattr("grader.kernels.sandbox.probe_early", lambda options: started.append(options))
+    seen = _record(monkeypatch, "grader.batch.command")
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["grade", str(tmp_path / "submisions"), "--out", str(tmp_path / "out")])
+    assert stop.value.code == 2 and "submisions: no such file or folder" in capsys.readouterr().err
+    assert not started and not seen and not (tmp_path / "out").exists()

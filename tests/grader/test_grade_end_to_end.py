@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 import shutil
@@ -135,6 +136,30 @@ def test_unchanged_submissions_are_reused_and_a_forced_regrade_is_byte_identical
                       options=Options(workers=1, force=True))
     assert code == 0
     assert (tmp_path / "again" / "ben" / "01_rigid_motion.json").read_bytes() == before[out / "ben" / "01_rigid_motion.json"]
+
+
+def test_a_reverted_resubmission_earns_what_the_file_now_earns_in_every_output(graded, tmp_path):
+    """Mallory hands in a blank 01 (0), then a solved one (4 / 4), then the blank one again: the
+    third run reuses the first result, and every output (her result file, grades.csv, her
+    feedback, the Canvas export, the gradebook's latest) says 0, not the better grade."""
+    from grader.outputs import export
+    from grader.outputs.gradebook import latest_results
+
+    folder, out = tmp_path / "subs" / "mallory", tmp_path / "out"
+    folder.mkdir(parents=True)
+    said = []
+    for who in ("cleo", "ada", "cleo"):  # blank, solved, blank
+        shutil.copy(graded["subs"] / who / "01_rigid_motion.ipynb", folder)
+        stream = io.StringIO()
+        assert grade.main(paths=[folder.parent], out=out, secret_file=graded["secret"], options=Options(workers=1),
+                          stream=stream) == 0
+        said.append(stream.getvalue())
+    assert "reused 1 unchanged" in said[2] and "graded 1 submission(s)" in said[1]
+    assert result(out, "mallory", "01_rigid_motion")["score"] == 0
+    assert next(csv.DictReader((out / "grades.csv").open()))["01_rigid_motion"] == "0"
+    assert "Score: **0 / 4**" in (out / "mallory" / "feedback.md").read_text()
+    assert export.canvas(latest_results(out)).splitlines()[2].split(",")[-1] == "0"
+    assert [r.score for r in latest_results(out)] == [0.0]
 
 
 def test_leaving_out_the_cells_a_run_does_not_need_changes_no_result(graded, tmp_path):

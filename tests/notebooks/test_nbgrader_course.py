@@ -16,6 +16,7 @@ check cell of the unanswered ``point_velocity_in_base`` by ``pass``.
 from __future__ import annotations
 
 import io
+import json
 import os
 import re
 import shutil
@@ -29,6 +30,7 @@ import nbgrader.api as nbgrader_api  # in the test extra: the real nbgrader, not
 import pytest
 
 from exercises.catalog import EXERCISES
+from grader import submissions
 from grader.course import cells, release, solve
 from grader.nbgrader_course import grade, gradebook, layout, source
 from grader.nbgrader_course.layout import CourseSubmission
@@ -135,6 +137,7 @@ def course(tmp_path_factory):
 
         validated = {s: Validator().validate(str(root / "submitted" / s / EXERCISES_FIRST / f"{EXERCISES_FIRST}.ipynb"))
                      for s in ("blank", "solved")}
+        (root / "secret").write_text("nbgrader-course-secret-0123456789\n")
         status = grade.main(course=root, assignments=GRADED, secret_file=root / "secret",
                             options=DEFAULT.with_(workers=1))
         jgraded = {(s, a): _scores(db, a, s) for s, a in
@@ -300,7 +303,47 @@ def test_a_notebook_the_assignment_does_not_hold_is_left_alone_and_an_unknown_as
     assert len(done.not_written) == 1 and "no assignment 'week_9'" in done.not_written[0]
 
 
-def test_the_layout_follows_no_link_and_a_notebook_handed_in_twice_is_a_usage_error(tmp_path, capsys):
+@pytest.mark.kernel
+def test_a_notebook_planted_in_another_assignment_and_a_duplicate_change_no_grade_and_stop_no_one(course, tmp_path):
+    """Mallory hands in a blank 02 and puts a solved 02, under another name, in her 01 folder;
+    solved has Jupyter's ``-Copy1`` (a blank one) beside her 01. Grading 02, then 01, then 02
+    again must leave Mallory's 02 at 0 in nbgrader's gradebook as in jgrade's result, grade
+    everyone's 01 (solved's from the file named as the notebook), and tell both students which
+    file was graded nowhere and why."""
+    root = tmp_path / "course"
+    shutil.copytree(course.root, root, symlinks=True)
+    second = list(EXERCISES)[1]
+    shutil.copy(root / "submitted" / "blank" / second / f"{second}.ipynb",
+                (root / "submitted" / "mallory" / second).mkdir() or root / "submitted" / "mallory" / second)
+    shutil.copy(root / "submitted" / "solved" / second / f"{second}.ipynb",
+                root / "submitted" / "mallory" / EXERCISES_FIRST / "extra.ipynb")
+    copy = root / "submitted" / "solved" / EXERCISES_FIRST / f"{EXERCISES_FIRST}-Copy1.ipynb"
+    shutil.copy(root / "submitted" / "blank" / EXERCISES_FIRST / f"{EXERCISES_FIRST}.ipynb", copy)
+    os.utime(copy, (2e9, 2e9))  # newer than the original: the exact name still wins
+    db = f"sqlite:///{root}/gradebook.db"
+    said = []
+    for assignment in (second, EXERCISES_FIRST, second):
+        out = io.StringIO()
+        with pytest.MonkeyPatch.context() as mp:
+            mp.chdir(root)
+            status = grade.main(course=root, assignments=[assignment], secret_file=root / "secret",
+                                options=DEFAULT.with_(workers=1), stream=out)
+        said.append(out.getvalue())
+        assert status == 0, out.getvalue()
+        assert _scores(db, second, "mallory")["score"] == 0
+        assert json.loads((root / "jgrade" / "mallory" / f"{second}.json").read_text())["score"] == 0
+    assert _scores(db, EXERCISES_FIRST, "solved")["score"] == EXERCISES[EXERCISES_FIRST].max_score
+    assert _scores(db, EXERCISES_FIRST, "blank")["score"] == 0
+    assert f"set aside: mallory: 'extra.ipynb': it is {second}, handed in for the assignment {EXERCISES_FIRST}" \
+        in said[1]
+    assert f"set aside: solved: '{copy.name}' is also {EXERCISES_FIRST}: '{EXERCISES_FIRST}.ipynb' was graded " \
+           "instead (its name is exactly the notebook's" in said[1]
+    mallory = (root / "jgrade" / "mallory" / "feedback.md").read_text()
+    assert "## Files not graded" in mallory and "`extra.ipynb`" in mallory and f"hand it in for {second}" in mallory
+    assert f"`{copy.name}` is also {EXERCISES_FIRST}" in (root / "jgrade" / "solved" / "feedback.md").read_text()
+
+
+def test_the_layout_follows_no_link_and_a_notebook_handed_in_twice_is_graded_once_by_a_stated_rule(tmp_path, capsys):
     """nbgrader's submitted/<student>/<assignment>/ folders, read as hostile input."""
     released = tmp_path / "released"
     release.main(out=released)
@@ -319,8 +362,16 @@ def test_the_layout_follows_no_link_and_a_notebook_handed_in_twice_is_a_usage_er
     assert grade.main(course=tmp_path / "course", assignments=["nothing_here"], secret_file=tmp_path / "secret") == 2
     assert "no notebooks in" in capsys.readouterr().err
     shutil.copy(one, sub / "ann" / "week_2" / one.name)  # the same notebook for two assignments
-    assert grade.main(course=tmp_path / "course", secret_file=tmp_path / "secret") == 2
-    assert f"ann handed in {EXERCISES_FIRST} for both {EXERCISES_FIRST} and week_2" in capsys.readouterr().err
+    os.utime(sub / "ann" / "week_2" / one.name, (2e9, 2e9))
+    shutil.copy(one, sub / "ann" / EXERCISES_FIRST / f"{EXERCISES_FIRST}-Copy1.ipynb")  # Jupyter's Duplicate
+    found, _ = layout.find(tmp_path / "course", "submitted", None)
+    kept, misplaced = grade.in_their_folders(found)
+    assert not misplaced  # week_2 is not one of the course's notebooks: nothing says what belongs there
+    graded, aside = submissions.choose([s.submission for s in kept], {s.submission: EXERCISES_FIRST for s in kept})
+    assert [(s.student, s.path.parent.name, s.path.name) for s in graded] == [
+        ("ann", "week_2", one.name), ("bob", EXERCISES_FIRST, one.name)]  # both exact: the newer
+    assert sorted(x.path.name for x in aside) == [f"{EXERCISES_FIRST}-Copy1.ipynb", one.name]
+    assert all("was graded instead (it is the newest of those named exactly" in x.sentence() for x in aside)
 
 
 def test_a_course_without_submissions_is_a_usage_error(tmp_path, capsys):
