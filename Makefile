@@ -6,8 +6,34 @@ STAMP  := $(VENV)/.installed
 KVENV  := .venv-kernel
 KSTAMP := $(KVENV)/.installed
 RSTAMP := $(VENV)/.report-browser
+# The locks every install uses (`make lock` writes them; see requirements/ and tools/lock.sh).
+LOCK   := requirements/grader.lock
+KLOCK  := requirements/kernel.lock
+# The uv that `make lock` runs, in a venv of its own: no other target needs it.
+UV_VERSION := 0.13.8
+LVENV  := .venv-lock
+LSTAMP := $(LVENV)/.uv-$(UV_VERSION)
+# `make test-latest` runs in a copy of the checkout, with environments of its own.
+LATEST_COPY := build/latest
 
-.PHONY: help setup kernel-env test test-fast validate bench demo lab notebooks clean
+ifeq ($(LATEST),1)
+# Inside that copy: the newest releases the bounds of pyproject.toml and kernel-requirements.txt allow.
+define INSTALL_GRADER
+$(BIN)/python -m pip install --quiet --upgrade pip setuptools wheel
+$(BIN)/python -m pip install --quiet -e '.[test,lab,cluster]'
+endef
+INSTALL_KERNEL = $(KVENV)/bin/python -m pip install --quiet -r kernel-requirements.txt
+else
+# The pinned versions, every file checked against its hash; then the project itself, built by
+# the lock's setuptools and taking nothing more.
+define INSTALL_GRADER
+$(BIN)/python -m pip install --quiet --require-hashes -r $(LOCK)
+$(BIN)/python -m pip install --quiet --no-build-isolation --no-deps -e .
+endef
+INSTALL_KERNEL = $(KVENV)/bin/python -m pip install --quiet --require-hashes -r $(KLOCK)
+endif
+
+.PHONY: help setup kernel-env test test-fast validate bench demo lab notebooks lock test-latest clean
 
 help:
 	@echo "make demo   grade the bundled sample submissions and show the results"
@@ -15,18 +41,19 @@ help:
 	@echo "make validate  prove the course: solutions full marks, mistakes caught, data current"
 	@echo "make lab    open the student notebooks in JupyterLab"
 	@echo "make notebooks  refresh the notebooks' given and check cells after changing exercises/"
+	@echo "make lock   pin both environments anew to the newest releases (KEEP=1: keep the pins still allowed)"
+	@echo "make test-latest  the tests and validate against the newest releases, the locks untouched"
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(LOCK)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,lab]'
+	$(INSTALL_GRADER)
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
 # The students' kernels run in an environment of their own, without this project in it.
-$(KSTAMP): kernel-requirements.txt
+$(KSTAMP): $(KLOCK)
 	test -x $(KVENV)/bin/python || $(PYTHON) -m venv $(KVENV)
-	$(KVENV)/bin/python -m pip install --quiet -r kernel-requirements.txt
+	$(INSTALL_KERNEL)
 	bash tools/install-sandbox.sh
 	touch $(KSTAMP)
 
@@ -61,5 +88,27 @@ lab: $(STAMP)
 notebooks: $(STAMP)
 	$(BIN)/python -c "from grader.course.release import refresh_in_place; refresh_in_place()"
 
+# Pins anew: the newest releases the bounds allow, for Python 3.11 on Linux, with hashes. A
+# changed lock makes the next target reinstall; run `make test-latest` first to see what changes.
+$(LSTAMP):
+	rm -rf $(LVENV)
+	$(PYTHON) -m venv $(LVENV)
+	$(LVENV)/bin/python -m pip install --quiet uv==$(UV_VERSION)
+	touch $(LSTAMP)
+
+lock: $(LSTAMP)
+	UV=$(LVENV)/bin/uv bash tools/lock.sh $(if $(KEEP),--keep,)
+
+# The suite and `jgrade validate` on the newest releases, in a copy of this checkout (its files as
+# they are now, committed or not) whose .venv and .venv-kernel take no lock: an upgrade is then a
+# decision, made with `make lock` once this passes. The locks and this checkout's venvs are untouched.
+test-latest:
+	rm -rf $(LATEST_COPY)
+	mkdir -p $(LATEST_COPY)
+	git ls-files -z --cached --others --exclude-standard | tar --null -T - -cf - | tar -xf - -C $(LATEST_COPY)
+	$(MAKE) -C $(LATEST_COPY) LATEST=1 setup
+	@$(LATEST_COPY)/.venv/bin/python tools/lock_drift.py $(LOCK) $(LATEST_COPY)/.venv $(KLOCK) $(LATEST_COPY)/.venv-kernel
+	$(MAKE) -C $(LATEST_COPY) LATEST=1 test validate
+
 clean:
-	rm -rf $(VENV) $(KVENV) build demo-output .pytest_cache
+	rm -rf $(VENV) $(KVENV) $(LVENV) build demo-output .pytest_cache

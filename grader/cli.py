@@ -143,7 +143,10 @@ def _add_grading_options(p: argparse.ArgumentParser) -> None:
 
 def _add_gradescope(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="the zip to write, e.g. autograder.zip")
-    p.add_argument("--secret-file", type=Path, help="the instructor's secret (created on first use when absent)")
+    p.add_argument("--secret-file", type=Path,
+                   help="the instructor's secret (default: the config folder's, created on first use; a file named "
+                        "here is never created, unless with --new-secret)")
+    p.add_argument("--new-secret", action="store_true", help="create --secret-file when it is not there")
     p.add_argument("--notebook", action="append", default=[], metavar="NAME",
                    help="a notebook the assignment grades, e.g. 03_explicit_jacobian (repeatable; default: all six)")
     p.add_argument("--cases", action="append", default=[], metavar="TASK=K", help="hidden cases for a task")
@@ -258,7 +261,8 @@ def _gradescope(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
 
     cases = _cases(args, parser)
     return gradescope.main(out=args.out, secret_file=args.secret_file, notebooks=args.notebook or None,
-                           cases=cases, visibility=args.visibility, student_key=args.student_key)
+                           cases=cases, visibility=args.visibility, student_key=args.student_key,
+                           new_secret=args.new_secret)
 
 
 def _bench(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

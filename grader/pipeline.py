@@ -21,7 +21,7 @@ from grader import __version__
 from grader.course import needed
 from grader.judging.cases import PlannedCase, plan
 from grader.judging.verdicts import CaseResult, judge_all, name_task
-from grader.kernels import warm
+from grader.kernels import sandbox, versions, warm
 from grader.kernels.session import KernelLost, Session
 from grader.options import Options
 from grader.results import FirstFailure, RunLog, SubmissionResult, TaskFeedback, TaskResult
@@ -48,6 +48,8 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
     skipped = frozenset() if options.run_every_cell else needed.not_needed(nb, exercise)
     clock.lap("load")
     warm.prepare(options)  # this process's warm parent imports the libraries while we plan
+    # read from the kernel's environment before any student code runs (once per process), never asked of a kernel
+    kernel_versions = versions.kernel_versions(sandbox.kernel_python(options))
     # the cases and their expected values are computed here while the kernel starts and runs the
     # notebook (SymPy's work overlaps the kernel's); nothing of them enters the kernel before its calls
     planner = cf.ThreadPoolExecutor(1, thread_name_prefix="jgrade-plan")
@@ -63,9 +65,10 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
         clock.lap("kernel_stop")
     tasks = [_task_result(t, planned[t.name], sorted(results[t.name].values(), key=lambda r: r.index))
              for t in exercise.tasks]
+    run = _run_log(session, options, kernel_versions)  # no timings: a regrade is byte-identical
     return SubmissionResult(student, exercise.name, round(sum(t.score for t in tasks), 6), exercise.max_score,
                             tasks, None, seed_label(secret, student, exercise.name, options.attempt), __version__,
-                            options.attempt, _run_log(session, options))  # no timings: a regrade is byte-identical
+                            options.attempt, run)
 
 
 def _call_every_task(session: Session, exercise: Exercise, planning: cf.Future, results: dict[str, dict],
@@ -114,11 +117,12 @@ def _refused(path: Path, student: str, error: str, options: Options) -> Submissi
     return SubmissionResult.refused(student, notebook, max_score, error, attempt=options.attempt)
 
 
-def _run_log(session: Session, options: Options) -> RunLog:
+def _run_log(session: Session, options: Options, kernel_versions: dict[str, str]) -> RunLog:
     log = session.log
     return RunLog(log.cells_run, log.cells_raised, log.cells_timed_out, log.cells_killed_kernel,
                   log.cells_over_budget, log.restarts, log.output_dropped, log.memory_killed, log.memory_guard,
-                  session.isolation.summary() if session.isolation else None, limits(options), log.cells_not_needed)
+                  session.isolation.summary() if session.isolation else None, limits(options), log.cells_not_needed,
+                  kernel_versions)
 
 
 @dataclass(frozen=True)

@@ -128,6 +128,10 @@ class RunLog:
     #: Handed-out cells, left as they were, that the graded run did not need, so did not run
     #: (figures, try cells, public checks: ``grader.course.needed``).
     cells_not_needed: list[int] = field(default_factory=list)
+    #: ``grader.kernels.versions.kernel_versions``: the Python, numpy, sympy and matplotlib the
+    #: kernel ran, as installed in its environment (read by the grader, not told by the kernel);
+    #: empty in a result written before they were recorded.
+    kernel_versions: dict[str, str] = field(default_factory=dict)
 
     def to_json(self) -> dict:
         return {"cells_run": self.cells_run, "cells_raised": list(self.cells_raised),
@@ -136,7 +140,7 @@ class RunLog:
                 "cells_skipped_over_budget": list(self.cells_skipped_over_budget), "restarts": self.restarts,
                 "output_dropped": self.output_dropped, "killed_for_memory": self.killed_for_memory,
                 "memory_guard": self.memory_guard, "isolation": self.isolation, "limits": self.limits,
-                "cells_not_needed": list(self.cells_not_needed)}
+                "cells_not_needed": list(self.cells_not_needed), "kernel_versions": dict(self.kernel_versions)}
 
     @classmethod
     def from_json(cls, d: dict) -> RunLog:
@@ -148,8 +152,9 @@ class SubmissionResult:
     """One submitted notebook, graded or not (``error`` says why not).
 
     ``infrastructure`` marks a result the grader itself could not produce (no kernel could
-    start, a worker died): it is shown and written, but never stored in the gradebook, so the
-    next run grades that submission again. It is not part of the JSON.
+    start, a worker died): it is shown and written, and kept as the gradebook's latest for its
+    notebook (so no output shows an earlier file's grade instead), but never reused, so the next
+    run grades that submission again. It is not part of the JSON.
     """
 
     student: str
@@ -197,3 +202,36 @@ class SubmissionResult:
         return cls(d["student"], d["notebook"], d.get("score", 0.0), d.get("max_score", 0.0),
                    [TaskResult.from_json(t) for t in d.get("tasks", [])], d.get("error"), d.get("seed"),
                    d.get("grader_version", ""), d.get("attempt", ""), RunLog.from_json(run) if run else None)
+
+
+def kernel_versions_changed(old: SubmissionResult | None, new: SubmissionResult) -> str | None:
+    """What changed in the kernel's versions since ``old`` was graded, in a sentence; ``None`` when
+    nothing did, or when either result does not say (no kernel ran, or it was written before the
+    versions were recorded).
+
+    A regrade draws the same cases and expected values from the same secret, but a new numpy or
+    SymPy can still change what the same answer computes: this names what to look at when a
+    grade moved.
+
+    Examples
+    --------
+    >>> def graded(**versions):
+    ...     return SubmissionResult("ada", "01_rigid_motion", 4.0, 4.0, run=RunLog(kernel_versions=versions))
+    >>> before = graded(python="3.11.7", numpy="2.4.6", sympy="1.14.0", matplotlib="3.11.2")
+    >>> kernel_versions_changed(before, graded(python="3.11.7", numpy="2.5.0", sympy="1.15.0", matplotlib="3.11.2"))
+    'graded before with other kernel versions: numpy 2.4.6 -> 2.5.0, sympy 1.14.0 -> 1.15.0'
+    >>> kernel_versions_changed(before, graded(python="3.11.7", numpy="2.4.6", sympy="1.14.0"))
+    'graded before with other kernel versions: matplotlib 3.11.2 -> none'
+    >>> kernel_versions_changed(before, before) is None, kernel_versions_changed(None, before) is None
+    (True, True)
+    >>> unrecorded = SubmissionResult("ada", "01_rigid_motion", 4.0, 4.0, run=RunLog())
+    >>> kernel_versions_changed(unrecorded, before) is None
+    True
+    """
+    was = old.run.kernel_versions if old is not None and old.run is not None else {}
+    now = new.run.kernel_versions if new.run is not None else {}
+    changed = [f"{name} {was.get(name, 'none')} -> {now.get(name, 'none')}" for name in dict.fromkeys([*was, *now])
+               if was.get(name) != now.get(name)]
+    if not was or not now or not changed:
+        return None
+    return "graded before with other kernel versions: " + ", ".join(changed)

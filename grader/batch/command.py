@@ -105,6 +105,8 @@ def format_summary(s: Summary, out: Path) -> str:
         lines.append(f"no notebook at all from {len(s.empty)} student(s): {', '.join(map(_who, s.empty))}")
     for who, notebooks in s.missing.items():
         lines.append(f"missing: {_who(who)} has no {', '.join(notebooks)}")
+    for change, n in s.kernel_changes.items():
+        lines.append(f"NOTE: {n} submission(s) {change}; a grade may differ for that reason alone")
     lines.append(f"results in {out}/ (grades.csv, <student>/feedback.md, <student>/<notebook>.json)")
     return "\n".join(lines)
 

@@ -30,7 +30,7 @@ from grader.batch.progress import Progress
 from grader.options import Options
 from grader.outputs.feedback import write_feedback
 from grader.outputs.gradebook import Gradebook, SecretMismatch, write_grades_csv, write_result
-from grader.results import SubmissionResult
+from grader.results import SubmissionResult, kernel_versions_changed
 from grader.seeds import fingerprint, seed_label
 from grader.submissions import SetAside, Submission, UsageError, choose, content_hash, discover, name_for
 
@@ -61,6 +61,9 @@ class Summary:
     #: Student -> the course's notebooks the gradebook holds no result of, for the students of
     #: this run who handed in something.
     missing: dict[str, list[str]] = field(default_factory=dict)
+    #: How the kernel's versions differ from those a submission was graded with before
+    #: (``results.kernel_versions_changed``) -> how many submissions were regraded so.
+    kernel_changes: dict[str, int] = field(default_factory=dict)
 
     @property
     def not_graded(self) -> list[SubmissionResult]:
@@ -160,9 +163,13 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
         else:
             todo.append((sub, digest))
     reused = len(results)
+    before = {(r.student, r.notebook): r for r in book.latest()} if todo else {}
+    kernel_changes: Counter = Counter()
     bar = Progress(len(subs), reused, progress)
     try:
         for sub, digest, result in _strategy(todo, names, secret, options):
+            if change := kernel_versions_changed(before.get((result.student, result.notebook)), result):
+                kernel_changes[change] += 1
             book.store(result, digest)  # a grader failure too: never reused, but no earlier grade shows
             write_result(out, result)
             results[sub] = result
@@ -175,11 +182,9 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
         mine = {r.student: [] for r in latest}
         for r in latest:
             mine[r.student].append(r)
-        aside_of: dict[str, list[SetAside]] = {}
-        for x in set_aside:
-            aside_of.setdefault(x.student, []).append(x)
+        book.keep_set_aside({sub.path.parent for sub in subs} | {x.path.parent for x in set_aside}, set_aside)
         for who in set(students):
-            write_feedback(out, who, mine.get(who, []), set_aside=aside_of.get(who, []))
+            write_feedback(out, who, mine.get(who, []), set_aside=book.set_aside(who))
         book.close()
     graded = {s.student for s in subs} | {x.student for x in set_aside}
     held = {(r.student, r.notebook) for r in latest if r.graded or r.infrastructure}
@@ -187,7 +192,7 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
     return _summary(list(results.values()), students, reused, sum(r.infrastructure for r in results.values()),
                     len(todo), time.time() - started, sorted(refused.items()), results=results,
                     set_aside=set_aside, empty=sorted(set(students) - graded),
-                    missing={who: nbs for who, nbs in missing.items() if nbs})
+                    missing={who: nbs for who, nbs in missing.items() if nbs}, kernel_changes=dict(kernel_changes))
 
 
 def _strategy(todo, names, secret, options: Options):

@@ -3,7 +3,8 @@
 The zip (see :mod:`grader.gradescope.build`) holds, at its root, what Gradescope asks for — ``setup.sh`` (run once, as root, when the
 image is built) and ``run_autograder`` (run once per submission) — next to the project's
 grading code (``grader/``, ``exercises/``, ``reference/``, ``pyproject.toml``,
-``kernel-requirements.txt``, ``tools/install-sandbox.sh``), the instructor's secret
+``kernel-requirements.txt``, ``tools/install-sandbox.sh``), the locks both environments are
+installed from (``requirements/autograder.lock``, ``requirements/kernel.lock``), the instructor's secret
 (``jgrade-secret.key``) and the configuration (``jgrade-gradescope.json``: which notebooks,
 hidden cases per task, timeouts, visibility, how a student is identified). Gradescope unpacks it
 into ``/autograder/source``; the scripts themselves are in ``grader/gradescope/files/``.
@@ -25,8 +26,9 @@ anew; the results say so in ``extra_data``).
 
 What a student sees is the tests' and the top-level ``output``: the feedback of
 ``feedback.md`` and messages about their files. The secret, the seeds and the reference never
-appear; the seed's public label, the grader's version and the kernel's isolation are in
-``extra_data`` (stored for the instructor) and in the run's stdout (shown to instructors only).
+appear; the seed's public label, the grader's version, the kernel's isolation and its Python,
+numpy, SymPy and matplotlib versions (read from its environment, :mod:`grader.kernels.versions`)
+are in ``extra_data`` (stored for the instructor) and in the run's stdout (shown to instructors only).
 """
 
 from __future__ import annotations
@@ -43,7 +45,7 @@ from exercises.spec import Exercise
 
 from grader import __version__, untrusted
 from grader.gradescope.config import ConfigError, read_config
-from grader.kernels import sandbox
+from grader.kernels import sandbox, versions
 from grader.layout import ROOT as CHECKOUT
 from grader.options import DEFAULT
 from grader.outputs import feedback
@@ -181,9 +183,11 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
                             call_timeout=config["call_timeout"], kernel_python=kernel_python, workers=1,
                             attempt=attempt)
     isolation = sandbox.probe(options)
+    kernel_versions = versions.kernel_versions(sandbox.kernel_python(options))  # before any student code runs
     print(f"jgrade {__version__} (from {CHECKOUT}): grading for {student} ({student_from}), attempt "
           f"{attempt or '(none)'}; {', '.join(config['notebooks'])}", file=stream)
     print(isolation.describe(), file=stream)
+    print(f"kernel: {_versions_text(kernel_versions)}", file=stream)
     for note in notes:
         print(f"NOTE: {note}", file=stream)
 
@@ -225,6 +229,7 @@ def _grade(root: Path, kernel_python: Path | None, stream) -> dict:
             "seed_labels": {n: seed_label(secret, student, n, attempt) for n in config["notebooks"]},
             "files": {n: g.file for n, g in graded.items()},
             "isolation": {**isolation.summary(), "warnings": list(isolation.missing)},
+            "kernel_versions": kernel_versions,
             "limits": limits(options),
             "notes": notes,
             "grader_errors": errors,
@@ -356,10 +361,20 @@ def check(*, root: Path = Path("/autograder"), kernel_python: Path | None = None
         return 1
     options = DEFAULT.with_(kernel_python=kernel_python)
     isolation = sandbox.probe(options)
-    print(f"jgrade {__version__} autograder: {', '.join(config['notebooks'])}; kernel Python "
-          f"{sandbox.kernel_python(options)}", file=stream)
+    python = sandbox.kernel_python(options)
+    print(f"jgrade {__version__} autograder: {', '.join(config['notebooks'])}; kernel Python {python}", file=stream)
     print(isolation.describe(), file=stream)
+    print(f"kernel: {_versions_text(versions.kernel_versions(python))}", file=stream)
     return 0
+
+
+def _versions_text(found: dict[str, str]) -> str:
+    """The kernel's versions on one line, for the instructor's log.
+
+    >>> _versions_text({"python": "3.11.7", "numpy": "2.4.6"}), _versions_text({})
+    ('python 3.11.7, numpy 2.4.6', 'versions unknown (its Python could not be asked)')
+    """
+    return ", ".join(f"{name} {v}" for name, v in found.items()) or "versions unknown (its Python could not be asked)"
 
 
 def _code(text: str) -> str:

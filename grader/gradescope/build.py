@@ -3,7 +3,9 @@
 The zip holds, at its root, what Gradescope asks for — ``setup.sh`` (run once, as root, when the
 image is built) and ``run_autograder`` (run once per submission), both in ``files/`` beside this
 module — next to the project's grading code (``grader/``, ``exercises/``, ``reference/``,
-``pyproject.toml``, ``kernel-requirements.txt``, ``tools/install-sandbox.sh``), the instructor's
+``pyproject.toml``, ``kernel-requirements.txt``, ``tools/install-sandbox.sh``) and the locks
+``setup.sh`` installs from (``requirements/autograder.lock`` for the grader,
+``requirements/kernel.lock`` for students' kernels: the instructor's pins, with hashes), the instructor's
 secret (``jgrade-secret.key``) and the configuration (``jgrade-gradescope.json``: which
 notebooks, hidden cases per task, timeouts, visibility, how a student is identified). Gradescope
 unpacks it into ``/autograder/source``, where :mod:`grader.gradescope.autograder` grades.
@@ -27,7 +29,7 @@ from grader.outputs.numbers import score_text as _num
 FILES = Path(__file__).resolve().parent / "files"
 #: What of the checkout the autograder carries: what grades, and what installs it.
 BUNDLED = ("grader", "exercises", "reference", "pyproject.toml", "README.md", "kernel-requirements.txt",
-           "tools/install-sandbox.sh")
+           "requirements/autograder.lock", "requirements/kernel.lock", "tools/install-sandbox.sh")
 _SKIP_SUFFIXES = (".pyc", ".pyo", ".so", ".key")
 _FIXED_TIME = (1980, 1, 1, 0, 0, 0)
 
@@ -83,7 +85,7 @@ def build(*, out: Path, secret: bytes, config: dict, checkout: Path = CHECKOUT) 
 
 def main(*, out: Path, secret_file: Path | None = None, notebooks: list[str] | None = None,
          cases: dict[str, int] | None = None, visibility: str = "visible", student_key: str = "email",
-         stream=sys.stdout) -> int:
+         new_secret: bool = False, stream=sys.stdout) -> int:
     """``jgrade gradescope``: build the autograder zip. The secret is found as ``jgrade grade`` finds it."""
     from grader.batch.command import open_secret
 
@@ -92,7 +94,7 @@ def main(*, out: Path, secret_file: Path | None = None, notebooks: list[str] | N
     except ConfigError as exc:
         print(f"jgrade gradescope: {exc}", file=sys.stderr)
         return 2
-    secret = open_secret(secret_file, command="gradescope", stream=stream)
+    secret = open_secret(secret_file, command="gradescope", stream=stream, create=new_secret)
     if secret is None:
         return 2
     try:

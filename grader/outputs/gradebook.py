@@ -18,6 +18,7 @@ from exercises.catalog import EXERCISES
 
 from grader.outputs.numbers import score_csv as _fmt
 from grader.results import SubmissionResult
+from grader.submissions import SetAside
 from grader.untrusted import csv_cell
 
 SCHEMA = """
@@ -42,6 +43,15 @@ CREATE TABLE IF NOT EXISTS latest (
 CREATE TABLE IF NOT EXISTS students (
     student TEXT PRIMARY KEY,
     seen_at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS set_aside (
+    student  TEXT NOT NULL,
+    path     TEXT NOT NULL,
+    folder   TEXT NOT NULL,
+    notebook TEXT NOT NULL,
+    why      TEXT NOT NULL,
+    instead  TEXT,
+    PRIMARY KEY (student, path)
 );
 CREATE TABLE IF NOT EXISTS settings (
     name  TEXT PRIMARY KEY,
@@ -157,6 +167,24 @@ class Gradebook:
         """Every student seen by a batch or holding a result, sorted."""
         rows = self.db.execute("SELECT student FROM students UNION SELECT student FROM latest").fetchall()
         return sorted(r[0] for r in rows)
+
+    def keep_set_aside(self, looked_in: set[Path], notes: list[SetAside]) -> None:
+        """The files graded nowhere, as a batch that looked in the folders ``looked_in`` found
+        them: what was set aside in those folders before is replaced, elsewhere kept (an nbgrader
+        batch of one assignment does not look in another's folder)."""
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.executemany("DELETE FROM set_aside WHERE folder=?", [(str(f),) for f in looked_in])
+            self.db.executemany("INSERT OR REPLACE INTO set_aside VALUES (?, ?, ?, ?, ?, ?)", [
+                (x.student, str(x.path), str(x.path.parent), x.notebook, x.why,
+                 None if x.instead is None else str(x.instead)) for x in notes])
+
+    def set_aside(self, student: str) -> list[SetAside]:
+        """The files of ``student``'s graded nowhere, by path."""
+        rows = self.db.execute("SELECT path, notebook, why, instead FROM set_aside WHERE student=? ORDER BY path",
+                               (student,)).fetchall()
+        return [SetAside(student, Path(path), notebook, why, None if instead is None else Path(instead))
+                for path, notebook, why, instead in rows]
 
     def hold_secret(self, fingerprint: str, *, matches_results, new_secret: bool = False) -> None:
         """Refuse a secret other than the one these results were drawn with.

@@ -63,9 +63,10 @@ def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None =
         ``similarity``, when ``jgrade similarity`` has not kept anything in it.
     """
     results = latest_results(results_dir, gradebook)
+    roster = _roster(Path(gradebook or Path(results_dir) / "gradebook.sqlite"))
     found = _similarity(Path(gradebook or Path(results_dir) / "gradebook.sqlite"), results_dir) if similarity else None
     made_at = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z").strip()
-    data = class_report(results, made_at=made_at, source=str(results_dir))
+    data = class_report(results, made_at=made_at, source=str(results_dir), roster=roster)
     folder = Path(out) if out else Path(results_dir) / "report"
     figures = write_figures(data, folder)  # before the page, so the page never points at a missing figure
     page = folder / "report.html"
@@ -75,7 +76,19 @@ def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None =
     return 0
 
 
-def class_report(results: list[SubmissionResult], *, made_at: str = "", source: str = "") -> dict:
+def _roster(book: Path) -> list[str]:
+    """Every student a batch has seen (those with nothing handed in too)."""
+    from grader.outputs.gradebook import Gradebook
+
+    gradebook = Gradebook(book)
+    try:
+        return gradebook.students()
+    finally:
+        gradebook.close()
+
+
+def class_report(results: list[SubmissionResult], *, made_at: str = "", source: str = "",
+                 roster: list[str] = ()) -> dict:
     """What the class report shows, computed from results as the gradebook stores them.
 
     Parameters
@@ -84,6 +97,8 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
         One result per (student, notebook), as ``Gradebook.latest()`` returns them.
     made_at, source : str
         When the report is made and from which results folder; only shown.
+    roster : list of str
+        Every student the batches saw (``Gradebook.students()``), those who handed in nothing too.
 
     Returns
     -------
@@ -102,7 +117,9 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
         ``ungraded``: ``student``, ``notebook``, ``error`` of each submission that could not be graded;
         ``kernel_problems``: per submission whose run had trouble: ``student``, ``notebook`` and
         ``problems`` (a list of phrases);
-        ``isolation_missing``: {isolation feature: submissions that ran without it}.
+        ``isolation_missing``: {isolation feature: submissions that ran without it};
+        ``empty``: the students of ``roster`` with no result at all; ``missing``: ``student`` and
+        ``notebooks`` (the course's notebooks without a result) of the others missing any.
 
     Examples
     --------
@@ -112,8 +129,14 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
     >>> data["students"], data["notebooks"][0]["mean"], data["tasks"][0]["pass_rate"]
     (1, 1.0, 1.0)
     """
-    students = {r.student for r in results}
+    students = {r.student for r in results} | set(roster)
     graded = [r for r in results if r.graded]
+    held: dict[str, set[str]] = defaultdict(set)
+    for r in results:
+        held[r.student].add(r.notebook)
+    empty = sorted(s for s in students if not held[s])
+    missing = [{"student": s, "notebooks": [n for n in EXERCISES if n not in held[s]]} for s in sorted(students)
+               if held[s] and any(n not in held[s] for n in EXERCISES)]
     order = {name: i for i, name in enumerate(EXERCISES)}
 
     notebooks = []
@@ -182,6 +205,7 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
         "grader_versions": dict(sorted(Counter(str(r.grader_version or "?") for r in results).items())),
         "notebooks": notebooks, "tasks": tasks, "mistakes": mistakes, "ungraded": ungraded,
         "kernel_problems": kernel_problems, "isolation_missing": dict(sorted(isolation_missing.items())),
+        "empty": empty, "missing": missing,
     }
 
 

@@ -126,6 +126,7 @@ def test_the_zip_holds_the_scripts_the_grader_the_reference_and_the_secret_and_n
         config = json.loads(zf.read("jgrade-gradescope.json"))
         assert zf.read("reference/rigid_motion.py") == (ROOT / "reference" / "rigid_motion.py").read_bytes()
     assert {"setup.sh", "run_autograder", "pyproject.toml", "kernel-requirements.txt", "tools/install-sandbox.sh",
+            "requirements/autograder.lock", "requirements/kernel.lock",
             "grader/gradescope/autograder.py", "grader/gradescope/__main__.py", "grader/pipeline.py", "exercises/catalog.py", "reference/__init__.py"} <= names
     assert modes["run_autograder"] & 0o111 and modes["setup.sh"] & 0o111 and modes["jgrade-secret.key"] & 0o077 == 0
     assert not [n for n in names if n.startswith(("tests/", ".venv", "notebooks/", "samples/", "build/"))
@@ -168,6 +169,11 @@ def test_a_solved_notebook_scores_full_marks_and_results_hold_no_secret_and_no_r
     assert extra["attempt"] == "1001"  # each submission draws cases of its own; a regrade of it the same
     assert extra["seed_labels"] == {NOTEBOOK: seed_label(SECRET.encode(), "ada@uni.edu", NOTEBOOK, "1001")}
     assert set(extra["isolation"]) >= {"filesystem", "network", "clean_environment", "warnings"}
+    installed = subprocess.run([str(KERNEL_PYTHON), "-c", "import importlib.metadata as m, json, platform; print(json."
+                                "dumps({'python': platform.python_version(), **{n: m.version(n) for n in ('numpy', "
+                                "'sympy', 'matplotlib')}}))"], capture_output=True, text=True, check=True).stdout
+    assert extra["kernel_versions"] == json.loads(installed)  # as installed in the kernel's environment
+    assert f"kernel: python {extra['kernel_versions']['python']}, numpy " in results["_stdout"]
     assert f"from {tmp_path / 'autograder' / 'source'}" in results["_stdout"]  # the bundled grader ran
     text = (tmp_path / "autograder" / "results" / "results.json").read_text()
     assert SECRET not in text

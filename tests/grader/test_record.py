@@ -329,3 +329,37 @@ def test_the_summary_names_who_could_not_be_graded_and_every_empty_folder_and_mi
     assert "no notebook at all from 1 student(s): cleo" in text
     assert "missing: ann has no 03_explicit_jacobian" in text
     assert summary.empty == ["cleo"] and "cleo" in (tmp_path / "out" / "grades.csv").read_text()
+
+
+def test_the_report_counts_every_student_and_names_the_empty_folder_and_missing_notebooks(tmp_path):
+    from grader.outputs import report
+
+    root = _class(tmp_path / "subs", {"ann/01_rigid_motion.ipynb": 1, "bob/02_velocity_propagation.ipynb": 0})
+    (root / "cleo").mkdir()
+    _grade(root, tmp_path / "out")
+    assert report.main(results_dir=tmp_path / "out") == 0
+    page = (tmp_path / "out" / "report" / "report.html").read_text()
+    assert "<p>3 student(s), 2 submission(s)" in page
+    assert "No notebook at all from 1 student(s): <code>cleo</code>." in page
+    assert "<tr><td>ann</td><td>02_velocity_propagation, 03_explicit_jacobian" in page
+
+
+def test_a_regrade_on_other_kernel_versions_says_so(tmp_path):
+    from grader.results import RunLog
+
+    root = _class(tmp_path / "subs", {"ann/01_rigid_motion.ipynb": 1})
+    versions = iter([{"python": "3.11.7", "numpy": "2.4.6"}, {"python": "3.11.7", "numpy": "2.5.0"}])
+
+    class On_versions(Stand_in):
+        def __call__(self, todo, names, secret, options):
+            mine = next(versions)
+            for sub, digest, result in super().__call__(todo, names, secret, options):
+                yield sub, digest, result.with_(run=RunLog(kernel_versions=mine))
+
+    for force in (False, True):
+        with mock.patch.object(batch, "_strategy", On_versions()):
+            summary = batch.run(paths=[root], out=tmp_path / "out", secret=SECRET,
+                                options=Options(workers=1, force=force), progress=None)
+    assert summary.kernel_changes == {"graded before with other kernel versions: numpy 2.4.6 -> 2.5.0": 1}
+    assert "NOTE: 1 submission(s) graded before with other kernel versions: numpy 2.4.6 -> 2.5.0" in \
+        batch_command.format_summary(summary, tmp_path / "out")
