@@ -216,6 +216,8 @@ def _nbgrader_grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -
     from grader.kernels import sandbox
 
     options = _grading_options(args, parser)
+    if not args.course.is_dir():  # before anything slow starts
+        parser.error(f"{args.course}: no such course folder")
     sandbox.probe_early(options)  # the kernels' test start runs while the grader and nbgrader are imported
     from grader.nbgrader_course import grade
 

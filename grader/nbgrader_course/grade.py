@@ -91,15 +91,18 @@ def in_their_folders(found: list[layout.CourseSubmission]
     """The notebooks handed in for the assignment they belong to, and the others set aside.
 
     Each of the course's assignments is one of its notebooks, named after it (``jgrade nbgrader
-    source``): a notebook that is another of the course's notebooks, found in such an
-    assignment's folder, is graded nowhere (it would otherwise stand in for what the student
-    handed in for its own assignment). In an assignment the course did not name, nothing is
-    set aside here.
+    source``). One of the course's notebooks found in another assignment's folder is graded
+    nowhere when that folder is one of the course's assignments, or when the student handed the
+    notebook in for its own assignment too: it could otherwise stand in for what the student
+    handed in there. Only in a course whose assignments are named otherwise may a notebook be
+    graded from another folder. Returns the notebooks to grade, and each one set aside with why.
     """
+    names = {sub: name_for(sub.path) for sub in found}
+    own = {(sub.student, names[sub]) for sub in found if sub.assignment == names[sub]}
     kept, aside = [], []
     for sub in found:
-        name = name_for(sub.path)
-        if sub.assignment in EXERCISES and name in EXERCISES and name != sub.assignment:
+        name = names[sub]
+        if name in EXERCISES and name != sub.assignment and (sub.assignment in EXERCISES or (sub.student, name) in own):
             aside.append((sub, SetAside(sub.student, sub.path, name,
                                         f"it is {name}, handed in for the assignment {sub.assignment}: graded for "
                                         f"neither; hand it in for {name}")))

@@ -74,8 +74,13 @@ def test_similarity_translates_its_options(monkeypatch, capsys):
     assert "--threshold must be" in capsys.readouterr().err
 
 
-def test_nbgrader_grade_translates_its_own_options_and_the_batchs(monkeypatch):
+def test_nbgrader_grade_translates_its_own_options_and_the_batchs(monkeypatch, tmp_path, capsys):
     seen = _record(monkeypatch, "grader.nbgrader_course.grade")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as stop:  # the course folder is checked before anything starts
+        cli.main(["nbgrader", "grade", "course"])
+    assert stop.value.code == 2 and "course: no such course folder" in capsys.readouterr().err and not seen
+    (tmp_path / "course").mkdir()
     argv = ["nbgrader", "grade", "course", "a1", "a2", "--from", "autograded", "--out", "o", "--db", "sqlite:///x.db",
             "--secret-file", "k", "--workers", "1", "--cases", "t=2", "--no-sandbox", "--new-secret"]
     assert cli.main(argv) == 7

@@ -365,13 +365,29 @@ def test_the_layout_follows_no_link_and_a_notebook_handed_in_twice_is_graded_onc
     os.utime(sub / "ann" / "week_2" / one.name, (2e9, 2e9))
     shutil.copy(one, sub / "ann" / EXERCISES_FIRST / f"{EXERCISES_FIRST}-Copy1.ipynb")  # Jupyter's Duplicate
     found, _ = layout.find(tmp_path / "course", "submitted", None)
-    kept, misplaced = grade.in_their_folders(found)
-    assert not misplaced  # week_2 is not one of the course's notebooks: nothing says what belongs there
+    kept, misplaced = grade.in_their_folders(found)  # ann handed it in for its own assignment: the other is set aside
+    assert [(s.student, s.assignment) for s, _ in misplaced] == [("ann", "week_2")]
+    assert "handed in for the assignment week_2: graded for neither" in misplaced[0][1].sentence()
     graded, aside = submissions.choose([s.submission for s in kept], {s.submission: EXERCISES_FIRST for s in kept})
     assert [(s.student, s.path.parent.name, s.path.name) for s in graded] == [
-        ("ann", "week_2", one.name), ("bob", EXERCISES_FIRST, one.name)]  # both exact: the newer
-    assert sorted(x.path.name for x in aside) == [f"{EXERCISES_FIRST}-Copy1.ipynb", one.name]
-    assert all("was graded instead (it is the newest of those named exactly" in x.sentence() for x in aside)
+        ("ann", EXERCISES_FIRST, one.name), ("bob", EXERCISES_FIRST, one.name)]
+    assert [x.path.name for x in aside] == [f"{EXERCISES_FIRST}-Copy1.ipynb"]
+    assert "was graded instead (its name is exactly the notebook's" in aside[0].sentence()
+    # in a course whose assignments are named otherwise, of two files so named the newer is graded
+    renamed = [layout.CourseSubmission(s.student, {EXERCISES_FIRST: "week_1"}.get(s.assignment, s.assignment), s.path)
+               for s in found if s.path.name == one.name]
+    kept, misplaced = grade.in_their_folders(renamed)
+    assert not misplaced
+    graded, aside = submissions.choose([s.submission for s in kept], {s.submission: EXERCISES_FIRST for s in kept})
+    assert [(s.student, s.path.parent.name) for s in graded] == [("ann", "week_2"), ("bob", EXERCISES_FIRST)]
+    assert "it is the newest of those named exactly" in aside[0].sentence()
+    # a planted copy in a folder of another name, however new, never displaces the one handed in for its assignment
+    (sub / "bob" / "week_9").mkdir()
+    shutil.copy(one, sub / "bob" / "week_9" / one.name)
+    os.utime(sub / "bob" / "week_9" / one.name, (3e9, 3e9))
+    kept, misplaced = grade.in_their_folders(layout.find(tmp_path / "course", "submitted", None)[0])
+    assert [(s.student, s.assignment) for s, _ in misplaced] == [("ann", "week_2"), ("bob", "week_9")]
+    assert ("bob", EXERCISES_FIRST) in {(s.student, s.assignment) for s in kept}
 
 
 def test_a_course_without_submissions_is_a_usage_error(tmp_path, capsys):
