@@ -80,12 +80,14 @@ def fingerprint(secret: bytes) -> str:
     return "secret-" + hashlib.blake2b(b"fingerprint", key=secret, digest_size=8).hexdigest()
 
 
-def load_secret(path: Path | None, default_dir: Path, *, create: bool = False) -> tuple[bytes, Path, bool]:
+def load_secret(path: Path | None, default_dir: Path, *, create: bool = False,
+                create_default: bool = True) -> tuple[bytes, Path, bool]:
     """Read the instructor's secret from ``path``, else from ``default_dir``.
 
-    The default file is created (readable by its owner only) when absent. A ``path`` named
-    explicitly is never created unless ``create`` is set: a mistyped name must not start a new
-    secret, which would draw other cases for everyone (``FileNotFoundError``).
+    The default file is created (readable by its owner only) when absent, unless
+    ``create_default`` is false (results graded elsewhere are there: a new secret would draw
+    other cases for them). A ``path`` named explicitly is never created unless ``create`` is
+    set: a mistyped name must not start a new secret (``FileNotFoundError``).
 
     Returns ``(secret, path, created)``.
     """
@@ -96,6 +98,9 @@ def load_secret(path: Path | None, default_dir: Path, *, create: bool = False) -
     if explicit and not create:
         raise FileNotFoundError(f"{path}: no such secret file (give the file the results were graded with; "
                                 "to start a new secret there, add --new-secret)")
+    if not explicit and not (create_default or create):
+        raise FileNotFoundError(f"{path}: no secret on this machine, and the results here were graded with one; "
+                                "give it with --secret-file (or add --new-secret to regrade everyone on a new one)")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     with os.fdopen(fd, "w") as f:

@@ -22,12 +22,15 @@ def default_secret_dir() -> Path:
     return Path(platformdirs.user_config_dir("jgrade", appauthor=False))
 
 
-def open_secret(secret_file: Path | None, *, command: str, stream=sys.stdout, create: bool = False) -> bytes | None:
+def open_secret(secret_file: Path | None, *, command: str, stream=sys.stdout, create: bool = False,
+                graded: Path | None = None) -> bytes | None:
     """The instructor's secret, saying which file it is; ``None`` after saying on stderr why it
-    cannot be used. The default file is created on first use; a file named by ``secret_file``
+    cannot be used. The default file is created on first use, unless the gradebook ``graded``
+    already holds results (another machine's secret drew them); a file named by ``secret_file``
     only when ``create`` (``--new-secret``)."""
     try:
-        secret, secret_path, created = load_secret(secret_file, default_secret_dir(), create=create)
+        secret, secret_path, created = load_secret(secret_file, default_secret_dir(), create=create,
+                                                   create_default=graded is None or not graded.exists())
     except (OSError, ValueError) as exc:
         print(f"jgrade {command}: cannot use the secret: {exc}", file=sys.stderr)
         return None
@@ -52,7 +55,8 @@ def main(*, paths: list[Path], out: Path, secret_file: Path | None = None, stude
     except UsageError as exc:
         print(f"jgrade grade: {exc}", file=sys.stderr)
         return 2
-    secret = open_secret(secret_file, command="grade", stream=stream, create=new_secret)
+    secret = open_secret(secret_file, command="grade", stream=stream, create=new_secret,
+                         graded=batch.gradebook_path(out, options))
     if secret is None:
         return 2
     try:

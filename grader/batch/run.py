@@ -93,13 +93,18 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
                     set_aside=list(set_aside), new_secret=new_secret)
 
 
+def gradebook_path(out: Path, options: Options) -> Path:
+    """The gradebook a batch into ``out`` keeps its results in."""
+    return Path(options.gradebook or Path(out) / "gradebook.sqlite")
+
+
 def check_secret(out: Path, secret: bytes, options: Options, *, new_secret: bool = False) -> None:
     """``UsageError`` when the gradebook of ``out`` holds results drawn with another secret.
 
     Reads only a gradebook that is already there (creating nothing), so a command can check it
     before it starts anything slow.
     """
-    path = Path(options.gradebook or Path(out) / "gradebook.sqlite")
+    path = gradebook_path(out, options)
     if not path.exists():
         return
     book = Gradebook(path)
@@ -142,7 +147,7 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
     refused = {who: why for who in students if (why := untrusted.clashing_id(who))}
     subs = [sub for sub in subs if sub.student not in refused]
     students = [who for who in students if who not in refused]
-    book = Gradebook(options.gradebook or out / "gradebook.sqlite")
+    book = Gradebook(gradebook_path(out, options))
     book.hold_secret(fingerprint(secret), new_secret=new_secret, matches_results=lambda r: True)
     book.note_students(students)
     started = time.time()

@@ -47,7 +47,8 @@ def main(*, course: Path, assignments: list[str] | None = None, folder: str = "s
               + (f" for {', '.join(assignments)}" if assignments else ""), file=sys.stderr)
         return 2
     found, misplaced = in_their_folders(found)
-    secret = grade_command.open_secret(secret_file, command="nbgrader grade", stream=stream, create=new_secret)
+    secret = grade_command.open_secret(secret_file, command="nbgrader grade", stream=stream, create=new_secret,
+                                       graded=batch.gradebook_path(out, options))
     if secret is None:
         return 2
     try:

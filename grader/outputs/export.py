@@ -51,7 +51,7 @@ def canvas(results: list[SubmissionResult]) -> str:
         row = [csv_cell(student), "", "", csv_cell(student), ""]
         for n in notebooks:
             r = by.get((student, n))
-            row.append("" if r is None else score_csv(r.score if r.graded else 0.0))
+            row.append("" if r is None or r.infrastructure else score_csv(r.score if r.graded else 0.0))
         w.writerow(row)
     return buf.getvalue()
 
@@ -61,7 +61,8 @@ def flat_csv(results: list[SubmissionResult]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["student", "notebook", "score", "max_score", "error"])
     for r in sorted(results, key=lambda r: (r.student, r.notebook)):
-        w.writerow([csv_cell(r.student), csv_cell(r.notebook), score_csv(r.score), score_csv(r.max_score),
+        score = "" if r.infrastructure else score_csv(r.score)  # the grader failed: no grade yet
+        w.writerow([csv_cell(r.student), csv_cell(r.notebook), score, score_csv(r.max_score),
                     csv_cell(one_line(r.error or ""))])
     return buf.getvalue()
 

@@ -232,7 +232,12 @@ def latest_results(results_dir: Path, gradebook: Path | None = None) -> list[Sub
 
 
 def write_grades_csv(out: Path, students: list[str], results: list[SubmissionResult]) -> Path:
-    """A row per student (every student of the input, even one with nothing graded), a column per notebook."""
+    """A row per student (every student of the input, even one with nothing graded), a column per notebook.
+
+    A cell is the score of the latest result; ``0`` for a file that could not be graded; empty
+    where nothing was handed in or the grader failed on the file (no grade yet: the next run
+    grades it again).
+    """
     by = {(r.student, r.notebook): r for r in results}
     columns = list(EXERCISES)  # an unrecognised file has its result and feedback, not a column
     path = Path(out) / "grades.csv"
@@ -244,7 +249,7 @@ def write_grades_csv(out: Path, students: list[str], results: list[SubmissionRes
         total = 0.0
         for nb in columns:
             r = by.get((student, nb))
-            if r is None:
+            if r is None or r.infrastructure:  # nothing handed in, or not graded yet: no grade to show
                 row.append("")
             elif not r.graded:
                 row.append("0")

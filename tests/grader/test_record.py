@@ -201,7 +201,7 @@ class Record(RuleBasedStateMachine):
             cell = canvas_rows[who][header.index(EXERCISES[name].title)]
             if expected == "failed":
                 assert stored["error"] and latest[(who, name)].infrastructure
-                assert rows[who][name] == "0" and cell == "0"
+                assert rows[who][name] == "" and cell == ""  # no grade yet, never an earlier file's
                 assert "could not be graded" in feedback.split(f"## {name}")[1].split("##")[0]
             else:
                 score = min(SCORES[expected], MAX[name])
@@ -363,3 +363,12 @@ def test_a_regrade_on_other_kernel_versions_says_so(tmp_path):
     assert summary.kernel_changes == {"graded before with other kernel versions: numpy 2.4.6 -> 2.5.0": 1}
     assert "NOTE: 1 submission(s) graded before with other kernel versions: numpy 2.4.6 -> 2.5.0" in \
         batch_command.format_summary(summary, tmp_path / "out")
+
+
+def test_a_machine_without_the_secret_makes_none_over_results_graded_elsewhere(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+    root = _class(tmp_path / "subs", {"ann/01_rigid_motion.ipynb": 1})
+    _grade(root, tmp_path / "out")  # graded on the first machine, with its secret
+    assert batch_command.main(paths=[root], out=tmp_path / "out") == 2
+    assert "no secret on this machine, and the results here were graded with one" in capsys.readouterr().err
+    assert not (tmp_path / "config" / "jgrade" / "jgrade-secret.key").exists()
