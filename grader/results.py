@@ -134,13 +134,16 @@ class RunLog:
     kernel_versions: dict[str, str] = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        return {"cells_run": self.cells_run, "cells_raised": list(self.cells_raised),
+        out = {"cells_run": self.cells_run, "cells_raised": list(self.cells_raised),
                 "cells_timed_out": list(self.cells_timed_out),
                 "cells_that_killed_the_kernel": list(self.cells_that_killed_the_kernel),
                 "cells_skipped_over_budget": list(self.cells_skipped_over_budget), "restarts": self.restarts,
                 "output_dropped": self.output_dropped, "killed_for_memory": self.killed_for_memory,
                 "memory_guard": self.memory_guard, "isolation": self.isolation, "limits": self.limits,
-                "cells_not_needed": list(self.cells_not_needed), "kernel_versions": dict(self.kernel_versions)}
+                "cells_not_needed": list(self.cells_not_needed)}
+        if self.kernel_versions:  # a result written before they were recorded is written back as it was
+            out["kernel_versions"] = dict(self.kernel_versions)
+        return out
 
     @classmethod
     def from_json(cls, d: dict) -> RunLog:

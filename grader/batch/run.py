@@ -192,7 +192,7 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
             write_feedback(out, who, mine.get(who, []), set_aside=book.set_aside(who))
         book.close()
     graded = {s.student for s in subs} | {x.student for x in set_aside}
-    held = {(r.student, r.notebook) for r in latest if r.graded or r.infrastructure}
+    held = {(r.student, r.notebook) for r in latest}  # a file that could not be graded was handed in all the same
     missing = {who: [n for n in EXERCISES if (who, n) not in held] for who in sorted(graded)}
     return _summary(list(results.values()), students, reused, sum(r.infrastructure for r in results.values()),
                     len(todo), time.time() - started, sorted(refused.items()), results=results,

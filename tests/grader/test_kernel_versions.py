@@ -102,7 +102,7 @@ def test_a_result_written_before_versions_were_recorded_still_loads():
                    "cells_not_needed": [3]}}
     result = SubmissionResult.from_json(old)
     assert result.run.kernel_versions == {} and result.run.cells_run == 12
-    assert result.to_json()["run"] == {**old["run"], "kernel_versions": {}}
+    assert result.to_json() == old  # written back byte for byte as it was: a rerun that reuses it changes nothing
     assert kernel_versions_changed(result, result.with_(run=RunLog(kernel_versions={"numpy": "2.4.6"}))) is None
 
 
