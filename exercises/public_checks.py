@@ -220,7 +220,7 @@ def _named(spec, func, runs):
     names, hints, generic, records = _parameters(func), {}, set(), []
     for r in runs:
         case = r["case"]
-        declared = [(m["name"], m["hint"], _decode(m["value"])) for m in case["mistakes"]]
+        declared = [(m["name"], m["hint"], known_wrong_value(m["set"], _decode(m["value"]))) for m in case["mistakes"]]
         expected = _decode(case["expected"])
         others = generic_hypotheses(kind, expected, r["args"], names, **options)
         for n, h, _ in declared:
@@ -244,8 +244,10 @@ def _named(spec, func, runs):
                 found.append(n)
         elif r["status"] == "passed":
             ruled = ruled_out(kind, expected, r["args"])
-        records.append(case_record(r["status"], [n for n, _, _ in declared], [n for n, _, _ in others],
-                                   matched, found, ruled))
+        # a pass speaks against a mistake only when none of its values would pass too
+        wrong_here = [n for n, _, value in declared
+                      if r["status"] != "passed" or not may_also_be_right(kind, expected, value, **options)]
+        records.append(case_record(r["status"], wrong_here, [n for n, _, _ in others], matched, found, ruled))
     return name_mistake(records), generic, hints
 
 

@@ -12,6 +12,7 @@ import reference as ref
 from reference.conventions import SINGULAR_TOL
 
 from .cases import random_matrix_of_rank, random_robot_case
+from .checks import AnyOf, NumbersBetween, UnitVectors
 from .common import as_form, dealt, pick_form
 from .families import FAMILIES, make_family, planar_2r, random_length
 from .spec import Case, Exercise, Mistake, Task
@@ -191,10 +192,16 @@ def _numeric_jacobian(rng, source: str, singular: bool, families) -> tuple[np.nd
 #: * ``large-det``: square, the smallest singular value 1e-11 to 1e-10 and the others large,
 #:   ``|det J|`` 10 to 1000 times the tolerance; ``small-det``: square, uniformly small, ``|det J|``
 #:   1e-3 to 1e-1 times the tolerance with every singular value far above it.
+#: * ``tiny``: every singular value tiny, the smallest 1e-10 to 5e-10 and the others 2e-9 to 1e-8:
+#:   singular, and ``det(J J^T)`` is far from 0 in floating point on any machine (elsewhere a
+#:   singular J's rounds to either side of 0, or to 0 itself, as the machine's BLAS decides). It
+#:   tells a test of ``det(J J^T) == 0`` from one that ignores ``tol``, whatever the machine.
+#:
+#: With the task's 22 cases, 11 singular and 11 regular, every student gets the first 11 kinds of each.
 SINGULAR_VALUE_KINDS = {
     True: ("family", "below-tol-large-kw", "below-default", "sheared", "large-det", "robot", "matrix",
            "below-tol-large-pos",
-           "below-tol-small-kw", "spread-small", "below-tol-small-pos", "family"),
+           "below-tol-small-kw", "spread-small", "tiny", "below-tol-small-pos", "family"),
     False: ("family", "above-default", "small-det", "above-tol-small-kw", "above-tol-large-pos", "robot", "matrix",
             "above-tol-large-kw", "spread-large", "above-tol-small-pos", "family"),
 }
@@ -276,6 +283,11 @@ def _boundary_jacobian(rng, kind: str):
         s = 10.0 ** rng.uniform(-3.0, -2.0, size=m)
         s[0] = 10.0 ** rng.uniform(-9.7, -9.3)
         what = "below tol, and so are the others nearly"
+    elif kind == "tiny":
+        # all small, none far from the others: det(J J^T) is tiny but its rounding tinier still
+        s = 10.0 ** rng.uniform(math.log10(2e-9), -8.0, size=m)
+        s[0] = 10.0 ** rng.uniform(-10.0, math.log10(5e-10))
+        what = "below tol, and every other one tiny too"
     elif kind == "spread-large":
         # the smallest singular value well above tol, the largest huge: cond(J) beyond 1 / tol
         # (a test relative to the largest singular value calls it singular)
@@ -459,20 +471,121 @@ def _constant_det_everywhere(J, q):
     return _conditions(J, q) or [sp.Integer(0)]
 
 
-def _literal_manipulability(J):
+def det_JJt_range(J) -> tuple[float, float]:
+    """``(low, high)``: where ``np.linalg.det(J @ J.T)`` lands in double precision, whatever order
+    of operations a machine's BLAS and LAPACK take.
+
+    Forming ``J J^T`` errs in entry ``(i, j)`` by at most about ``n eps |J_i| |J_j|`` (rows ``J_i``),
+    Gaussian elimination by about ``m^2 eps`` times the entries (Higham, *Accuracy and Stability
+    of Numerical Algorithms*, 3.5 and 9.3): relative to the rows, so the bound is worked out for
+    ``J`` with its rows scaled to length 1 (``det`` scales by the squared lengths). There a
+    perturbation of norm ``d`` moves the determinant by at most ``prod(l_i + d) - prod(l_i)``,
+    ``l_i`` the eigenvalues of ``J J^T`` (Ipsen and Rehman, 2008), themselves known to within
+    ``d``. The interval is twice that bound with four times the error sizes: wide where ``J`` is
+    singular (the true value, 0, is below the rounding), a sliver elsewhere. A zero row of ``J``
+    makes a zero row and column of ``J J^T`` and a zero pivot in any order of operations: the
+    determinant is then exactly 0.
+
+    Parameters
+    ----------
+    J : (m, n) array_like
+        A Jacobian (any ``m``, ``n``).
+
+    Examples
+    --------
+    >>> low, high = det_JJt_range([[1.0, 2.0], [2.0, 4.0]])  # singular: det(J J^T) rounds to either side of 0
+    >>> low < 0.0 < high < 1e-10
+    True
+    >>> det_JJt_range([[1.0, 0.0], [0.0, 0.0]])  # a zero row: exactly 0
+    (0.0, 0.0)
+    >>> low, high = det_JJt_range([[1e3, 0.0], [0.0, 1e-10]])  # badly scaled, but not singular to rounding
+    >>> 0.99e-14 < low < high < 1.01e-14
+    True
+    """
+    J = np.asarray(J, dtype=float)
+    m, n = J.shape
+    lengths = np.sqrt(np.sum(J * J, axis=1))
+    if not np.all(lengths > 0.0):
+        return 0.0, 0.0
+    eps = float(np.finfo(float).eps)
+    s = np.linalg.svd(J / lengths[:, None], compute_uv=False)
+    eigenvalues = np.zeros(m)  # of the scaled J J^T: the squared singular values, 0 for a tall J's missing ones
+    eigenvalues[:min(m, s.size)] = s[:m] ** 2
+    error = 4.0 * (n + m * m) * eps * m  # m: the squared norm of the scaled J
+    exact, top = float(np.prod(eigenvalues)), float(np.prod(eigenvalues + error))
+    width = 2.0 * (top - exact) + 2.0 * m * eps * top
+    scale = float(np.prod(lengths ** 2))
+    return scale * (exact - width), scale * (exact + width)
+
+
+def _sqrt_det_as_written(J):
     J = np.asarray(J, dtype=float)
     with np.errstate(invalid="ignore"):
         return float(np.sqrt(np.linalg.det(J @ J.T)))
 
 
-def _det_exact(J, tol=SINGULAR_TOL):
+def _det_exact_as_written(J, tol=SINGULAR_TOL):
     J = np.asarray(J, dtype=float)
     return bool(np.linalg.det(J @ J.T) == 0.0)
 
 
-def _right_vector(J):
+def _last_row_of_Vt(J):
     _, _, Vt = np.linalg.svd(np.asarray(J, dtype=float))
     return Vt[-1]
+
+
+def _literal_manipulability(J):
+    """``sqrt(det(J J^T))`` computed literally: where ``det(J J^T)`` can round below 0 (a singular
+    J), NaN or a small number, whichever the machine's rounding gives."""
+    low, high = det_JJt_range(J)
+    return NumbersBetween(math.sqrt(max(low, 0.0)), math.sqrt(max(high, 0.0)), nan=low < 0.0)
+
+
+def _det_exact(J, tol=SINGULAR_TOL):
+    """``det(J J^T) == 0`` computed literally: True or False, whichever the machine's rounding
+    gives, where ``det(J J^T)`` can round to 0 and also not (True only for a zero row of J)."""
+    low, high = det_JJt_range(J)
+    zero, nonzero = low <= 0.0 <= high, not low == high == 0.0
+    return AnyOf((True, False)) if zero and nonzero else zero
+
+
+#: Singular values closer than this fraction of the largest to the smallest count as the smallest:
+#: rounding mixes their singular vectors differently on each machine (the square root of eps,
+#: far above what rounding moves a singular value by, far below any gap the cases mean).
+SAME_SINGULAR_VALUE = 2.0 ** -26
+
+
+def smallest_right_singular_vectors(J) -> np.ndarray:
+    """Orthonormal columns spanning the right singular vectors of J's smallest singular value.
+
+    A wide J's missing singular values count as 0, so for a singular or wide J this is its null
+    space: ``Vt[-1]`` of ``np.linalg.svd(J)`` is one unit vector of it, and which one (a sign, a
+    direction in a null space that is not a line) depends on the machine's LAPACK.
+
+    Parameters
+    ----------
+    J : (m, n) array_like
+
+    Returns
+    -------
+    (n, d) ndarray
+
+    Examples
+    --------
+    >>> smallest_right_singular_vectors([[1.0, 0.0, 0.0]]).shape  # a 1 x 3 J: a plane of null vectors
+    (3, 2)
+    """
+    _, s, Vt = np.linalg.svd(np.asarray(J, dtype=float))
+    values = np.zeros(Vt.shape[0])
+    values[:s.size] = s
+    near = values <= values.min() + SAME_SINGULAR_VALUE * values.max()
+    return Vt[near].T
+
+
+def _right_vector(J):
+    """``Vt[-1]`` of J's SVD, a joint-space vector: any unit vector of the right singular vectors
+    of J's smallest singular value, of either sign, for the machine picks one."""
+    return UnitVectors.spanned_by(smallest_right_singular_vectors(J))
 
 
 EXERCISE = Exercise(
@@ -496,21 +609,22 @@ EXERCISE = Exercise(
                     "singular, so return an empty list, not [0]", _constant_det_everywhere),
         )),
         Task(reference=ref.is_singular, points=1, hidden=_is_singular_hidden, public=_public_is_singular,
-             compare="bool", mistakes=(
+             compare="bool", k=22, mistakes=(
             Mistake("determinant judged exactly", "det(J J^T) of a singular J comes out near 1e-17, not 0: judge by "
-                    "the smallest singular value against tol", _det_exact),
+                    "the smallest singular value against tol", _det_exact, _det_exact_as_written),
         )),
         Task(reference=ref.lost_direction, points=1,
              hidden=lambda rng, k: _numeric_hidden(rng, k, singular_only=True), public=_public_lost_direction,
              compare="unit_left_null", expect=_left_null_expected,
              mistakes=(
             Mistake("right singular vector", "the lost direction lives in task space: the last column of U, not of V",
-                    _right_vector),
+                    _right_vector, _last_row_of_Vt),
         )),
         Task(reference=ref.manipulability, points=1, hidden=_numeric_hidden, public=_public_manipulability,
              mistakes=(
             Mistake("literal square root of det(J J^T)", "at a singularity det(J J^T) can come out slightly negative "
-                    "and its square root NaN: multiply the singular values instead", _literal_manipulability),
+                    "and its square root NaN: multiply the singular values instead", _literal_manipulability,
+                    _sqrt_det_as_written),
         )),
     ),
 )

@@ -54,11 +54,24 @@ class Mistake:
     it fails, is right on every case where this mistake is right too, and no other known mistake
     fits as well (``checks.name_mistake``). Two mistakes with the same values on every case can
     then never be named, so each must differ from every other on some case.
+
+    ``wrong`` returns one value, or, where the mistake has several and the machine picks one (any
+    vector of a null space, either sign; a number rounding puts on either side of 0), the set of
+    them (``checks.UnitVectors``, ``checks.NumbersBetween``, ``checks.AnyOf``): never one value
+    that another machine's BLAS would not return.
     """
 
     name: str
     hint: str
     wrong: Callable[..., Any]
+    #: The mistake as a student writes it, where ``wrong`` gives a set: it returns the one value
+    #: this machine's libraries pick, which must be in the set (``None``: ``wrong`` is that already).
+    written: Callable[..., Any] | None = None
+
+    @property
+    def answer(self) -> Callable[..., Any]:
+        """The mistake as an answer a student hands in: ``written``, else ``wrong``."""
+        return self.written or self.wrong
 
 
 def _with_scaled_argument(reference, k, factor, *args, **kwargs):
@@ -131,11 +144,11 @@ class Task:
 
     def known_wrong(self, case: Case, expected: Any) -> list[tuple[Mistake, Any]]:
         """Each known mistake's value on ``case`` (the declared ones, then ``derived_mistakes``),
-        where it runs and differs from ``expected``.
+        where it runs and differs from ``expected`` (a set of values: where one of them does).
 
         A mistake that gives the right answer on a case cannot be named from that case.
         """
-        from .checks import compare
+        from .checks import mistake_can_fail
 
         out = []
         for m in (*self.mistakes, *self.derived_mistakes):
@@ -143,7 +156,7 @@ class Task:
                 value = m.wrong(*case.args, **dict(case.kwargs))
             except Exception:  # noqa: BLE001 - a mistake that cannot run on this case names nothing here
                 continue
-            if not compare(self.compare, expected, value, **self.compare_options)[0]:
+            if mistake_can_fail(self.compare, expected, value, **self.compare_options):
                 out.append((m, value))
         return out
 

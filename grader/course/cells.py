@@ -6,12 +6,14 @@ from __future__ import annotations
 import inspect
 import json
 import math
+import re
 import textwrap
 from pathlib import Path
 
 import nbformat
 
 from exercises.catalog import EXERCISES
+from exercises.checks import known_wrong_data
 from exercises.wire import encode, source as wire_source
 from exercises.spec import Exercise, Task
 
@@ -42,12 +44,18 @@ def public_data(exercise: Exercise) -> dict:
         cases = []
         for case in task.public():
             expected = task.expected(case)
-            mistakes = [{"name": m.name, "hint": m.hint, "value": encode(value)}
-                        for m, value in task.known_wrong(case, expected)]
+            mistakes = [_mistake_data(m.name, m.hint, value) for m, value in task.known_wrong(case, expected)]
             cases.append({"label": case.label, "args": encode(list(case.args)), "kwargs": encode(dict(case.kwargs)),
                           "expected": encode(expected), "mistakes": mistakes})
         data[task.name] = {"compare": task.compare, "options": dict(task.compare_options), "cases": cases}
     return data
+
+
+def _mistake_data(name: str, hint: str, value) -> dict:
+    """A known mistake of a public case as the checks cell holds it: ``set`` names the kind of set
+    its value is (``checks.VALUE_SETS``; ``None``: one value), ``value`` is what the wire carries."""
+    form, plain = known_wrong_data(value)
+    return {"name": name, "hint": hint, "set": form, "value": encode(plain)}
 
 
 def checks_source(exercise: Exercise) -> str:
@@ -110,12 +118,26 @@ def same_checks(source: str, released: str) -> bool:
 def _split_checks(source: str) -> tuple[str, object]:
     """A checks cell's code without its data line, and its data (``None`` when it has none)."""
     code, data = [], None
-    for line in source.splitlines():
+    for line in _python_lines(source):
         if line.startswith(_DATA_LINE) and line.endswith(")"):
             data = json.loads(json.loads(line[len(_DATA_LINE):-1]))
         else:
             code.append(line)
     return "\n".join(code), data
+
+
+def _python_lines(source: str) -> list[str]:
+    r"""``source``'s lines as Python reads them: split at ``\n``, ``\r\n`` and ``\r`` only, not at
+    the other breaks ``str.splitlines`` knows (``\x0c``, ``\x1c``, ``\u2028``, ...), which Python
+    reads as characters of the line.
+
+    Examples
+    --------
+    >>> _python_lines("a\r\nb\x1cc\n"), "a\r\nb\x1cc\n".splitlines()
+    (['a', 'b\x1cc'], ['a', 'b', 'c'])
+    """
+    lines = re.split(r"\r\n|\r|\n", source)
+    return lines[:-1] if lines and lines[-1] == "" else lines
 
 
 def _close(a, b, mistake: bool = False) -> bool:

@@ -55,7 +55,7 @@ def main(*, students: int = 20, stream=sys.stdout) -> int:
                 caught, named, unseen = 0, 0, []
                 for s in names:
                     items = plans[ex.name][s][task.name]
-                    sent = call_in_process({task.name: mistake.wrong}, task.name, [p.wire for p in items],
+                    sent = call_in_process({task.name: mistake.answer}, task.name, [p.wire for p in items],
                                            max_value_bytes=Options().max_value_bytes,
                                            call_timeout=Options().call_timeout)
                     verdicts = name_task(task, items, [judge(task, items[r["index"]], r) for r in sent])

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-from exercises.checks import case_record, compare, findings, matches_mistake, name_mistake, ruled_out
+from exercises.checks import (case_record, compare, findings, matches_mistake, may_also_be_right, name_mistake,
+                              ruled_out)
 from exercises.spec import Task
 
 from grader.judging import bounded, codec
@@ -111,7 +112,7 @@ def name_task(task: Task, planned: list[PlannedCase], results: list[CaseResult])
                 generic.add(name)
                 found.append(name)
         ruled = ruled_out(task.compare, p.expected, p.case.args) if status == "passed" else []
-        records.append(case_record(status, [m[0] for m in p.mistakes], [g[0] for g in p.generic],
+        records.append(case_record(status, _wrong_here(task, p, status), [g[0] for g in p.generic],
                                    r.matched if r is not None else [], found, ruled))
     named = name_mistake(records)
     if not named:
@@ -121,6 +122,16 @@ def name_task(task: Task, planned: list[PlannedCase], results: list[CaseResult])
     hint = "; equally, ".join(hints[n] for n in named) if is_generic else hints[named[0]]
     return [CaseResult(r.index, r.status, r.message, name, hint, r.matched, r.found, is_generic)
             if r.status == "wrong" else r for r in results]
+
+
+def _wrong_here(task: Task, planned: PlannedCase, status: str) -> list[str]:
+    """The known mistakes a case's result speaks about: on a passed case, those that could not
+    have passed it (a mistake with several values, some of them right here, is not ruled out by
+    a pass); on any other, every mistake wrong here."""
+    if status != "passed":
+        return [name for name, _, _ in planned.mistakes]
+    return [name for name, _, value in planned.mistakes
+            if not may_also_be_right(task.compare, planned.expected, value, **task.compare_options)]
 
 
 def judge_all(task: Task, items: list[PlannedCase], raws: list[dict], options: Options) -> dict[int, CaseResult]:

@@ -9,7 +9,7 @@ import pytest
 
 import reference
 from exercises.catalog import EXERCISES
-from exercises.checks import compare
+from exercises.checks import mistake_can_fail
 from exercises.wire import encode
 
 TASKS = [(ex, t) for ex in EXERCISES.values() for t in ex.tasks]
@@ -49,7 +49,7 @@ def test_every_known_mistake_loses_on_some_hidden_case(ex, task):
             except Exception:  # noqa: BLE001 - a wrong answer that raises is caught too
                 caught += 1
                 continue
-            caught += not compare(task.compare, expected, wrong, **task.compare_options)[0]
+            caught += mistake_can_fail(task.compare, expected, wrong, **task.compare_options)
         assert caught > 0, f"{task.name}: no hidden case tells '{mistake.name}' from the right answer"
 
 

@@ -11,11 +11,13 @@ from __future__ import annotations
 import functools
 import math
 
+import mpmath
 import numpy as np
 import pytest
 import sympy as sp
 
 from exercises.catalog import EXERCISES
+from exercises.singularities import SINGULAR_VALUE_KINDS
 from exercises.wire import encode
 from grader.kernels.session import call_in_process
 from grader.options import Options
@@ -278,7 +280,15 @@ def test_is_singular_cases_sit_on_the_intended_side_of_tol():
                 assert sigma_min < tol / 1.5 and np.linalg.cond(J) < 1 / tol
             if "kind=spread-large" in case.tags:  # regular, though cond(J) is beyond 1 / tol
                 assert sigma_min > 1e3 * tol and np.linalg.cond(J) > 1 / tol
-    assert len(kinds) == 20, kinds  # every kind of each answer (10 and 10) comes up
+            if "kind=tiny" in case.tags:  # singular, and det(J J^T) in doubles is its true value, not rounding
+                rows = mpmath.matrix(J.tolist())
+                true = mpmath.det(rows * rows.T)
+                assert sigma_min < tol / 1.5 and true > 0
+                assert abs(np.linalg.det(J @ J.T) - true) < 1e-6 * true, (case.label, true)
+    task = TASKS["is_singular"]
+    each = task.k // 2  # as many singular cases as regular ones: each gets the first kinds of its list
+    assert kinds == {(answer, f"kind={kind}") for answer, listed in SINGULAR_VALUE_KINDS.items()
+                     for kind in listed[:each]}, kinds
 
 
 def test_representation_cases_sit_on_the_intended_side_of_1e_9():

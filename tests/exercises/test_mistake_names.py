@@ -349,7 +349,7 @@ BANK = [
 ]
 
 #: The declared mistakes of every task, each its own entry of the bank.
-DECLARED = [(t.name, m.wrong, m.name) for ex in EXERCISES.values() for t in ex.tasks for m in t.mistakes]
+DECLARED = [(t.name, m.answer, m.name) for ex in EXERCISES.values() for t in ex.tasks for m in t.mistakes]
 
 
 def _id(entry):

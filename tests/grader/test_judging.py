@@ -39,7 +39,7 @@ def test_the_reference_passes_and_each_mistake_is_named(plans, ex, task):
     verdicts = [judge(task, planned[s["index"]], s) for s in sent]
     assert {v.status for v in verdicts} == {"passed"}, [v.message for v in verdicts if v.status != "passed"][:2]
     for mistake in task.mistakes:
-        sent = run_harness({task.name: mistake.wrong}, task.name, wire)
+        sent = run_harness({task.name: mistake.answer}, task.name, wire)
         verdicts = name_task(task, planned, [judge(task, planned[s["index"]], s) for s in sent])
         wrong = [v for v in verdicts if v.status != "passed"]
         assert wrong, f"{task.name}: '{mistake.name}' passes every hidden case"

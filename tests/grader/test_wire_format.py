@@ -20,6 +20,7 @@ import sympy as sp
 
 from exercises import wire
 from exercises.catalog import EXERCISES
+from exercises.checks import known_wrong_data
 from exercises.wire import encode
 from grader.course import cells
 from grader.judging import codec
@@ -233,7 +234,8 @@ def test_every_value_the_course_sends_into_kernels_arrives_as_it_was(exercise):
             assert same(wire.decode(sent["kwargs"]), as_sent(dict(case.kwargs))), (task.name, case.label)
             assert same(wire.decode(sent["expected"]), as_sent(expected)), (task.name, case.label)
             for (_, value), m in zip(task.known_wrong(case, expected), sent["mistakes"]):
-                assert same(wire.decode(m["value"]), as_sent(value)), (task.name, m["name"])
+                form, plain = known_wrong_data(value)  # a set of values travels as its plain parts
+                assert m["set"] == form and same(wire.decode(m["value"]), as_sent(plain)), (task.name, m["name"])
     options = Options(cases={t.name: 3 for t in ex.tasks})
     for name, items in plan(ex, b"w" * 32, "student-1", options).items():
         for p in items:
