@@ -9,8 +9,10 @@ Both strategies yield ``(submission, digest, result)`` as each result is ready, 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import ctypes
 import multiprocessing
 import os
+import signal
 from collections import deque
 from collections.abc import Iterator
 
@@ -41,7 +43,7 @@ def grade_in_pool(todo: list[tuple[Submission, str]], names: dict[Submission, st
     context = multiprocessing.get_context()
     taken = context.Value("i", 0)  # cores taken so far: the next worker to start takes the next one
     with cf.ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=start_worker,
-                                initargs=(options, _cores_for(size, options), taken)) as pool:
+                                initargs=(options, _cores_for(size, options), taken, os.getpid())) as pool:
         while order or running:
             while order and len(running) < 2 * size:  # one grading, one waiting, per worker
                 sub, digest = order.pop()
@@ -116,6 +118,27 @@ def usable_cores() -> int:
         return os.cpu_count() or 1
 
 
+def die_with(parent: int) -> None:
+    """End this process (SIGKILL) when the process ``parent`` ends, however it ends.
+
+    A pool worker blocks on its queue forever once the batch that feeds it is killed (SIGKILL
+    leaves no time to stop the pool), holding its warm parent; with this the kernel delivers the
+    signal, and the worker's sandboxes follow it (their tethers, ``sandbox.tether``). Linux
+    only; elsewhere nothing is done.
+    """
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the batch ended before the signal was armed
+        os._exit(1)
+
+
+#: prctl(2)'s option: the signal this process gets when the thread that made it ends.
+_PR_SET_PDEATHSIG = 1
+
+
 def _cores_for(size: int, options: Options) -> list[int] | None:
     """The cores a pool of ``size`` workers is held to, one each, or ``None`` to leave them free:
     when pinning is off, not possible here, or there are fewer usable cores than workers.
@@ -137,9 +160,12 @@ def _cores_for(size: int, options: Options) -> list[int] | None:
     return usable[:size] if len(usable) >= size else None
 
 
-def start_worker(options: Options, cores: list[int] | None, taken) -> None:
-    """A pool worker's first step: take the next core (when held to one), then start the warm
-    parent, which, and every kernel forked from it, inherits the core."""
+def start_worker(options: Options, cores: list[int] | None, taken, batch: int | None = None) -> None:
+    """A pool worker's first step: die with the batch ``batch`` (its process id), take the next
+    core (when held to one), then start the warm parent, which, and every kernel forked from
+    it, inherits the core."""
+    if batch is not None:
+        die_with(batch)
     if cores is not None:
         with taken.get_lock():
             k = taken.value

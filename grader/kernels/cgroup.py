@@ -120,6 +120,9 @@ class KernelGroup:
         Raises ``CgroupUnavailable`` (with the reason) where none can be made."""
         if os.geteuid() != 0:
             raise CgroupUnavailable("the grader does not run as root")
+        from grader.kernels import janitor
+
+        janitor.start()  # removes the group if this process is killed before it does
         try:
             found = hierarchies(MOUNTINFO.read_text(), OWN_GROUPS.read_text())
         except OSError as exc:
@@ -266,6 +269,22 @@ def _remove(folder: Path) -> None:
             return
         except OSError:
             time.sleep(0.01)
+
+
+def remove_groups_of(pid: int) -> None:
+    """Kill what is left in the groups grader process ``pid`` made and remove them (the work of
+    its janitor, once it is gone: ``janitor.py``)."""
+    try:
+        found = hierarchies(MOUNTINFO.read_text(), OWN_GROUPS.read_text())
+    except OSError:
+        return
+    for key, parent in found.items():
+        try:
+            folders = list(parent.glob(f"jgrade-{int(pid)}-*"))
+        except OSError:
+            continue
+        for folder in folders:
+            KernelGroup("v2" if key == "v2" else "v1", (folder,)).close()
 
 
 def _sweep(parent: Path) -> None:

@@ -8,6 +8,9 @@ The mechanisms, all from Debian's own packages:
   grader, the exercises, the secret, the gradebook and other submissions are not there to be
   read. It also gives a private network namespace (no network at all), a private PID namespace
   (every process the kernel starts dies with it), and ``--die-with-parent``.
+* **a tether** (``tether()``: util-linux's ``setpriv`` and ``unshare``): bubblewrap runs as PID 1
+  of a PID namespace of its own that dies with the grader, so no sandbox outlives its grader,
+  whenever and however that ends.
 * **an unprivileged user**: when the grader runs as root, the kernel runs under ``setpriv`` as a
   user id of its own with no capabilities and no supplementary groups.
 * **rlimits** (``prlimit``): address space, processes, file size, open files and CPU time.
@@ -31,7 +34,7 @@ import threading
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from grader.kernels import cgroup
+from grader.kernels import cgroup, janitor
 from grader.options import Options
 
 from grader.layout import KERNEL_VENV, ROOT
@@ -92,16 +95,50 @@ def kernel_python(options: Options) -> str:
 @functools.lru_cache(maxsize=8)
 def _bwrap_works(bwrap: str) -> bool:
     try:
-        r = subprocess.run([bwrap, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc", "--unshare-net",
-                            "--unshare-pid", "--die-with-parent", "true"], capture_output=True, timeout=20)
+        r = subprocess.run([*tether(), bwrap, "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
+                            "--unshare-net", "--unshare-pid", "--die-with-parent", "true"],
+                           capture_output=True, timeout=20)
         return r.returncode == 0
     except (OSError, subprocess.TimeoutExpired):
         return False
 
 
+#: The command that ties a sandbox to the grader: ``setpriv`` gives it a death signal (SIGKILL
+#: when the grader's thread that started it ends) before anything else runs, and ``unshare``
+#: makes bubblewrap the first process of a PID namespace of its own, killed by that signal too.
+TETHER = ("setpriv", "--pdeathsig", "KILL", "--", "unshare", "--pid", "--fork", "--kill-child=SIGKILL",
+          "--mount-proc", "--propagation", "slave", "--")
+
+
+@functools.lru_cache(maxsize=1)
+def tether() -> tuple[str, ...]:
+    """What every sandbox's command starts with, so that none outlives its grader; ``()`` where
+    it cannot be had (not root, or util-linux's ``setpriv`` and ``unshare`` cannot do it here).
+
+    bubblewrap's ``--die-with-parent`` alone leaves a gap: its outer process arms its death signal
+    only after it has made the sandbox's first process, and that process waits for the outer one
+    before it arms its own. Killed in between (a grader that ends, or closes a warm parent, just
+    after starting it), the outer process leaves the sandbox's first process waiting forever, as
+    PID 1 of its namespace, where no signal but SIGKILL reaches it. Inside the tether's PID
+    namespace bubblewrap is PID 1: when it dies, or the tether is killed, or the grader (the
+    ``setpriv`` death signal, which fires with the thread that started it), Linux kills every
+    process of the namespace, the sandbox's and those it forked, at whatever step they are.
+    ``unshare`` blocks SIGINT and SIGTERM while it waits, so an interrupt sent to a kernel's
+    process group reaches the kernel and stops nothing else.
+    """
+    if os.geteuid() != 0 or not (shutil.which("setpriv") and shutil.which("unshare")):
+        return ()
+    try:
+        r = subprocess.run([*TETHER, "true"], capture_output=True, timeout=20)
+    except (OSError, subprocess.TimeoutExpired):
+        return ()
+    return TETHER if r.returncode == 0 else ()
+
+
 def probe(options: Options) -> Isolation:
     """What is in force for kernels started with ``options``, checked by starting a Python that way
     (once per process; a probe begun by :func:`probe_early` is waited for)."""
+    janitor.start()  # before this process makes anything a kill would leave (forked workers too)
     key = _probe_key(options)
     early = _early.pop(key, None)
     if early is not None:
@@ -131,6 +168,7 @@ def _probe_key(options: Options) -> tuple:
 @functools.lru_cache(maxsize=16)
 def _probe(use_sandbox: bool, python: str, memory_mib: int, max_processes: int, max_file_mib: int,
            cpu_seconds: int, disk_mib: int) -> Isolation:
+    janitor.start()  # the probe makes folders and a cgroup (this may run in probe_early's thread)
     options = Options(sandbox=use_sandbox, kernel_python=Path(python) if python else None, memory_mib=memory_mib,
                       max_processes=max_processes, max_file_mib=max_file_mib, cpu_seconds=cpu_seconds,
                       disk_mib=disk_mib)
@@ -194,6 +232,10 @@ def _mechanisms(options: Options) -> Isolation:
         missing.append(f"the sandbox is turned off (--no-sandbox): {exposed}")
     if is_root and not user:
         missing.append("the kernel runs as root (util-linux's setpriv is not available to drop privileges with)")
+    if sandbox and is_root and not tether():
+        missing.append("a sandbox cannot be tied to its grader here (util-linux's setpriv and unshare cannot give it "
+                       "a PID namespace of its own): one whose grader ends while bubblewrap sets it up can be left "
+                       "running, and kernels start cold")
     prlimit = shutil.which("prlimit")
     if not prlimit:
         missing.append("prlimit is not available: no limits on memory, processes, file size or CPU time")
@@ -270,9 +312,10 @@ def new_kernel_uid() -> int:
     return kernel_uids().start + next(_uid_counter) % UIDS_PER_PROCESS
 
 
-def kernel_uids() -> range:
-    """The user ids this grader process gives its kernels."""
-    first = UID_BASE + os.getpid() * UIDS_PER_PROCESS  # at most 2e6 + 2**22 * 256, about 1.08e9
+def kernel_uids(pid: int | None = None) -> range:
+    """The user ids this grader process (or grader process ``pid``) gives its kernels."""
+    pid = os.getpid() if pid is None else pid
+    first = UID_BASE + pid * UIDS_PER_PROCESS  # at most 2e6 + 2**22 * 256, about 1.08e9
     return range(first, first + UIDS_PER_PROCESS)
 
 
@@ -503,6 +546,14 @@ def remove_folder(path: Path) -> None:
     shutil.rmtree(path, ignore_errors=True)
 
 
+def remove_folders_of(pid: int, tmp: Path) -> None:
+    """Remove grader process ``pid``'s folders in ``tmp``, tmpfs and all, once it has exited (its
+    janitor's work: a killed grader is still a zombie for a moment, alive to ``sweep_folders``)."""
+    for pattern in (f"jgrade-{int(pid)}-*", f"jgrade-warm-{int(pid)}-*"):
+        for folder in tmp.glob(pattern):
+            remove_folder(folder)
+
+
 def sweep_folders(tmp: Path) -> None:
     """Remove the folders of grader processes that are gone (killed, say): kernels' session
     folders (``jgrade-<pid>-*``) and warm parents' (``jgrade-warm-<pid>-*``), tmpfs and all."""
@@ -532,9 +583,42 @@ def _tmpfs_problem() -> str | None:
         remove_folder(folder)
 
 
+#: Settings of the machine that tell OpenBLAS how to compute: which CPU's kernels to run (where
+#: it misdetects a virtual CPU, say) and the cache size and blocking to work with. They are
+#: configuration, not secrets, so they pass into a kernel as the grader has them (``machine_settings``),
+#: and the kernel computes as the machine is told to. Thread counts are not among them (a kernel
+#: runs one thread), nor NumPy's ``NPY_*_CPU_FEATURES``, which stop NumPy's import outright where
+#: the kernel's NumPy does not know a feature named. Grading does not rely on them: a value whose
+#: last digits depend on the BLAS is judged by what rounding cannot change (``exercises/checks.py``).
+MACHINE_SETTINGS = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "OPENBLAS_BLOCK_FACTOR")
+
+
+def _plain_setting(value: str) -> bool:
+    """A short word of ASCII letters, digits and ``_.,+-``: what these settings' values are."""
+    return 0 < len(value) <= 64 and value.isascii() and all(c.isalnum() or c in "_.,+-" for c in value)
+
+
+def machine_settings(environ=None) -> dict[str, str]:
+    """The ``MACHINE_SETTINGS`` that ``environ`` (the grader's own environment) sets, to pass into
+    a kernel; a value that is not a short word of letters, digits and ``_.,+-`` is left out.
+
+    Examples
+    --------
+    >>> machine_settings({"OPENBLAS_CORETYPE": "Haswell", "OPENBLAS_NUM_THREADS": "8", "HOME": "/root"})
+    {'OPENBLAS_CORETYPE': 'Haswell'}
+    >>> machine_settings({"OPENBLAS_CORETYPE": "Haswell; rm -rf /"})
+    {}
+    """
+    environ = os.environ if environ is None else environ
+    return {name: environ[name] for name in MACHINE_SETTINGS
+            if name in environ and _plain_setting(environ[name])}
+
+
 def kernel_env() -> dict[str, str]:
-    """The whole environment of a kernel: nothing of the grader's own leaks in."""
+    """The whole environment of a kernel: nothing of the grader's own leaks in but the machine's
+    numeric settings (``machine_settings``)."""
     return {
+        **machine_settings(),
         "PATH": "/usr/local/bin:/usr/bin:/bin",
         "HOME": "/tmp/home",
         "LANG": "C.UTF-8",
@@ -562,11 +646,15 @@ def bound_under_tmp(options: Options) -> list[str]:
 def warm_command(options: Options, *, sessions: Path, source: str) -> list[str]:
     """The command that starts a warm parent (``warm_parent.py``): bubblewrap as for a kernel, with
     the folder of session folders at ``/jgrade`` instead of one work folder, and root's capabilities
-    kept, for the parent's children to set up their namespaces with before they drop them."""
+    kept, for the parent's children to set up their namespaces with before they drop them.
+
+    The parent's Python is given the folder's path as its one argument, which it ignores: every
+    process of the sandbox, the kernels it forks included, then shows in ``ps`` whose it is (the
+    folder is ``jgrade-warm-<grader's pid>-...``)."""
     python = kernel_python(options)
     args = _bwrap_args(python, workdir=None, ipcdir=None, extra_binds=[(str(sessions), "/jgrade")])
     # a mount point for each kernel to see the parent's /tmp through while it makes its own
-    return [*args[:-1], "--dir", "/jgrade-tmp", "--", python, "-c", source]
+    return [*args[:-1], "--dir", "/jgrade-tmp", "--", python, "-c", source, str(sessions)]
 
 
 @functools.lru_cache(maxsize=1)
@@ -583,7 +671,7 @@ def _bwrap_args(python: str, *, workdir: Path | None, ipcdir: Path | None, tmp_b
     namespaces = ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts", "--unshare-cgroup-try"]
     if os.geteuid() == 0:
         # no user namespace: setpriv inside switches to a real unprivileged user and drops every capability
-        args = ["bwrap", *namespaces, "--die-with-parent"]
+        args = [*tether(), "bwrap", *namespaces, "--die-with-parent"]
     else:
         args = ["bwrap", "--unshare-user", *namespaces, "--die-with-parent", "--cap-drop", "ALL"]
     made: set[str] = set()

@@ -23,9 +23,11 @@ True
 from __future__ import annotations
 
 import atexit
+import concurrent.futures as cf
 import json
 import multiprocessing.util
 import os
+import queue
 import secrets
 import select
 import shutil
@@ -66,9 +68,10 @@ class WarmParent:
         multiprocessing.util.Finalize(None, self.close, exitpriority=10)
         self._lock = threading.Lock()
         self._hello = None
-        self.proc = subprocess.Popen(sandbox.warm_command(options, sessions=self.sessions, source=SOURCE),
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                     env=sandbox.kernel_env(), cwd="/")
+        # a session of its own: a terminal's Ctrl-C reaches the grader, which then closes it in order
+        self.proc = _start_lasting(sandbox.warm_command(options, sessions=self.sessions, source=SOURCE),
+                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                   env=sandbox.kernel_env(), cwd="/", start_new_session=True)
 
     # --- requests --------------------------------------------------------------------------
 
@@ -140,6 +143,12 @@ class WarmParent:
         return self.proc.poll() is None
 
     def close(self) -> None:
+        """End the parent and every kernel it forked, and remove its folder of session folders.
+
+        A parent still importing is killed (it has forked nothing to wait for), one that has said
+        hello is asked to end (its input closed) and killed if it has not within 5 s. Killing it
+        is killing its tether, and so its whole sandbox at whatever step it is (``sandbox.tether``).
+        """
         if self.proc.returncode is not None and not self.sessions.exists():
             return  # closed already
         if self._hello is None and self.proc.poll() is None:
@@ -188,6 +197,45 @@ class WarmParent:
             shutil.rmtree(root, ignore_errors=True)
 
 
+def _start_lasting(cmd: list[str], **popen) -> subprocess.Popen:
+    """``subprocess.Popen(cmd, **popen)``, started from a thread that lasts as long as this process.
+
+    A sandbox's death signal fires when the *thread* that started it ends (``sandbox.tether``):
+    a warm parent started from a thread that ends sooner (a thread a caller grades in, say) would
+    die with it. The main thread starts it itself; any other hands it to a daemon thread of this
+    process, which lives until the process exits.
+    """
+    if threading.current_thread() is threading.main_thread():
+        return subprocess.Popen(cmd, **popen)
+    started: cf.Future = cf.Future()
+    _starter().put((started, cmd, popen))
+    return started.result()
+
+
+_starters: dict[int, queue.SimpleQueue] = {}
+_starters_lock = threading.Lock()
+
+
+def _starter() -> queue.SimpleQueue:
+    """This process's queue of commands to start, served by its daemon thread (made on first use)."""
+    with _starters_lock:
+        if os.getpid() not in _starters:  # a forked child has the queue, not the thread
+            _starters[os.getpid()] = queue.SimpleQueue()
+            threading.Thread(target=_serve, args=(_starters[os.getpid()],), name="jgrade-starter",
+                             daemon=True).start()
+        return _starters[os.getpid()]
+
+
+def _serve(commands: queue.SimpleQueue) -> None:
+    """Start each command put in ``commands``, settling its future with the process or the error."""
+    while True:
+        started, cmd, popen = commands.get()
+        try:
+            started.set_result(subprocess.Popen(cmd, **popen))
+        except BaseException as exc:  # noqa: BLE001 - raised in the caller's thread
+            started.set_exception(exc)
+
+
 _parents: dict[tuple, WarmParent | None] = {}
 _warned: set[str] = set()
 
@@ -203,6 +251,8 @@ def available(options: Options) -> str | None:
     iso = sandbox.probe(options)
     if not (iso.filesystem and iso.unprivileged_user and iso.processes and iso.network):
         return "warm kernels need the full sandbox, run as root"
+    if not sandbox.tether():
+        return "warm kernels need util-linux's setpriv and unshare, to end with their grader"
     return None
 
 

@@ -11,7 +11,7 @@ For each kernel it forks three processes::
     warm parent ─ monitor ──(new mount, PID, network, IPC and UTS namespaces)── init (PID 1) ─ kernel
 
 * the **monitor** stays in the parent's namespaces, forwards signals to init, and exits with the
-  kernel's status, so that the warm parent can report it;
+  kernel's status, so that the warm parent can report it; it dies with the warm parent;
 * **init** mounts a fresh ``/proc``, ``/tmp`` and ``/dev/shm`` (tmpfs of ``tmp_mib`` each), binds the session's work and socket folders
   into ``/tmp``, detaches ``/jgrade`` (other sessions' folders are then out of reach), brings up
   the loopback interface, forwards signals to the kernel and exits when it does, which kills
@@ -19,6 +19,11 @@ For each kernel it forks three processes::
 * the **kernel** closes every inherited descriptor, sets its rlimits, drops every capability,
   becomes the session's unprivileged user with ``no_new_privs``, reseeds its random generators
   and starts ``ipykernel`` exactly as ``ipykernel_launcher`` would.
+
+Each of the three dies with the one before it (a death signal), and the whole sandbox dies with
+its grader (``sandbox.tether``); the warm parent ends by itself when its input closes. Its one
+argument, which it ignores, names its folder of session folders on the grader's side, so that
+``ps`` shows whose every process of the sandbox is.
 
 Requests and replies are JSON lines on stdin and stdout::
 
@@ -194,7 +199,11 @@ def _init(req):
 # --- the monitor ---------------------------------------------------------------------------
 
 
-def _monitor(req, reply_fds):
+def _monitor(req, reply_fds, parent):
+    # dies with the warm parent (checked after arming: the parent may have gone just before)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:
+        os._exit(73)
     for fd in reply_fds:
         os.close(fd)
     devnull = os.open("/dev/null", os.O_RDWR)
@@ -300,9 +309,10 @@ def main():
             op = req.get("op")
             reap()
             if op == "spawn":
+                me = os.getpid()
                 pid = os.fork()
                 if pid == 0:
-                    _monitor(req, (out, sys.stdin.fileno()))
+                    _monitor(req, (out, sys.stdin.fileno()), me)
                 running.add(pid)
                 send({"ok": True, "pid": pid})
             elif op == "poll":  # null while it runs; its status once it has exited, until forgotten

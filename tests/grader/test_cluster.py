@@ -19,7 +19,9 @@ from grader.batch import run as batch, cluster, command as grade
 from grader.course import cells, demo, solve
 from grader import cli  # noqa: E402
 from grader.options import Options  # noqa: E402
-from grader.submissions import UsageError  # noqa: E402
+from grader import __version__  # noqa: E402
+from grader.seeds import seed_label  # noqa: E402
+from grader.submissions import UsageError, content_hash  # noqa: E402
 from grader.outputs.gradebook import Gradebook  # noqa: E402
 
 SECRET = "cluster-secret-0123456789abcdef0123456789"
@@ -119,8 +121,11 @@ def test_a_worker_that_dies_makes_an_infrastructure_failure_and_the_batch_goes_o
     ada = (tmp_path / "out" / "ada" / f"{NOTEBOOK}.json").read_text()
     assert '"error": null' in ada
     book = Gradebook(tmp_path / "out" / "gradebook.sqlite")
-    try:  # not stored: the next run grades eve again
-        assert [(r.student, r.notebook) for r in book.latest()] == [("ada", NOTEBOOK)]
+    try:  # eve's shows as not graded (never as an earlier grade), and is never reused: the next run grades it again
+        assert [(r.student, r.notebook, r.infrastructure) for r in book.latest()] == [
+            ("ada", NOTEBOOK, False), ("eve", NOTEBOOK, True)]
+        assert book.lookup("eve", NOTEBOOK, content_hash(subs / "eve" / f"{NOTEBOOK}.ipynb"), __version__,
+                           seed_label(SECRET.encode(), "eve", NOTEBOOK)) is None
     finally:
         book.close()
 

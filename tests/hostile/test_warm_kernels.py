@@ -118,11 +118,17 @@ def test_a_warm_kernel_is_shut_in_like_a_cold_one():
     assert not any(str(parent.sessions) in f for f in seen["fds"]), seen["fds"]
 
 
-@needs_warm
-def test_a_kernel_is_interrupted_and_goes_on():
+@pytest.mark.parametrize("warm_kernels", [
+    pytest.param(True, marks=needs_warm),
+    pytest.param(False, marks=pytest.mark.skipif(sandbox.probe(OPTIONS).filesystem and not sandbox.tether(),
+                                                 reason="bubblewrap without its tether dies of the interrupt"))],
+    ids=["warm", "cold"])
+def test_a_kernel_is_interrupted_and_goes_on(warm_kernels):
+    """A cold kernel's interrupt is SIGINT to its process group: only the kernel takes it (the
+    sandbox's tether and bubblewrap do not), so it goes on without a restart, as a warm one does."""
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in
                                          ("x = 1", "while True:\n    pass", "print(x + 1)")])
-    session = Session(nb, Options(cell_timeout=2))
+    session = Session(nb, Options(cell_timeout=2, warm_kernels=warm_kernels))
     try:
         session.start()
         session.run_notebook()
