@@ -125,8 +125,10 @@ class SimilarityOptions:
         A document with fewer characters than this left to compare (after the released code
         is taken out) is never shown as similar: a few lines alike mean little.
     max_line_chars, max_code_chars : int
-        A line longer than ``max_line_chars`` is left out of a document (no one writes one by
-        hand; the public checks' data is one), and a document is cut at ``max_code_chars``.
+        A line with more than ``max_line_chars`` characters of code left once names, strings,
+        comments and layout are taken out is left out (a pasted data table); a document is read
+        up to its first ``max_code_chars`` characters of that code. Nothing the comparison
+        ignores (a long comment, a long string) counts towards either.
     workers : int
         Notebooks compared in parallel (0: one per core this process may use).
     shown : int

@@ -1,14 +1,17 @@
 """The code that is compared: a student's own, the released notebook's, and the reference's.
 
-A student's own code in a notebook is every code cell that is not, as it stands, a cell of the
-released notebook: their answer cells and the cells they added or changed. Each top-level
-``def`` of a graded function is that function's code (two of them are joined, in order); the rest
-is the student's other code. The notebook's document is all of it, in cell order.
+A student's own code in a notebook is every code cell that is not a cell of the released
+notebook, as it stands or once what is not compared is taken out (comments, strings, layout:
+:func:`~grader.similarity.compare.strip_ignored`): their answer cells and the cells they added
+or changed. Each top-level ``def`` of a graded function is that function's code (two of them are
+joined, in order); the rest is the student's other code. The notebook's document is all of it,
+in cell order.
 
 Nothing of the submission is trusted: not the cells' metadata (a function is found by its
-``def``, the metadata is only used for a cell that does not parse), not its size (lines longer
-than ``max_line_chars`` are left out, and a document is cut at ``max_code_chars``), not its names
-(they are shown escaped, never used as paths).
+``def``, the metadata is only used for a cell that does not parse), not its line ends (a line
+ends where Python ends it), not its size (the limits apply to the code that is compared, once
+names, strings, comments and layout are taken out: :func:`~grader.similarity.compare.normalise`;
+what they leave out is said), not its names (they are shown escaped, never used as paths).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ import reference
 from grader.course import cells, solve
 from grader.layout import NOTEBOOKS_DIR, ROOT
 from grader.options import SimilarityOptions
+from grader.similarity.compare import normalise, strip_ignored
 
 #: What a notebook's own document is called beside its functions' (never a task's name).
 WHOLE = ""
@@ -88,17 +92,27 @@ class StudentCode:
 
 
 @lru_cache(maxsize=None)
-def released_cells(notebook: str, max_line_chars: int, source: Path = NOTEBOOKS_DIR) -> frozenset[str]:
-    """The code cells of the released notebook, as :func:`_short` has them: a student's cell equal
-    to one of them is not the student's own (the public checks' data, one long line, can differ
-    in a last digit between machines)."""
+def released_cells(notebook: str, source: Path = NOTEBOOKS_DIR) -> tuple[frozenset[str], frozenset[str]]:
+    """The code cells of the released notebook, as they are and as :func:`strip_ignored` leaves
+    them: a student's cell equal to one of them either way is not the student's own (what it
+    could differ in is not compared; the public checks' data, in strings, can differ in a last
+    digit between machines)."""
     nb = cells.read(Path(source) / f"{notebook}.ipynb")
-    return frozenset(_short(c.source, max_line_chars) for c in nb.cells if c.cell_type == "code" and c.source.strip())
+    texts = [python_lines(c.source).strip() for c in nb.cells if c.cell_type == "code" and c.source.strip()]
+    return frozenset(texts), frozenset(strip_ignored(t).strip() for t in texts)
 
 
-def _short(text: str, max_line_chars: int) -> str:
-    """``text`` without its lines longer than ``max_line_chars``, stripped."""
-    return "\n".join(line for line in text.splitlines() if len(line) <= max_line_chars).strip()
+def python_lines(text: str) -> str:
+    r"""``text`` with its lines ended as Python ends them, by ``\n``, ``\r\n`` or ``\r``, each
+    made ``\n``; no other character ends a line (``str.splitlines`` also ends one at ``\x1c`` or
+    ``\u2028``, which a comment may hold).
+
+    Examples
+    --------
+    >>> python_lines("a = 1  # \x1c\u2028\r\nb = 2\rc = 3").split("\n")
+    ['a = 1  # \x1c\u2028', 'b = 2', 'c = 3']
+    """
+    return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
 @lru_cache(maxsize=None)
@@ -126,40 +140,58 @@ def student_code(nb, exercise: Exercise, owner: Owner, options: SimilarityOption
     'print(skew([1, 2, 3]))'
     """
     tasks = {t.name for t in exercise.tasks}
-    released = released_cells(exercise.name, options.max_line_chars, source)
+    exact, stripped = released_cells(exercise.name, source)
     functions: dict[str, list[str]] = {}
     whole: list[str] = []
-    long_lines = 0
+    bare: list[str] = []
     for cell in nb.get("cells", []):
-        if not isinstance(cell, dict) or cell.get("cell_type") != "code":
+        text = _code_of(cell)
+        if text is None or text.strip() in exact:
             continue
-        text = cell.get("source", "")
-        if isinstance(text, list) and all(isinstance(part, str) for part in text):
-            text = "".join(text)
-        if not isinstance(text, str) or not text.strip():
+        left = strip_ignored(text)
+        if left.strip() in stripped:
             continue
-        text = clean(text)
-        if _short(text, options.max_line_chars) in released:
-            continue
-        lines = text.splitlines()
-        kept = [("" if len(line) > options.max_line_chars else line) for line in lines]
-        long_lines += sum(len(line) > options.max_line_chars for line in lines)
-        text = "\n".join(kept)
         whole.append(text)
+        bare.append(left)
         for task, code in _definitions(text, tasks, _metadata_function(cell, tasks)):
             functions.setdefault(task, []).append(code)
     code = StudentCode(owner, exercise.name, {t: "\n\n".join(c) for t, c in functions.items()}, "\n\n".join(whole))
-    if long_lines:
-        code.left_out.append(f"{long_lines} line(s) longer than {options.max_line_chars} characters")
-    cut = [name for name, text in [(WHOLE, code.whole), *code.functions.items()] if len(text) > options.max_code_chars]
-    for name in cut:
-        if name == WHOLE:
-            code.whole = code.whole[:options.max_code_chars]
-        else:
-            code.functions[name] = code.functions[name][:options.max_code_chars]
-    if cut:
-        code.left_out.append(f"code past the first {options.max_code_chars} characters of a document")
+    if _may_reach_a_limit(bare, options):
+        code.left_out = _left_out(code, options)
     return code
+
+
+def _code_of(cell) -> str | None:
+    """A code cell's source as text, its lines ended by ``\\n``; ``None`` for any other cell and
+    for a blank one."""
+    if not isinstance(cell, dict) or cell.get("cell_type") != "code":
+        return None
+    text = cell.get("source", "")
+    if isinstance(text, list) and all(isinstance(part, str) for part in text):
+        text = "".join(text)
+    if not isinstance(text, str) or not text.strip():
+        return None
+    return python_lines(clean(text))
+
+
+def _may_reach_a_limit(bare: list[str], options: SimilarityOptions) -> bool:
+    """Whether the limits may leave anything out, by what :func:`strip_ignored` left of each cell:
+    a document's code is never longer than that, nor is a line of it."""
+    return (sum(map(len, bare)) > options.max_code_chars
+            or any(len(line) > options.max_line_chars for text in bare for line in text.split("\n")))
+
+
+def _left_out(code: StudentCode, options: SimilarityOptions) -> list[str]:
+    """What the limits leave out of the student's documents, in words."""
+    limits = {"max_line_chars": options.max_line_chars, "max_code_chars": options.max_code_chars}
+    read = [normalise(text, **limits) for text in [code.whole, *code.functions.values()]]
+    long_lines = max(read[0].long_lines, sum(doc.long_lines for doc in read[1:]))
+    said = []
+    if long_lines:
+        said.append(f"{long_lines} line(s) longer than {options.max_line_chars} characters of code")
+    if any(doc.cut for doc in read):
+        said.append(f"code past a document's first {options.max_code_chars} characters of code")
+    return said
 
 
 def _metadata_function(cell: dict, tasks: set[str]) -> str | None:
@@ -172,10 +204,11 @@ def _metadata_function(cell: dict, tasks: set[str]) -> str | None:
 def _definitions(text: str, tasks: set[str], fallback: str | None) -> list[tuple[str, str]]:
     """The top-level ``def`` of each graded function in a cell's ``text``, with its decorators.
 
-    IPython's own lines (``%magic``, ``!shell``) are blanked for parsing. A cell that does not
-    parse is the function its metadata names, if any, as a whole.
+    ``text``'s lines end at ``\\n`` only (:func:`python_lines`), as Python's line numbers count
+    them. IPython's own lines (``%magic``, ``!shell``) are blanked for parsing. A cell that does
+    not parse is the function its metadata names, if any, as a whole.
     """
-    lines = text.splitlines()
+    lines = text.split("\n")
     parseable = "\n".join("" if line.lstrip().startswith(("%", "!")) else line for line in lines)
     try:
         tree = ast.parse(parseable)

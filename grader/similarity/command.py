@@ -40,7 +40,7 @@ from grader.options import Options, SimilarityOptions
 from grader.similarity import page
 from grader.similarity.code import (WHOLE, Owner, StudentCode, boilerplate, clean, digest, reference_code,
                                     student_code)
-from grader.similarity.compare import GroupJob, GroupResult, Overlap, compare_group
+from grader.similarity.compare import READING, GroupJob, GroupResult, Overlap, compare_group
 from grader.similarity.store import SimilarityStore
 
 
@@ -197,7 +197,7 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
             continue
         ref = reference_code(notebook)
         released = boilerplate(notebook)
-        bases[notebook] = digest(options.key + "\0" + released)
+        bases[notebook] = digest(f"{options.key};{READING}\0{released}")
         groups = [(WHOLE, {c.owner: c.whole for c in mine}, ref.whole)]
         groups += [(t.name, {c.owner: c.functions[t.name] for c in mine if t.name in c.functions},
                     ref.functions[t.name]) for t in EXERCISES[notebook].tasks]
@@ -216,7 +216,8 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
                 references[doc] = texts[doc] = text
                 owners[(notebook, function)][doc].append(owner)
             jobs.append(GroupJob(notebook, function, students, references, released, options.k, options.threshold,
-                                 options.min_chars))
+                                 options.min_chars, max_line_chars=options.max_line_chars,
+                                 max_code_chars=options.max_code_chars))
     known = {nb: store.known(basis, set(texts)) for nb, basis in bases.items()}
     jobs = [replace(j, sizes={d: s for d, s in known[j.notebook][0].items() if d in j.students or d in j.references},
                     known={(a, b): o for (a, b), o in known[j.notebook][1].items()

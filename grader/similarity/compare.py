@@ -1,12 +1,24 @@
 """Fingerprints of code and their overlap: copydetect's winnowing, as MOSS does it.
 
-copydetect (``CodeFingerprint``, ``compare_files``) tokenises Python with Pygments and replaces
-every name by ``V`` or ``F`` and every string by ``S``, drops comments and layout, and hashes
-every piece of ``k`` characters of what is left. Two documents share the code their common
-pieces cover: renaming variables, re-indenting or re-commenting a copy changes nothing, and
-reordering statements only loses the pieces that straddle a moved boundary. The pieces of the
-released notebook's code (stubs, docstrings, given helpers) are taken out of every document
-first, so code everyone was given is never counted as shared.
+What is compared is a document's code with everything that does not change it taken out, and
+only what is left is measured. :func:`strip_ignored` takes out, in one pass over the text,
+comments, blank lines, indentation, line continuations and the contents of every string
+(docstrings and f-strings too), and makes each ``;`` a line break. :func:`normalise` reads what
+is left with Pygments' Python lexer, as copydetect does, writing every name ``V`` (a function
+being defined ``F``, a class ``O``; builtins keep theirs) and every string ``"S"``, without
+layout; then a document is read up to its first ``max_code_chars`` characters of that code,
+and a line with more than ``max_line_chars`` of it is left out (a data table pasted in: no one
+writes one by hand). So nothing a copy is padded with that the comparison
+ignores anyway (long comments, docstrings or names, blank lines, tabs, ``;``, line breaks)
+can push its code out of what is compared; and no document costs more than one pass over its
+text plus reading what the limits keep.
+
+copydetect (``CodeFingerprint``, ``compare_files``) hashes every piece of ``k`` characters of the
+normalised code. Two documents share the code their common pieces cover: renaming variables,
+re-indenting or re-commenting a copy changes nothing, and reordering statements only loses the
+pieces that straddle a moved boundary. The pieces of the released notebook's code (stubs,
+docstrings, given helpers) are taken out of every document first, so code everyone was given
+is never counted as shared.
 
 Every piece is kept (window 1), so the figures do not depend on the hash values and are the
 same in every process. One group (a notebook's documents, or one function's) is compared in one
@@ -18,18 +30,290 @@ from __future__ import annotations
 import io
 import itertools
 import logging
+import re
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 from copydetect import CodeFingerprint, compare_files
+from pygments.lexers.python import PythonLexer
+from pygments.token import Comment, Name, String, Text
 
-#: The language every document is read as.
-LANGUAGE = "python"
+from grader.options import SimilarityOptions
+
+#: How a document is read (:func:`normalise`): the gradebook keeps figures under it, so figures
+#: read another way are never reused.
+READING = "ignored-out-then-limited-1"
+_LINE = SimilarityOptions.max_line_chars
+_CODE = SimilarityOptions.max_code_chars
+
+# What strip_ignored takes out. Every match starts at one of the characters in the leading set,
+# so that `re` skips from one to the next in C; the lookbehind then says which it was. A
+# string's body never backtracks, and a string left open (only where the code does not parse)
+# ends at its line's end, so no text costs more than one pass and an open quote cannot swallow
+# the cells after it. A line break followed straight by code is left as it is.
+_IGNORED = re.compile(r"""
+    ['"\#\n\\;] (?:
+        (?<=') (?P<single> ''(?:[^'\\]|\\[\s\S]|'(?!''))*+''' | ''[^\n]*+
+                         | (?:[^'\\\n]|\\[\s\S])*+(?:'|(?=\n)|\Z) )
+      | (?<=") (?P<double> \"\"(?:[^"\\]|\\[\s\S]|"(?!\"\"))*+\"\"\" | \"\"[^\n]*+
+                         | (?:[^"\\\n]|\\[\s\S])*+(?:"|(?=\n)|\Z) )
+      | (?<=\#) (?P<comment> [^\n]*+ )
+      | (?<=\n) (?P<blank> (?=[^\S\n]|\#|\n) (?:[^\S\n]*+(?:\#[^\n]*+)?\n)*+ [^\S\n]*+ )
+      | (?<=\\) (?P<continued> \n(?:[^\S\n]*+\\\n)*+ [^\S\n]*+ )
+      | (?<=;) (?P<semicolon> [;\s]*+ ) )
+""", re.VERBOSE)
+#: What each is replaced by: a string by a short one, a continued line by the line it goes on.
+_PUT = {"single": "'S'", "double": "'S'", "comment": "", "blank": "\n", "continued": " ", "semicolon": "\n"}
 
 
-def fingerprint(text: str, k: int, boilerplate: np.ndarray | None = None) -> CodeFingerprint:
-    """The fingerprint of ``text``, without the pieces in ``boilerplate``.
+def _put(m: re.Match) -> str:
+    return _PUT[m.lastgroup]
+
+
+def strip_ignored(text: str) -> str:
+    """``text`` without comments, blank lines, indentation, line continuations or the contents
+    of strings (each literal becomes ``'S'``), and with ``;`` made a line break.
+
+    Examples
+    --------
+    >>> print(strip_ignored("x = 'a; b'  # c\\n\\n\\n    y = 1; z = '''doc\\n'''\\n"))
+    x = 'S'
+    y = 1
+    z = 'S'
+    <BLANKLINE>
+    """
+    return _IGNORED.sub(_put, text)
+
+
+@dataclass(frozen=True)
+class Stripped:
+    """A text as :func:`strip_ignored` leaves it, with where each piece of it was.
+
+    ``text`` is made of pieces, each kept as it was or put in for something taken out: piece
+    ``i`` starts at ``at[i]`` in ``text`` and stands for ``raw_start[i]:raw_end[i]`` of the
+    original.
+    """
+
+    text: str
+    at: np.ndarray
+    raw_start: np.ndarray
+    raw_end: np.ndarray
+    kept: np.ndarray
+
+    @classmethod
+    def of(cls, text: str) -> "Stripped":
+        """``strip_ignored(text)``, with where each piece was.
+
+        Examples
+        --------
+        >>> s = Stripped.of("x = 'a; b'  # c\\ny = 1\\n")
+        >>> s.text == strip_ignored("x = 'a; b'  # c\\ny = 1\\n"), s.original(4, 7)
+        (True, (4, 10))
+        """
+        pieces: list[str] = []
+        places: list[tuple[int, int, int, bool]] = []
+        length = done = 0
+        for m in _IGNORED.finditer(text):
+            for put, start, end, kept in ((text[done:m.start()], done, m.start(), True),
+                                          (_PUT[m.lastgroup], m.start(), m.end(), False)):
+                if put:
+                    pieces.append(put)
+                    places.append((length, start, end, kept))
+                    length += len(put)
+            done = m.end()
+        if done < len(text):
+            pieces.append(text[done:])
+            places.append((length, done, len(text), True))
+        table = np.array(places, dtype=np.int64).reshape(-1, 4)
+        return cls("".join(pieces), table[:, 0], table[:, 1], table[:, 2], table[:, 3].astype(bool))
+
+    def original(self, start: int, end: int) -> tuple[int, int]:
+        """Where ``text[start:end]`` (not empty) is in the original: a piece put in stands for all
+        it replaced."""
+        i, j = np.searchsorted(self.at, [start, end - 1], side="right") - 1
+        first = self.raw_start[i] + (start - self.at[i] if self.kept[i] else 0)
+        last = self.raw_start[j] + (end - self.at[j]) if self.kept[j] else self.raw_end[j]
+        return int(first), int(last)
+
+
+_LEXER = PythonLexer()
+#: Characters given to Pygments at a time (then on to the line's end), so that a line left out
+#: is not read to its end.
+_BLOCK = 1 << 16
+#: Names no one chooses, kept as they are, as copydetect keeps them.
+_FIXED = (Name.Builtin, Name.Exception, Name.Variable.Magic)
+_KINDS: dict = {}
+
+
+def _kind(ttype) -> str:
+    """What a token becomes: ``""`` nothing (layout), ``"string"``, ``"text"`` its own text,
+    ``"fixed"`` its own text unless it follows a dot, or the letters that stand for a name."""
+    if ttype not in _KINDS:
+        _KINDS[ttype] = ("" if ttype in Text or ttype in Comment else "string" if ttype in String
+                         else "F" if ttype in Name.Function else "O" if ttype in Name.Class
+                         else "@V" if ttype in Name.Decorator else "fixed" if any(ttype in f for f in _FIXED)
+                         else "V" if ttype in Name else "text")
+    return _KINDS[ttype]
+
+
+def _tokens(source: str, skip: list[int]):
+    """Pygments' tokens of ``source`` as ``(position, type, text)``, read a block of lines at a
+    time (every line break of a stripped text ends a line of code); once ``skip`` holds a
+    position, reading goes on from the line after it."""
+    pos = 0
+    while pos < len(source):
+        stop = source.find("\n", min(pos + _BLOCK, len(source)))
+        stop = len(source) if stop < 0 else stop + 1
+        for i, ttype, value in _LEXER.get_tokens_unprocessed(source[pos:stop]):
+            yield pos + i, ttype, value
+            if skip:
+                break
+        if skip:
+            after = source.find("\n", skip.pop())
+            stop = len(source) if after < 0 else after + 1
+        pos = stop
+
+
+@dataclass
+class Normalised:
+    """A document as it is compared (:func:`normalise`).
+
+    Attributes
+    ----------
+    code : str
+        The normalised code: names ``V``, ``F``, ``O``, strings ``"S"``, no layout, the limits applied.
+    long_lines : int
+        Lines left out for having more than ``max_line_chars`` characters of code.
+    cut : bool
+        Whether code past the document's first ``max_code_chars`` characters of it was left out.
+    stripped : Stripped or None
+        What Pygments read, and where each piece of it was (``where=True`` only).
+    text : str
+        The document's own text (``where=True`` only).
+    """
+
+    code: str
+    long_lines: int = 0
+    cut: bool = False
+    stripped: Stripped | None = None
+    text: str = ""
+    _at: list | np.ndarray = field(default_factory=list, repr=False)  # where each token's code starts in `code`
+    _spans: list | np.ndarray = field(default_factory=list, repr=False)  # that token, in `stripped`
+
+    def original(self, start: int, end: int) -> tuple[int, int]:
+        """Where ``code[start:end]`` (not empty) is in the document's own text (``where=True``)."""
+        i, j = np.searchsorted(self._at, [start, end - 1], side="right") - 1
+        return self.stripped.original(int(self._spans[i][0]), int(self._spans[j][1]))
+
+    def tokens(self, start: int, end: int) -> list[tuple[int, int]]:
+        """Where the tokens of ``code[start:end]`` (not empty) are in the document's own text,
+        those with nothing but whitespace between them taken together: a comment between two is
+        not part of what they stand for (``where=True``).
+
+        Examples
+        --------
+        >>> doc = normalise("x = 1  # one\\ny = 2\\n", where=True)
+        >>> doc.code, [doc.text[a:b] for a, b in doc.tokens(0, len(doc.code))]
+        ('V=1V=2', ['x = 1', 'y = 2'])
+        """
+        i, j = np.searchsorted(self._at, [start, end - 1], side="right") - 1
+        found: list[tuple[int, int]] = []
+        for first, last in self._spans[i:j + 1]:
+            a, b = self.stripped.original(int(first), int(last))
+            if found and not self.text[found[-1][1]:a].strip():
+                found[-1] = (found[-1][0], b)
+            else:
+                found.append((a, b))
+        return found
+
+
+def normalise(text: str, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE,
+              where: bool = False) -> Normalised:
+    """``text`` as it is compared: what :func:`strip_ignored` leaves, read with Pygments, names
+    and strings replaced, then the limits applied to that; ``where``: keep where each piece was.
+
+    A document is read up to its first ``max_code_chars`` characters of code, and a line of it
+    (of the stripped text: a line continued with a backslash is one, and a statement after a
+    ``;`` one of its own) with more than ``max_line_chars`` is left out, read no further than that.
+
+    Examples
+    --------
+    >>> normalise("def f(x):  # twice\\n    '''Doc.'''\\n    return 2 * len(x); y = x\\n").code
+    'defF(V):"S"return2*len(V)V=V'
+    >>> n = normalise("x = 1\\ny = [" + "1, " * 600 + "]  # data\\nz = 2\\n", max_line_chars=1000)
+    >>> n.code, n.long_lines
+    ('V=1V=2', 1)
+    """
+    stripped = Stripped.of(text) if where else None
+    source = stripped.text if where else strip_ignored(text)
+    doc = Normalised("", stripped=stripped, text=text if where else "")
+    parts: list[str] = []
+    kept = left = 0  # characters of code read: kept, and left out in long lines
+    line: list[tuple[str, int, int]] = []  # the current line's tokens: (code, start, end)
+    width = 0  # the current line's characters of code
+    skip: list[int] = []
+    rest = len(source)  # where reading stopped
+    after_dot = False  # whether the last token read was a dot
+
+    def end_line() -> None:
+        nonlocal kept, left, width
+        if width > max_line_chars:
+            doc.long_lines += 1
+            left += width
+        else:
+            for code, start, end in line:
+                parts.append(code)
+                if where:
+                    doc._at.append(kept)
+                    doc._spans.append((start, end))
+                kept += len(code)
+        line.clear()
+        width = 0
+
+    for i, ttype, value in _tokens(source, skip):
+        kind = _kind(ttype)
+        if not kind:
+            if "\n" in value:
+                end_line()
+                if kept + left >= max_code_chars:
+                    rest = i + len(value)
+                    break
+            continue
+        if kind == "string" and line and line[-1][0] == '"S"' and line[-1][2] == i:
+            line[-1] = ('"S"', line[-1][1], i + len(value))  # the same literal, read on
+            continue
+        if kind == "fixed":  # np.abs is an attribute, however far the dot is: Pygments sees only np.abs
+            kind = "V" if after_dot else "text"
+        after_dot = value == "." and kind == "text"
+        code = '"S"' if kind == "string" else value if kind == "text" else kind
+        line.append((code, i, i + len(value)))
+        width += len(code)
+        if width > max_line_chars:
+            end_line()  # left out: the rest of it is not read
+            skip.append(i)
+            if kept + left >= max_code_chars:
+                rest = len(source) if source.find("\n", i) < 0 else source.find("\n", i)
+                break
+    else:
+        end_line()
+    code = "".join(parts)
+    doc.code = code[:max_code_chars]
+    if where:
+        doc._at, doc._spans = np.array(doc._at, dtype=np.int64), np.array(doc._spans, dtype=np.int64).reshape(-1, 2)
+    doc.cut = len(code) > max_code_chars or bool(source[rest:].strip())
+    return doc
+
+
+def _winnowed(code: str, k: int, boilerplate: np.ndarray | None) -> CodeFingerprint:
+    """copydetect's fingerprint of normalised ``code`` (it is not read again)."""
+    with _quiet():
+        return CodeFingerprint("code.py", k, 1, boilerplate=boilerplate, filter=False, fp=io.StringIO(code))
+
+
+def fingerprint(text: str, k: int, boilerplate: np.ndarray | None = None, *, max_line_chars: int = _LINE,
+                max_code_chars: int = _CODE) -> CodeFingerprint:
+    """The fingerprint of ``text`` as :func:`normalise` reads it, without the pieces in ``boilerplate``.
 
     Examples
     --------
@@ -38,13 +322,16 @@ def fingerprint(text: str, k: int, boilerplate: np.ndarray | None = None) -> Cod
     >>> overlap(a, b)
     Overlap(a_in_b=1.0, b_in_a=1.0)
     """
-    with _quiet():
-        return CodeFingerprint("code.py", k, 1, boilerplate=boilerplate, fp=io.StringIO(text), language=LANGUAGE)
+    return _winnowed(normalise(text, max_line_chars=max_line_chars, max_code_chars=max_code_chars).code, k,
+                     boilerplate)
 
 
-def boilerplate_hashes(text: str, k: int) -> np.ndarray:
+def boilerplate_hashes(text: str, k: int, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE) -> np.ndarray:
     """The pieces of ``text`` (the released code), to take out of every document."""
-    return np.unique(np.fromiter(fingerprint(text, k).hashes, dtype=np.int64)) if text.strip() else np.array([])
+    if not text.strip():
+        return np.array([])
+    fp = fingerprint(text, k, max_line_chars=max_line_chars, max_code_chars=max_code_chars)
+    return np.unique(np.fromiter(fp.hashes, dtype=np.int64))
 
 
 def size(fp: CodeFingerprint) -> int:
@@ -121,17 +408,19 @@ def fast_overlap(a: Print, b: Print) -> Overlap:
     return Overlap(share(a), share(b))
 
 
-def matches(a: CodeFingerprint, b: CodeFingerprint) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
-    """Where the shared code is, in each document's own text: ``(start, end)`` character ranges."""
+def matches(a: CodeFingerprint, b: CodeFingerprint, a_doc: Normalised, b_doc: Normalised
+            ) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+    """Where the shared code is, in each document's own text: ``(start, end)`` character ranges
+    (``a_doc`` and ``b_doc``: the documents normalised with ``where=True``)."""
     _, _, (slices_a, slices_b) = compare_files(a, b)
-    return _ranges(slices_a), _ranges(slices_b)
+    return _ranges(slices_a, a_doc), _ranges(slices_b, b_doc)
 
 
-def _ranges(slices) -> list[tuple[int, int]]:
+def _ranges(slices, doc: Normalised) -> list[tuple[int, int]]:
     slices = np.asarray(slices)
     if slices.ndim != 2 or slices.shape[1] == 0:
         return []
-    return [(int(s), int(e)) for s, e in zip(slices[0], slices[1])]
+    return [span for s, e in zip(slices[0], slices[1]) if e > s for span in doc.tokens(int(s), int(e))]
 
 
 @dataclass(frozen=True)
@@ -142,7 +431,8 @@ class GroupJob:
     documents and every (student, reference) pair is compared, except those in ``known``
     (``{(a, b): Overlap}`` with ``a < b``, from the gradebook, as ``sizes`` holds the documents'
     sizes). Pairs at or above ``threshold`` whose documents both have ``min_chars`` are listed.
-    A document is fingerprinted only when something about it is not known.
+    A document is fingerprinted only when something about it is not known, read with the
+    limits ``max_line_chars`` and ``max_code_chars`` (:func:`normalise`).
     """
 
     notebook: str
@@ -155,6 +445,8 @@ class GroupJob:
     min_chars: int
     known: dict[tuple[str, str], Overlap] = field(default_factory=dict)
     sizes: dict[str, int] = field(default_factory=dict)
+    max_line_chars: int = _LINE
+    max_code_chars: int = _CODE
 
     def pairs(self) -> list[tuple[str, str]]:
         """Every pair to compare, ``a < b`` (a document handed in by two students is one document)."""
@@ -210,6 +502,7 @@ def compare_group(job: GroupJob) -> GroupResult:
     (Overlap(a_in_b=1.0, b_in_a=1.0), 1, True)
     """
     texts = {**job.students, **job.references}
+    limits = {"max_line_chars": job.max_line_chars, "max_code_chars": job.max_code_chars}
     bp = None
     fps: dict[str, Print] = {}
 
@@ -217,8 +510,8 @@ def compare_group(job: GroupJob) -> GroupResult:
         nonlocal bp
         if doc not in fps:
             if bp is None:
-                bp = boilerplate_hashes(job.boilerplate, job.k)
-            fps[doc] = Print(fingerprint(texts[doc], job.k, bp))
+                bp = boilerplate_hashes(job.boilerplate, job.k, **limits)
+            fps[doc] = Print(fingerprint(texts[doc], job.k, bp, **limits))
         return fps[doc]
 
     sizes = {doc: job.sizes[doc] if doc in job.sizes else size(fp(doc).fp) for doc in texts}
@@ -235,26 +528,32 @@ def compare_group(job: GroupJob) -> GroupResult:
               if o.score >= job.threshold and min(sizes[a], sizes[b]) >= job.min_chars}
     listed |= {(doc, doc) for doc in job.students if sizes[doc] >= job.min_chars}  # handed in alike by two
     return GroupResult(job.notebook, job.function, sizes, overlaps, new, listed)
+
+
 class Locator:
     """Where two documents of a group match, for the pairs the page shows side by side: each
-    document fingerprinted once, in this process, against the released code of its notebook."""
+    document read once, in this process, against the released code of its notebook, with the
+    limits ``max_line_chars`` and ``max_code_chars``."""
 
-    def __init__(self, k: int):
+    def __init__(self, k: int, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE):
         self.k = k
+        self.limits = {"max_line_chars": max_line_chars, "max_code_chars": max_code_chars}
         self._boilerplate: dict[str, np.ndarray] = {}
-        self._fps: dict[tuple[str, str], CodeFingerprint] = {}
+        self._docs: dict[tuple[str, str], tuple[CodeFingerprint, Normalised]] = {}
 
     def matches(self, released: str, a: tuple[str, str], b: tuple[str, str]):
         """``(ranges in a, ranges in b)`` for the documents ``a`` and ``b`` (``(id, text)`` each)."""
         if released not in self._boilerplate:
-            self._boilerplate[released] = boilerplate_hashes(released, self.k)
+            self._boilerplate[released] = boilerplate_hashes(released, self.k, **self.limits)
         bp = self._boilerplate[released]
-        fps = []
+        found = []
         for doc, text in (a, b):
-            if (released, doc) not in self._fps:
-                self._fps[(released, doc)] = fingerprint(text, self.k, bp)
-            fps.append(self._fps[(released, doc)])
-        return matches(*fps)
+            if (released, doc) not in self._docs:
+                normal = normalise(text, where=True, **self.limits)
+                self._docs[(released, doc)] = (_winnowed(normal.code, self.k, bp), normal)
+            found.append(self._docs[(released, doc)])
+        (fa, na), (fb, nb) = found
+        return matches(fa, fb, na, nb)
 
 
 class _quiet:

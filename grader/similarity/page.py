@@ -49,7 +49,8 @@ def write(findings, out: Path, *, made_at: str, source: str) -> dict:
 def groups(findings) -> list[dict]:
     """What the page shows, per notebook: its whole code's pairs and each function's."""
     shown = []
-    locator = Locator(findings.options.k)
+    o = findings.options
+    locator = Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars)
     for notebook, exercise in EXERCISES.items():
         if not any(c.notebook == notebook for c in findings.codes):
             continue

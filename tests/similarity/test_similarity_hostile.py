@@ -3,8 +3,9 @@
 Student ids are folder names and file names are the students' too: they, and every line of
 code, reach the page only as text, and the CSV files never hold a live formula. A file that
 cannot be read, is not a course notebook, or is a link is listed as not compared, with the
-reason, and the others are compared as usual. A notebook stuffed with code costs no more than
-its first ``max_code_chars`` characters. Nothing here starts a kernel.
+reason, and the others are compared as usual. A notebook stuffed with code is compared up to
+its first ``max_code_chars`` characters of code, and the page says what was left out. Nothing
+here starts a kernel.
 """
 
 from __future__ import annotations
@@ -111,8 +112,8 @@ def test_a_lone_surrogate_is_compared_as_a_question_mark(hostile):
 
 def test_a_stuffed_notebook_is_cut_and_says_so(hostile):
     page = (hostile / "similarity.html").read_text(encoding="utf-8")
-    assert "1 line(s) longer than 1000 characters" in page
-    assert f"code past the first {SimilarityOptions().max_code_chars} characters of a document" in page
+    assert "1 line(s) longer than 1000 characters of code" in page
+    assert f"code past a document&#39;s first {SimilarityOptions().max_code_chars} characters of code" in page
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (make test installs it: tools/install-report-browser.sh)")
