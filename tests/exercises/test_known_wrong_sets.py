@@ -226,5 +226,7 @@ def test_what_the_literal_code_returns_under_other_blas_kernels_is_in_each_set()
                 continue
             assert matches_mistake(task.compare, p.expected, value, got, **task.compare_options), (p.case.label, got)
             differ[written[1]] += not matches_mistake(task.compare, p.expected, mine, got, **task.compare_options)
-    # the other kernels did change values: matched by equality, these would not name their mistake
-    assert differ["lost_direction"] > 0 and differ["manipulability"] + differ["is_singular"] > 0, differ
+    # the other kernels did change some values (which ones is the machine's: a null vector almost
+    # always, a rounding of det(J J^T) only on some pairs of core types): matched by equality, those
+    # would not name their mistake
+    assert sum(differ.values()) > 0, differ
