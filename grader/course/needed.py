@@ -398,7 +398,10 @@ def not_needed(nb, exercise: Exercise) -> frozenset[int]:
             students_cells.append(analysis)
     every = kept + list(left_out.values())
     imports = _only_imported(every)
-    plain = purity.plain_functions([a.definitions for a in every], imports)
+    # what the course's own cells call may not hand the student's text back to them (a try cell
+    # could give it to SymPy, which would run it)
+    course_calls = frozenset().union(*(a.uses for a in handed_out + list(left_out.values())))
+    plain = purity.plain_functions([a.definitions for a in every], imports, exposed=course_calls)
     unseen = plain | purity.library_names(imports)  # names through which no call keeps anything
     # The student's code must be nothing but plain definitions: a function that is not plain, or
     # a statement that runs (a test call, a print), could read what a left-out cell leaves in the

@@ -9,6 +9,7 @@ saving."""
 from __future__ import annotations
 
 import copy
+import functools
 
 import pytest
 
@@ -17,8 +18,13 @@ from grader.course import cells, needed, purity, solve, styles
 from grader.layout import NOTEBOOKS_DIR
 
 
-def solved(name: str):
+@functools.lru_cache(maxsize=None)
+def _solved(name: str):
     return solve.solve_notebook(cells.read(NOTEBOOKS_DIR / f"{name}.ipynb"), EXERCISES[name])
+
+
+def solved(name: str):
+    return copy.deepcopy(_solved(name))  # solved once a notebook; each test changes its own copy
 
 
 def answer_index(nb, task: str) -> int:
@@ -29,7 +35,8 @@ def plain_in(nb, name: str) -> frozenset[str]:
     optional, handed_out = needed._released(name)
     sources = [needed._as_released(c.source, optional, name) for c in nb.cells if c.cell_type == "code"]
     analyses = [needed._Analysis.of(source, trusted=source in handed_out) for source in sources]
-    return purity.plain_functions([a.definitions for a in analyses], needed._only_imported(analyses))
+    course_calls = frozenset().union(*(a.uses for s, a in zip(sources, analyses) if s in handed_out))
+    return purity.plain_functions([a.definitions for a in analyses], needed._only_imported(analyses), exposed=course_calls)
 
 
 def with_answer(task: str, source: str, name: str = "01_rigid_motion"):
@@ -117,6 +124,72 @@ NOT_PLAIN = {
     "a constant rebound in an annotation": "LOG = ()\ndef _note(x: (LOG := [])):\n    return x\n"
                                            f"def skew(w, log=LOG):\n    log.append(1)\n{Z}",
     "numpy under another name, rebound": f"np = __import__('numpy')\ndef skew(w):\n{Z}",
+    # the seventh red team's (tests/grader/test_left_out_cells_agree.py grades them), and their doors:
+    # text that SymPy runs, by every road text can take to it
+    "text SymPy runs, through simplify": f"def skew(w):\n    sp.simplify('1 + 1')\n{Z}",
+    "text SymPy runs, through Matrix": f"def skew(w):\n    sp.Matrix(['1 + 1'])\n{Z}",
+    "text SymPy runs, through a method": f"def skew(w):\n    sp.Symbol('x').subs('x', '1 + 1')\n{Z}",
+    "text in a local": f"def skew(w):\n    t = '1 + 1'\n    sp.sin(t)\n{Z}",
+    "text made by str": f"def skew(w):\n    sp.N(str(w))\n{Z}",
+    "text in an f-string": f"def skew(w):\n    sp.expand(f'{{1}} + 1')\n{Z}",
+    "text as a default": f"def skew(w, t='1 + 1'):\n    sp.simplify(t)\n{Z}",
+    "text as a constant": f"T = '1 + 1'\ndef skew(w):\n    sp.simplify(T)\n{Z}",
+    "text handed to a helper that runs it": f"def _run(t):\n    return sp.simplify(t)\ndef skew(w):\n    _run('1 + 1')\n{Z}",
+    "text a helper returns": f"def _t():\n    return '1 + 1'\ndef skew(w):\n    sp.simplify(_t())\n{Z}",
+    "text a lambda returns": f"def skew(w):\n    t = lambda: '1 + 1'\n    sp.simplify(t())\n{Z}",
+    "text through map": f"def skew(w):\n    list(map(sp.simplify, ['1 + 1']))\n{Z}",
+    "text through sorted's key": f"def skew(w):\n    sorted(['1 + 1'], key=sp.simplify)\n{Z}",
+    "text through reduce": f"import functools\ndef skew(w):\n    functools.reduce(lambda a, b: sp.simplify(b), ['1', '2'])\n{Z}",
+    "text through a library function held in a local": f"def skew(w):\n    f = sp.simplify\n    f('1 + 1')\n{Z}",
+    "text through a dict's keys": f"def skew(w):\n    d = {{'1 + 1': 0}}\n    sp.simplify(list(d)[0])\n{Z}",
+    "text through an exception": f"def skew(w):\n    try:\n        raise ValueError('1 + 1')\n    except ValueError as e:\n"
+                                 f"        sp.simplify(e.args[0])\n{Z}",
+    "text through an array of text": f"def skew(w):\n    sp.Matrix(np.array(['1 + 1']))\n{Z}",
+    "text put into an argument": f"def skew(w):\n    w[0] = '1 + 1'\n{Z}",
+    "text handed back to the course's cells": "def skew(w):\n    return '1 + 1'",
+    "a library's text option that is not literal": f"def skew(w):\n    m = 'berkowitz'\n    sp.Matrix([[1]]).det(method=m + '')\n{Z}",
+    # members of submodules the table does not list, and what they keep
+    "a submodule's list as a default": f"from sympy.polys.benchmarks.bench_groebnertools import E\ndef skew(w, seen=E):\n    seen.append(1)\n{Z}",
+    "a submodule's configuration": f"from sympy.polys.polyconfig import query\ndef skew(w):\n    query\n{Z}",
+    "a submodule's global setter": f"from numpy.polynomial import set_default_printstyle\ndef skew(w):\n    set_default_printstyle\n{Z}",
+    "a submodule imported inside": f"def skew(w):\n    from sympy.polys import polyconfig\n    polyconfig.query\n{Z}",
+    "a module imported inside under a name also bound": f"def skew(w):\n    import math\n    math = w\n{Z}",
+    "a library's member the table does not list": f"def skew(w):\n    np.typecodes.get('All')\n{Z}",
+    "an attribute of a value the table does not list": f"def skew(w):\n    np.zeros(1).dtype.names\n{Z}",
+    "a library's class kept": f"def skew(w):\n    M = sp.Matrix\n    M.hstack\n{Z}",
+    "an identity": f"def skew(w):\n    n = sp.Integer(7) is sp.Integer(7)\n{Z}",
+    "a module held in a local": f"def skew(w):\n    m = np.linalg\n    m.norm(w)\n{Z}",
+    "text as a sort key's default": f"def skew(w):\n    sorted([1, 2], key=lambda x, t='1 + 1': sp.simplify(t))\n{Z}",
+    "text an operator hands to a quaternion": f"def skew(w):\n    sp.Quaternion(1, 2, 3, 4) + '1 + 1'\n{Z}",
+    "text a matrix is raised to": f"def skew(w):\n    t = '1 + 1'\n    sp.Matrix([[1]]) ** t\n{Z}",
+    "text added by sum": f"def skew(w):\n    sum([sp.Quaternion(1, 2, 3, 4)], '1 + 1')\n{Z}",
+    "text NumPy adds to objects": f"def skew(w):\n    np.add(np.array([sp.Quaternion(1, 2, 3, 4)]), '1 + 1')\n{Z}",
+    "text added to what a helper was handed": "def _say(name):\n    return len(name + ': 1 + 1')\n"
+                                              f"def skew(w):\n    _say(sp.Quaternion(1, 2, 3, 4))\n{Z}",
+    "a library function held under a helper's name": "def skew(w):\n    def f(t):\n        return 0\n    f = sp.simplify\n"
+                                                      f"    f('1 + 1')\n{Z}",
+    # where in memory an object lies, told by the order of a set (a left-out figure moves what comes after it)
+    "a set of lambdas": f"def skew(w):\n    n = [f() for f in {{lambda: 0, lambda: 1}}][0]\n{Z}",
+    "a set of functions": f"def _a():\n    return 0\ndef skew(w):\n    n = [f() for f in {{_a, skew}}]\n{Z}",
+    "a set of iterators": f"def skew(w):\n    its = [iter([0]), iter([1])]\n    n = [next(i) for i in set(its)][0]\n{Z}",
+    "an iterator kept": f"def skew(w):\n    it = iter([0])\n    s = {{it}}\n{Z}",
+    "a set of exceptions": f"def skew(w):\n    n = {{ValueError(), ValueError()}}\n{Z}",
+    "a caught exception kept": f"def skew(w):\n    try:\n        raise ValueError\n    except ValueError as e:\n        s = {{e}}\n{Z}",
+    "a set of bound methods": f"def skew(w):\n    a, b = [], []\n    n = {{a.append, b.append}}\n{Z}",
+    "a function defined inside, kept": f"def skew(w):\n    def f():\n        return 0\n    s = {{f}}\n{Z}",
+    "a generator": "def skew(w):\n    yield np.zeros((3, 3))",
+    "a set of NaNs looped over": f"def skew(w):\n    n = [x == 0.0 for x in {{np.inf - np.inf, 0.0, np.inf - np.inf}}][0]\n{Z}",
+    "a set made a list": f"def skew(w):\n    n = list(set([np.inf - np.inf, 0.0]))[0]\n{Z}",
+    "a set handed on": f"def _first(s):\n    return next(iter(s))\ndef skew(w):\n    n = _first(frozenset([np.inf - np.inf, 0.0]))\n{Z}",
+    "a set returned": "def skew(w):\n    return {np.inf - np.inf, 0.0}",
+    "sets made where no reading follows": f"def skew(w):\n    n = [sorted(s) for s in map(set, [[1.0, 2.0]])]\n{Z}",
+    "a context kept": f"def skew(w):\n    with np.errstate(all='ignore') as e:\n        s = {{e}}\n{Z}",
+    "names SymPy makes into something else": f"def skew(w):\n    sp.symbols('x', cls=sp.simplify)\n{Z}",
+    "text added to an argument in place": f"def skew(w):\n    w += ['1 + 1']\n{Z}",
+    "the number of a dummy symbol, through its sort key": "def skew(w):\n    d = sp.Matrix([[1, 2], [3, 4]]).charpoly().as_expr()\n"
+                                                        f"    k = [sp.default_sort_key(s) for s in d.free_symbols]\n{Z}",
+    "a sort key handed to a helper that calls it": "def _h(key):\n    return key(sp.Integer(1))\n"
+                                                   f"def skew(w):\n    _h(key=sp.default_sort_key)\n{Z}",
 }
 
 
@@ -233,3 +306,69 @@ def test_code_that_is_not_only_plain_definitions_runs_every_cell(skew_cell, poin
     if point_velocity_cell:
         nb.cells[answer_index(nb, "point_velocity")].source = point_velocity_cell
     assert needed.not_needed(nb, EXERCISES["01_rigid_motion"]) == frozenset()
+
+
+def _bank_of_right_answers():
+    """``(task, source)`` for each right answer of ``tests/notebooks/test_wrong_answers.py``'s
+    ``RIGHT``, as an answer cell: the function named for its task, with the helpers it calls."""
+    import ast
+    from pathlib import Path
+
+    tree = ast.parse((Path(__file__).parents[1] / "notebooks" / "test_wrong_answers.py").read_text(encoding="utf-8"))
+    defs = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
+    right = next(n for n in tree.body if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "RIGHT")
+    for key, answers in zip(right.value.keys, right.value.values):
+        for answer in answers.elts:
+            needed_defs, stack = [], [answer.id]
+            while stack:
+                name = stack.pop()
+                if name not in needed_defs:
+                    needed_defs.append(name)
+                    stack += [n.id for n in ast.walk(defs[name]) if isinstance(n, ast.Name) and n.id in defs]
+            renamed = [ast.unparse(defs[name]) for name in reversed(needed_defs)]
+            source = "import math\n\n" + "\n\n".join(renamed).replace(answer.id, key.value)
+            yield key.value, answer.id, source
+
+
+BANK = list(_bank_of_right_answers())
+
+
+@pytest.mark.parametrize("task, answer, source", BANK, ids=[answer for _, answer, _ in BANK])
+def test_every_right_answer_of_the_bank_is_plain_in_its_notebook(task, answer, source):
+    """The right answers in other styles that the public checks are tested on: an honest student
+    who writes one keeps the saving."""
+    name = next(ex.name for ex in EXERCISES.values() if task in {t.name for t in ex.tasks})
+    nb = with_answer(task, source, name)
+    assert task in plain_in(nb, name)
+    assert needed.not_needed(nb, EXERCISES[name])
+
+
+STILL_PLAIN = {
+    "a comparison": "def skew(w):\n    if len(w) == 3 and 'x' != 'y':\n        return _hat(w)\n    raise ValueError('w: expected 3 numbers')",
+    "an exception's message": "def skew(w):\n    if len(w) != 3:\n        raise ValueError(f'w: expected 3 numbers, got {len(w)} ({str(w)})')\n    return _hat(w)",
+    "a helper that only raises with it": "def _check(x, name):\n    if len(x) != 3:\n        raise ValueError(f'{name}: expected 3')\n"
+                                         "def skew(w):\n    _check(w, 'w')\n    return _hat(w)",
+    "einsum's subscripts": "def skew(w):\n    eps = np.zeros((3, 3, 3))\n    eps[0, 1, 2] = eps[1, 2, 0] = eps[2, 0, 1] = 1.0\n"
+                           "    eps[0, 2, 1] = eps[2, 1, 0] = eps[1, 0, 2] = -1.0\n    return -np.einsum('ijk,k->ij', eps, np.asarray(w, dtype=float))",
+    "SymPy's names": "def skew(w):\n    a, b, c = sp.symbols('a b c')\n    M = sp.Matrix([[0, -c, b], [c, 0, -a], [-b, a, 0]])\n"
+                     "    return np.array(M.subs({a: w[0], b: w[1], c: w[2]}), dtype=float)",
+    "a literal option": "def skew(w):\n    return _hat(np.asarray(w, dtype='float64').ravel(order='F'))",
+    "a table of values keyed by text": "def skew(w):\n    return {'hat': _hat(w), 'other': None}['hat']",
+    "a module imported inside": "def skew(w):\n    import math\n    from numpy import linalg as la\n    return _hat(w) * math.cos(0.0) * la.norm([1.0])",
+    "a message built up": "def skew(w):\n    message = 'w: '\n    if len(w) != 3:\n        message += f'expected 3 numbers, got {len(w)}'\n"
+                          "        raise ValueError(message)\n    return _hat(w)",
+    "iterators used up": "def skew(w):\n    a, b, c = map(float, w)\n    sizes = iter([1, 2])\n    n = next(sizes) + sum(x for x in range(2))\n"
+                         "    pairs = dict.fromkeys(zip([1, 2], [3, 4]))\n    return _hat([a, b, c]) + 0 * len(pairs) * n",
+    "a set asked what it holds": "def skew(w):\n    seen = set([1.0, 2.0]) | {3.0}\n    seen |= set(w)\n"
+                                 "    if 1.0 in seen and len(seen) > 1 and not seen & {7.0}:\n        return _hat(w)\n    return _hat(w)",
+    "SymPy's order, as a key": "def skew(w):\n    s = sorted(sp.symbols('b a'), key=lambda c: (sp.count_ops(c), sp.default_sort_key(c)))\n"
+                               "    return _hat(w) + 0 * len(sorted(s, key=sp.default_sort_key))",
+}
+_HAT = "def _hat(w):\n    x, y, z = np.asarray(w, dtype=float).reshape(3)\n    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])\n"
+
+
+@pytest.mark.parametrize("answer", list(STILL_PLAIN.values()), ids=list(STILL_PLAIN))
+def test_text_that_goes_nowhere_it_could_run_leaves_a_function_plain(answer):
+    nb = with_answer("skew", _HAT + answer)
+    assert "skew" in plain_in(nb, "01_rigid_motion")
+    assert needed.not_needed(nb, EXERCISES["01_rigid_motion"])

@@ -214,8 +214,8 @@ class Record(RuleBasedStateMachine):
 
 
 TestRecord = Record.TestCase
-TestRecord.settings = settings(max_examples=40, stateful_step_count=12, deadline=None,
-                               suppress_health_check=[HealthCheck.too_slow])
+TestRecord.settings = settings(max_examples=40, stateful_step_count=12, deadline=None, derandomize=True,
+                               suppress_health_check=[HealthCheck.too_slow])  # the same sequences every run
 
 
 # --- an instructor's ordinary mistakes: never a grade changed or lost without a word --------------
