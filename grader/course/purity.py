@@ -90,7 +90,7 @@ abs absolute add all allclose amax amin any append arange arccos arccosh arcsin 
 arctanh argmax argmin argsort around array array_equal asarray asanyarray ascontiguousarray atleast_1d
 atleast_2d atleast_3d block broadcast_arrays broadcast_to cbrt ceil clip column_stack concatenate conj
 conjugate copy copysign cos cosh count_nonzero cross cumprod cumsum deg2rad degrees delete diag diagflat
-diagonal diff divide dot dstack einsum empty empty_like equal exp expand_dims expm1 eye fabs flatnonzero
+diagonal diff divide dot dstack einsum equal exp expand_dims expm1 eye fabs flatnonzero
 flip fliplr flipud floor floor_divide fmax fmin fmod full full_like greater greater_equal hstack hypot
 identity imag inner insert isclose iscomplexobj isfinite isinf isnan isreal isrealobj isscalar kron
 less less_equal linspace log log10 log1p log2 logical_and logical_not logical_or logical_xor matmul max
@@ -104,13 +104,18 @@ _NUMPY_LINALG = """
 cholesky cond det eig eigh eigvals eigvalsh inv lstsq matrix_power matrix_rank multi_dot norm pinv qr
 slogdet solve svd
 """
+#: (``ndarray`` is a type only, never called: ``np.ndarray(shape)``, as ``np.empty``, hands back
+#: memory as the last call of that size left it, a counter across calls)
+_NUMPY_TYPES = "ndarray"
 _NUMPY_CLASSES = """
-ndarray float64 float32 float16 int64 int32 int16 int8 uint8 intp complex128 complex64 bool_ integer
+float64 float32 float16 int64 int32 int16 int8 uint8 intp complex128 complex64 bool_ integer
 floating number generic complexfloating signedinteger
 """
+#: (``r_`` and ``c_`` given text look its names up in the caller's frame and globals: text may not
+#: reach a library object's subscript, ``_Text._pass``)
 _NUMPY_CONSTANTS = "pi e inf nan newaxis euler_gamma True_ False_ r_ c_"
-#: NumPy's error state, set for a ``with`` block and put back after it
-_NUMPY_SCOPED = "errstate"
+#: (not ``errstate``: an error state object made and not entered is a heap object whose text
+#: names its address, which what ran before decides)
 _SYMPY_FUNCTIONS = """
 Abs acos acot asin atan atan2 cancel symbols collect cos cosh cot count_ops diag diff eye
 expand expand_trig factor factor_list fu exp im log ones nsimplify Piecewise Max Min prod re sec sign
@@ -139,7 +144,8 @@ def _entries(prefix: str, names: str, kind: str) -> dict[str, str]:
 TABLE: dict[str, str] = {
     **{m: "module" for m in ("numpy", "numpy.linalg", "sympy", "sympy.simplify.fu", "math", "cmath", "itertools", "functools")},
     **_entries("numpy", _NUMPY_FUNCTIONS, "function"), **_entries("numpy.linalg", _NUMPY_LINALG, "function"),
-    **_entries("numpy", _NUMPY_CLASSES, "class"), **_entries("numpy", _NUMPY_SCOPED, "function"), **_entries("numpy", _NUMPY_CONSTANTS, "constant"),
+    **_entries("numpy", _NUMPY_CLASSES, "class"), **_entries("numpy", _NUMPY_TYPES, "type"),
+    **_entries("numpy", _NUMPY_CONSTANTS, "constant"),
     **_entries("sympy", _SYMPY_FUNCTIONS, "function"), **_entries("sympy", _SYMPY_CLASSES, "class"),
     **_entries("sympy", _SYMPY_CLASS_METHODS, "function"), **_entries("sympy", _SYMPY_CONSTANTS, "constant"),
     **_entries("math", _MATH, "function"), **_entries("math", "pi e tau inf nan", "constant"),
@@ -168,7 +174,7 @@ _NUMPY_OPTIONS = TEXT_KEYWORDS | {"dtype", "kind", "casting", "indexing", "UPLO"
 VALUE_ATTRIBUTES = frozenset("""
 T H base real imag shape ndim size dtype rows cols args free_symbols is_zero is_number is_positive is_negative
 is_nonnegative is_nonpositive is_real is_finite is_square is_symmetric is_Mul is_Add is_Pow is_Symbol
-is_Number is_Integer is_Rational is_Matrix is_constant is_commutative exp
+is_Number is_Integer is_Rational is_Matrix is_commutative exp
 all any argmax argmin astype clip conj conjugate copy cross cumsum det diagonal diff dot flatten item
 max mean min nonzero norm prod ravel reshape round squeeze std sum swapaxes tolist trace transpose
 adjugate as_base_exp as_coeff_Mul as_expr as_independent as_numer_denom as_ordered_factors
@@ -332,7 +338,7 @@ def plain_functions(cells: list[CellDefinitions], imports: dict[str, str],
         if kind is None:  # except sp.polys.polyerrors.PolynomialError: a library's exception, read
             return not called and bool(parts) and bool(_EXCEPTION.fullmatch(parts[-1])) \
                 and base.split(".")[0] in ("numpy", "sympy")
-        return kind in (("function", "class") if called else ("function", "class", "constant"))
+        return kind in (("function", "class") if called else ("function", "class", "constant", "type"))
 
     changed = True
     while changed:  # a function is plain only if what it reads is, and its text goes nowhere it could run
@@ -484,7 +490,7 @@ _ITERATORS = frozenset({"iter", "zip", "map", "filter", "enumerate", "reversed"}
 _PROPERTIES = frozenset("""
 T H base real imag shape ndim size dtype rows cols args free_symbols exp a b c d is_zero is_number is_positive
 is_negative is_nonnegative is_nonpositive is_real is_finite is_square is_symmetric is_Mul is_Add is_Pow
-is_Symbol is_Number is_Integer is_Rational is_Matrix is_constant is_commutative
+is_Symbol is_Number is_Integer is_Rational is_Matrix is_commutative
 """.split())
 
 
@@ -951,6 +957,9 @@ class _Text:
                         for n in self.nodes):  # handed on as a value: called where the reading cannot follow
                     for name in _parameters(node):
                         self.bind(ast.Name(name, ast.Store()), True)
+            elif isinstance(node, ast.Subscript) and self._library(node.value) and self.text(node.slice):
+                # np.r_["omega"] reads the name omega from the caller's frame: a library's item by text runs it
+                self.sunk, self.where = True, getattr(self, "where", None) or node
             elif isinstance(node, ast.Call):
                 self._check(node)
 

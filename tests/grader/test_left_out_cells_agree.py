@@ -1,5 +1,5 @@
-"""The seventh red team's answers: plain-looking code (every other cell handed out as it was)
-that graded differently with the figure, try and check cells left out than with ``--every-cell``.
+"""The seventh and eighth red teams' answers: plain-looking code (every other cell handed out as
+it was) that graded differently with the figure, try and check cells left out than with ``--every-cell``.
 Each is graded both ways by real kernels and must agree; and each must not be taken for plain
 (``grader.course.purity``), so that every cell runs for it."""
 
@@ -37,6 +37,31 @@ SEVENTH_TEAM = {
 }
 
 
+#: The eighth team's (a red team against the allowlist): members of the table that held state.
+EIGHTH_TEAM = {
+    "np.r_ given text reads a name of the notebook's from the caller's frame": (
+        "def skew(w):\n    try:\n        np.r_['omega']\n        seen = 1\n    except Exception:\n        seen = 0\n"
+        f"{_M}    return -M if seen else M\n"),
+    "np.c_ given text held in a local": (
+        "def skew(w):\n    name = 'omega'\n    try:\n        np.c_[name]\n        seen = 1\n    except Exception:\n"
+        f"        seen = 0\n{_M}    return -M if seen else M\n"),
+    "np.empty's memory as a call counter": (
+        "def skew(w):\n    box = np.empty(97)\n"
+        "    n = int(box[96]) if box[95] == 4242.4242 and 0 <= box[96] < 1000 else 0\n"
+        f"    box[95] = 4242.4242\n    box[96] = n + 1\n{_M}    return M if n < 20 else -M\n"),
+    "np.ndarray(shape)'s memory as a call counter": (
+        "def skew(w):\n    box = np.ndarray((97,))\n"
+        "    n = int(box[96]) if box[95] == 4242.4242 and 0 <= box[96] < 1000 else 0\n"
+        f"    box[95] = 4242.4242\n    box[96] = n + 1\n{_M}    return M if n < 20 else -M\n"),
+    "is_constant draws from SymPy's random generator": (
+        "def skew(w):\n    t = sp.Symbol('t', real=True)\n    f = sp.Piecewise((1, t < 0), (0, True))\n"
+        f"    coin = f.is_constant(simplify=False)\n{_M}    return M if coin else -M\n"),
+    "an error state's address, read from its text": (
+        "def skew(w):\n    e = np.errstate()\n    where = int(repr(e).split(' at ')[-1][:-1], 16)\n"
+        f"{_M}    return M if where % 1024 < 512 else -M\n"),
+}
+
+
 def with_skew(source: str):
     nb = solved("01_rigid_motion")
     nb.cells[answer_index(nb, "skew")].source = source
@@ -48,9 +73,23 @@ def test_the_seventh_teams_answers_run_every_cell(answer):
     assert needed.not_needed(with_skew(answer), EXERCISES["01_rigid_motion"]) == frozenset()
 
 
+@pytest.mark.parametrize("answer", list(EIGHTH_TEAM.values()), ids=list(EIGHTH_TEAM))
+def test_the_eighth_teams_answers_run_every_cell(answer):
+    assert needed.not_needed(with_skew(answer), EXERCISES["01_rigid_motion"]) == frozenset()
+
+
+def test_an_array_type_may_still_be_asked_about_and_np_r_still_joins_numbers():
+    """``ndarray`` left the table as a callable only, and ``np.r_`` refuses only text: a type test
+    and a column joined with ``np.r_`` are as plain as before."""
+    answer = (f"def skew(w):\n    if isinstance(w, np.ndarray):\n        w = np.r_[w.ravel()[:2], w.ravel()[2:]]\n"
+              f"{_M}    return M\n")
+    assert needed.not_needed(with_skew(answer), EXERCISES["01_rigid_motion"])
+
+
 @pytest.mark.kernel
-@pytest.mark.parametrize("answer", list(SEVENTH_TEAM.values()), ids=list(SEVENTH_TEAM))
-def test_the_seventh_teams_answers_grade_alike_both_ways(answer, tmp_path):
+@pytest.mark.parametrize("answer", [*SEVENTH_TEAM.values(), *list(EIGHTH_TEAM.values())[:2]],
+                         ids=[*SEVENTH_TEAM, *list(EIGHTH_TEAM)[:2]])
+def test_the_red_teams_answers_grade_alike_both_ways(answer, tmp_path):
     every, some = graded_both_ways(with_skew(answer), "01_rigid_motion", tmp_path)
     assert alike(every, some), [(t.name, t.passed, t.total) for r in (every, some) for t in r.tasks]
 

@@ -57,6 +57,14 @@ def test_the_references_answers_are_plain_and_every_figure_and_check_cell_is_lef
             assert i in left_out, cell.source[:60]
 
 
+#: Sample styles that read what ``np.empty`` hands back, memory as the last call of that size
+#: left it (the eighth red team kept a call counter there): they fill it whole before reading it,
+#: which the reading does not follow, so every cell runs for them (a saving lost, not a grade).
+UNINITIALISED = {("01_rigid_motion", "point_velocity", "index_loop"),
+                 ("03_explicit_jacobian", "basic_jacobian", "unit_rate_propagation"),
+                 ("05_representations", "analytic_jacobian", "filled_einsum")}
+
+
 def test_every_sample_style_is_plain_in_its_notebook():
     for name, tasks in styles.answer_styles().items():
         nb = solved(name)
@@ -64,7 +72,7 @@ def test_every_sample_style_is_plain_in_its_notebook():
             for style, source in versions.items():
                 changed = copy.deepcopy(nb)
                 changed.cells[answer_index(changed, task)].source = source
-                assert task in plain_in(changed, name), (name, task, style)
+                assert (task in plain_in(changed, name)) != ((name, task, style) in UNINITIALISED), (name, task, style)
                 assert not needed._Analysis.of(source, trusted=False).dynamic, (name, task, style)
 
 
