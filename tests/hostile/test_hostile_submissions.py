@@ -408,10 +408,14 @@ def test_processes_that_together_pass_the_memory_limit_are_killed(solved, tmp_pa
     """Each process keeps under its own address-space limit; together they pass the kernel's."""
     if os.geteuid() != 0:
         pytest.skip("the kernel's own user needs a grader running as root")
-    hogs = ("import subprocess, sys, time\n"
-            "hogs = [subprocess.Popen([sys.executable, '-c', \"x = b'x' * 450_000_000\\nimport time\\ntime.sleep(60)\"])"
-            " for _ in range(6)]\n"
-            "time.sleep(6)")
-    r = grade(build(solved, tmp_path, top=[hogs]))
+    # each hog says when it holds its memory, and the cell waits for all six (not a fixed time: on a
+    # loaded machine six Pythons can take longer than that to start), within its own cell timeout
+    hogs = ("import glob, subprocess, sys, time\n"
+            "code = \"x = b'x' * 450_000_000\\nopen('hog-%d', 'w').close()\\nimport time\\ntime.sleep(60)\"\n"
+            "hogs = [subprocess.Popen([sys.executable, '-c', code % i]) for i in range(6)]\n"
+            "deadline = time.time() + 50\n"
+            "while len(glob.glob('hog-*')) < 6 and time.time() < deadline:\n"
+            "    time.sleep(0.1)\n")
+    r = grade(build(solved, tmp_path, top=[hogs]), FAST.with_(cell_timeout=60))
     assert r.run.killed_for_memory is True and r.run.restarts >= 1
     assert scores(r) == FULL  # the cell that did it is skipped on the rerun
