@@ -64,6 +64,8 @@ class SetAside:
 
 #: How an LMS names a student's file in one flat folder: ``<login>_<the course's notebook>.ipynb``.
 _LMS_NAME = re.compile(r"^(?P<login>.+?)_(?P<notebook>\d\d_\w+)$")
+#: The start of each course notebook's name (``01_``): what a file named after one begins with.
+_NUMBERS = frozenset(name[:3] for name in EXERCISES)
 
 
 def discover(paths: list[Path], student: str | None = None) -> tuple[list[Submission], list[str]]:
@@ -119,10 +121,10 @@ def lms_login(path: Path) -> str | None:
     ('ssato', None)
     """
     stem = Path(path).stem
-    if stem[:3] in {name[:3] for name in EXERCISES}:
+    if stem[:3] in _NUMBERS:
         return None
     match = _LMS_NAME.match(stem)
-    if match is None or match["notebook"][:3] not in {name[:3] for name in EXERCISES}:
+    if match is None or match["notebook"][:3] not in _NUMBERS:
         return None
     return match["login"]
 

@@ -130,12 +130,9 @@ class Gradebook:
         failed = int(bool(result.infrastructure))
         with self.db:  # one transaction: both rows or neither
             self.db.execute("BEGIN IMMEDIATE")
-            if failed:  # never over a result of the same file that was graded
-                self.db.execute("INSERT OR IGNORE INTO results VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                                (*key, text, time.time(), failed))
-            else:
-                self.db.execute("INSERT OR REPLACE INTO results VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                                (*key, text, time.time(), failed))
+            verb = "IGNORE" if failed else "REPLACE"  # a failure never over a result of the same file that was graded
+            self.db.execute(f"INSERT OR {verb} INTO results VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                            (*key, text, time.time(), failed))
             self.db.execute("INSERT OR REPLACE INTO latest VALUES (?, ?, ?, ?, ?)", key)
 
     def reuse(self, result: SubmissionResult, content_hash: str) -> None:
