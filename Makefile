@@ -33,12 +33,11 @@ endef
 INSTALL_KERNEL = $(KVENV)/bin/python -m pip install --quiet --require-hashes -r $(KLOCK)
 endif
 
-.PHONY: help setup kernel-env test test-fast fuzz validate bench demo lab notebooks lock test-latest clean
+.PHONY: help setup kernel-env test test-fast validate bench demo lab notebooks lock test-latest clean
 
 help:
 	@echo "make demo   grade the bundled sample submissions and show the results"
 	@echo "make test   run every test"
-	@echo "make fuzz   search longer for answers that grade differently with cells left out (FUZZ=300: 4-8 min)"
 	@echo "make validate  prove the course: solutions full marks, mistakes caught, data current"
 	@echo "make lab    open the student notebooks in JupyterLab"
 	@echo "make notebooks  refresh the notebooks' given and check cells after changing exercises/"
@@ -72,13 +71,6 @@ test: $(STAMP) $(KSTAMP) $(RSTAMP)
 
 test-fast: $(STAMP) $(KSTAMP) $(RSTAMP)
 	$(BIN)/python -m pytest -m "not kernel"
-
-# The search for answers that grade differently with cells left out (tests/grader/test_left_out_fuzz.py):
-# `make test` grades 15 in real kernels; this grades FUZZ (300: four to eight minutes on two shared cores).
-FUZZ ?= 300
-fuzz: $(STAMP) $(KSTAMP)
-	JGRADE_FUZZ_EXAMPLES=$(FUZZ) JGRADE_FUZZ_STATIC_EXAMPLES=$$(( $(FUZZ) * 3 )) $(BIN)/python -m pytest -n 0 \
-		tests/grader/test_left_out_fuzz.py --hypothesis-show-statistics
 
 validate: $(STAMP) $(KSTAMP)
 	$(BIN)/jgrade validate

@@ -125,8 +125,7 @@ def _add_grading_options(p: argparse.ArgumentParser) -> None:
                    help="let the system move workers between cores (default: each worker keeps a core of its own)")
     p.add_argument("--force", action="store_true", help="regrade even unchanged submissions")
     p.add_argument("--every-cell", action="store_true",
-                   help="run every cell, even the figure, try and check cells a student left as handed out "
-                        "(default: those are run only when something the student kept uses a name they define)")
+                   help="accepted so that older scripts keep working: every cell of a notebook always runs")
     p.add_argument("--cases", action="append", default=[], metavar="TASK=K", help="hidden cases for a task")
     p.add_argument("--cell-timeout", type=_positive_seconds, default=DEFAULT.cell_timeout, help="seconds per notebook cell")
     p.add_argument("--call-timeout", type=_positive_seconds, default=DEFAULT.call_timeout,
@@ -203,7 +202,7 @@ def _grading_options(args: argparse.Namespace, parser: argparse.ArgumentParser):
                          cases=_cases(args, parser), cell_timeout=args.cell_timeout,
                          call_timeout=args.call_timeout, gradebook=args.gradebook, sandbox=not args.no_sandbox,
                          memory_mib=args.memory_mib, max_processes=args.max_processes,
-                         scheduler=args.scheduler, attempt=args.attempt, run_every_cell=args.every_cell)
+                         scheduler=args.scheduler, attempt=args.attempt)
 
 
 def _nbgrader_source(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -63,11 +63,6 @@ class Options:
     warm_kernels : bool
         Fork each kernel from a warm parent that has imported the libraries once per grader
         process (see ``warm.py``), where the sandbox allows; otherwise every kernel starts cold.
-    run_every_cell : bool
-        Run every cell of a submission. By default the handed-out figure, try and check cells a
-        student left as they were are not run when nothing the run keeps uses what they define
-        (see ``grader/course/needed.py``): a graded run drops their output and calls the graded
-        functions itself.
     scheduler : str, optional
         Address of a Dask scheduler (``tcp://host:8786``) whose workers grade the submissions, one
         task each, instead of local processes (see ``cluster.py``); ``workers`` is then unused.
@@ -98,7 +93,6 @@ class Options:
     cpu_seconds: int = 900
     max_output_bytes: int = 4 * 1024 * 1024
     warm_kernels: bool = True
-    run_every_cell: bool = False
     scheduler: str | None = None
 
     def with_(self, **changes) -> "Options":

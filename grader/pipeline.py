@@ -18,7 +18,6 @@ from pathlib import Path
 from exercises.spec import Exercise, Task
 
 from grader import __version__
-from grader.course import needed
 from grader.judging.cases import PlannedCase, plan
 from grader.judging.verdicts import CaseResult, judge_all, name_task
 from grader.kernels import sandbox, versions, warm
@@ -43,9 +42,6 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
         exercise = identify(nb, path)
     except SubmissionError as exc:
         return _refused(path, student, str(exc), options)
-    # before the planning thread starts: CPython 3.11's parser keeps its recursion depth per
-    # interpreter, and two threads parsing at once can fail with SystemError
-    skipped = frozenset() if options.run_every_cell else needed.not_needed(nb, exercise)
     clock.lap("load")
     warm.prepare(options)  # this process's warm parent imports the libraries while we plan
     # read from the kernel's environment before any student code runs (once per process), never asked of a kernel
@@ -57,7 +53,7 @@ def grade_notebook(path: Path, student: str, secret: bytes, options: Options,
     planner.shutdown(wait=False)
     results: dict[str, dict[int, CaseResult]] = {task.name: {} for task in exercise.tasks}
     try:
-        with Session(nb, options, not_needed=skipped) as session:  # KernelStartFailed when none starts: the grader's failure
+        with Session(nb, options) as session:  # KernelStartFailed when none starts: the grader's failure
             clock.lap("kernel_start")
             planned = _call_every_task(session, exercise, planning, results, options, clock)
     finally:
@@ -121,8 +117,8 @@ def _run_log(session: Session, options: Options, kernel_versions: dict[str, str]
     log = session.log
     return RunLog(log.cells_run, log.cells_raised, log.cells_timed_out, log.cells_killed_kernel,
                   log.cells_over_budget, log.restarts, log.output_dropped, log.memory_killed, log.memory_guard,
-                  session.isolation.summary() if session.isolation else None, limits(options), log.cells_not_needed,
-                  kernel_versions)
+                  session.isolation.summary() if session.isolation else None, limits(options),
+                  kernel_versions=kernel_versions)
 
 
 @dataclass(frozen=True)

@@ -125,8 +125,8 @@ class RunLog:
     isolation: dict | None = None
     #: ``pipeline.limits(options)``: the limits the kernel ran under.
     limits: dict = field(default_factory=dict)
-    #: Handed-out cells, left as they were, that the graded run did not need, so did not run
-    #: (figures, try cells, public checks: ``grader.course.needed``).
+    #: Cells an earlier grader left out (handed-out figure, try and check cells): found in old
+    #: results only, which are graded again, never reused (:attr:`every_cell_ran`); every cell runs now.
     cells_not_needed: list[int] = field(default_factory=list)
     #: ``grader.kernels.versions.kernel_versions``: the Python, numpy, sympy and matplotlib the
     #: kernel ran, as installed in its environment (read by the grader, not told by the kernel);
@@ -139,11 +139,17 @@ class RunLog:
                 "cells_that_killed_the_kernel": list(self.cells_that_killed_the_kernel),
                 "cells_skipped_over_budget": list(self.cells_skipped_over_budget), "restarts": self.restarts,
                 "output_dropped": self.output_dropped, "killed_for_memory": self.killed_for_memory,
-                "memory_guard": self.memory_guard, "isolation": self.isolation, "limits": self.limits,
-                "cells_not_needed": list(self.cells_not_needed)}
+                "memory_guard": self.memory_guard, "isolation": self.isolation, "limits": self.limits}
+        if self.cells_not_needed:  # an old result is written back as it was
+            out["cells_not_needed"] = list(self.cells_not_needed)
         if self.kernel_versions:  # a result written before they were recorded is written back as it was
             out["kernel_versions"] = dict(self.kernel_versions)
         return out
+
+    @property
+    def every_cell_ran(self) -> bool:
+        """Whether every cell of the notebook ran (earlier graders left some out)."""
+        return not self.cells_not_needed
 
     @classmethod
     def from_json(cls, d: dict) -> RunLog:

@@ -161,6 +161,8 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
         name = names[sub]
         cached = None if options.force else book.lookup(sub.student, name, digest, __version__,
                                                            seed_label(secret, sub.student, name, options.attempt))
+        if cached is not None and cached.run is not None and not cached.run.every_cell_ran:
+            cached = None  # an earlier grader left cells out: not a grade of record
         if cached is not None:
             book.reuse(cached, digest)  # the file handed in now is this one, whatever was graded since
             write_result(out, cached)

@@ -69,8 +69,6 @@ class SessionLog:
     memory_killed: bool = False
     #: what held the kernel's process tree to its limits: "cgroup v1", "cgroup v2", "watchdog", or "" (none)
     memory_guard: str = ""
-    #: handed-out cells left as they were that the graded run does not need (``grader.course.needed``)
-    cells_not_needed: list[int] = field(default_factory=list)
 
 
 _swept: list[bool] = []  # this process has removed what killed graders left in the temporary folder
@@ -150,14 +148,13 @@ def _empty(folder: Path) -> None:
 class Session:
     """One kernel for one submission, in a work folder of its own that is removed afterwards."""
 
-    def __init__(self, nb, options: Options, source_name: str = "submission.ipynb",
-                 not_needed: frozenset[int] = frozenset()):
+    def __init__(self, nb, options: Options, source_name: str = "submission.ipynb"):
         self.nb = nb
         self.options = options
         self.source_name = source_name
         self.client: CappedClient | None = None
-        self.log = SessionLog(cells_not_needed=sorted(not_needed))
-        self.skip: set[int] = set(not_needed)  # and the cells that killed an earlier kernel
+        self.log = SessionLog()
+        self.skip: set[int] = set()  # the cells that killed an earlier kernel
         self._call = None
         self._folders = SessionFolders()  # everything this session made, removed by close()
         self.isolation = None

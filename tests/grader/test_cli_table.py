@@ -122,8 +122,8 @@ def test_grade_translates_every_option(monkeypatch, tmp_path):
         ([Path("a.ipynb"), Path("b")], Path("o"), Path("k"), "zoe")
     o = seen["options"]
     assert (o.attempt, o.workers, o.pin_workers, o.force, o.cases, o.cell_timeout, o.call_timeout, o.gradebook,
-            o.sandbox, o.memory_mib, o.max_processes, o.scheduler, o.run_every_cell) == \
-        ("42", 3, False, True, {"t": 2, "u": 1}, 5.0, 1.5, Path("g.sqlite"), False, 512, 9, "tcp://h:1", True)
+            o.sandbox, o.memory_mib, o.max_processes, o.scheduler) == \
+        ("42", 3, False, True, {"t": 2, "u": 1}, 5.0, 1.5, Path("g.sqlite"), False, 512, 9, "tcp://h:1")
     assert seen["new_secret"] is False
 
 

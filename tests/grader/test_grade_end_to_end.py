@@ -21,8 +21,6 @@ from exercises.catalog import EXERCISES
 from grader.course import cells, demo
 from grader.batch import command as grade
 from grader.options import Options
-from grader.outputs import feedback
-from grader.results import SubmissionResult
 
 pytestmark = pytest.mark.kernel
 SECRET = "test-secret-0123456789abcdef0123456789"
@@ -160,32 +158,6 @@ def test_a_reverted_resubmission_earns_what_the_file_now_earns_in_every_output(g
     assert "Score: **0 / 4**" in (out / "mallory" / "feedback.md").read_text()
     assert export.canvas(latest_results(out)).splitlines()[2].split(",")[-1] == "0"
     assert [r.score for r in latest_results(out)] == [0.0]
-
-
-def test_leaving_out_the_cells_a_run_does_not_need_changes_no_result(graded, tmp_path):
-    """The whole class (solved, unanswered, each typical mistake, broken and renamed files) graded
-    with every cell run: every result and every feedback file is the same but for the run log,
-    which names the cells left out."""
-    out = tmp_path / "every-cell"
-    code = grade.main(paths=[graded["subs"]], out=out, secret_file=graded["secret"],
-                      options=Options(workers=2, run_every_cell=True))
-    assert code == 0
-    left_out = 0
-    mine = sorted(p.relative_to(graded["out"]) for p in graded["out"].glob("*/*.json"))
-    assert mine == sorted(p.relative_to(out) for p in out.glob("*/*.json"))
-    for rel in mine:
-        some, every = json.loads((graded["out"] / rel).read_text()), json.loads((out / rel).read_text())
-        some_run, every_run = some.pop("run", None) or {}, every.pop("run", None) or {}
-        assert some == every, rel
-        assert every_run.get("cells_not_needed", []) == []
-        left_out += bool(some_run.get("cells_not_needed"))
-    assert left_out >= len(EXERCISES), "the run that may leave cells out left none out"
-    for student in {rel.parent for rel in mine}:  # the feedback a student reads (the fixture's own files
-        texts = []                                 # are rewritten by other tests: built from the results)
-        for folder in (graded["out"], out):
-            results = [SubmissionResult.from_json(json.loads(p.read_text())) for p in sorted((folder / student).glob("*.json"))]
-            texts.append((feedback.markdown(str(student), results), feedback.to_html(str(student), results)))
-        assert texts[0] == texts[1], student
 
 
 def test_renamed_notebook_with_extra_and_edited_cells_is_still_graded(graded, tmp_path):

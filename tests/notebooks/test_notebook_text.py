@@ -110,3 +110,30 @@ def test_the_text_names_no_robot_file_of_the_course(bundle):
         assert "robot file" not in text.lower(), p.name
         for stem in stems:
             assert f"`{stem}`" not in text and f"{stem}.json" not in text, (p.name, stem)
+
+
+#: Calls that change what later code sees (the whole process's settings, or a file a student's
+#: code could read): a handed-out cell makes them only inside a ``with`` that restores them.
+STATEFUL = {"seed", "simplefilter", "filterwarnings", "init_printing", "use", "rc", "setrecursionlimit", "chdir",
+            "putenv", "setattr", "delattr", "set_printoptions", "seterr", "seterrcall", "setlocale",
+            "switch_backend", "ion", "ioff", "register", "settrace", "setprofile",
+            "open", "savefig", "save", "savez", "savetxt", "tofile", "write_text", "write_bytes", "dump", "mkdir"}
+
+
+def test_figure_try_and_check_cells_leave_no_state_behind():
+    """Every cell runs before the grader's calls (AUTHORING.md): a handed-out cell that changed a
+    setting or a shared random generator would have the student's functions graded under it."""
+    for path, nb in _notebooks():
+        for cell in nb.cells:
+            if cell.cell_type != "code" or cells.role(cell) not in {"figure", "try", "checks", "check"}:
+                continue
+            tree = ast.parse("\n".join(line for line in cell.source.splitlines()
+                                       if not line.lstrip().startswith(("%", "!"))))
+            restored = {id(n) for w in ast.walk(tree) if isinstance(w, ast.With) for n in ast.walk(w)}
+            for node in ast.walk(tree):
+                assert not isinstance(node, (ast.Global, ast.Nonlocal)), (path.name, cell.source[:60])
+                if isinstance(node, ast.Call) and id(node) not in restored:
+                    called = node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+                    assert called not in STATEFUL, (path.name, ast.unparse(node))
+                    if isinstance(node.func, ast.Attribute) and "random" in ast.unparse(node.func).split("."):
+                        assert called == "default_rng", (path.name, ast.unparse(node))  # a generator of its own
