@@ -7,6 +7,7 @@ command, below, that turns the parsed arguments into a call of the command modul
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 from pathlib import Path
 
@@ -159,7 +160,12 @@ def _add_gradescope(p: argparse.ArgumentParser) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    return args.func(args, parser)
+    try:
+        return args.func(args, parser)
+    except KeyboardInterrupt as exc:  # Ctrl-C: one line, no traceback (a batch says what it kept)
+        logging.getLogger("asyncio").setLevel(logging.CRITICAL)  # a stopped kernel's tasks, collected later
+        print(f"jgrade {args.command}: {exc or 'interrupted'}", file=sys.stderr)
+        return 130
 
 
 # --- one handler per command: arguments in, the command module's main out ------------------

@@ -42,8 +42,9 @@ def grade_in_pool(todo: list[tuple[Submission, str]], names: dict[Submission, st
     running: dict[cf.Future, tuple[Submission, str]] = {}
     context = multiprocessing.get_context()
     taken = context.Value("i", 0)  # cores taken so far: the next worker to start takes the next one
-    with cf.ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=start_worker,
-                                initargs=(options, _cores_for(size, options), taken, os.getpid())) as pool:
+    pool = cf.ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=start_worker,
+                                  initargs=(options, _cores_for(size, options), taken, os.getpid()))
+    try:
         while order or running:
             while order and len(running) < 2 * size:  # one grading, one waiting, per worker
                 sub, digest = order.pop()
@@ -62,6 +63,13 @@ def grade_in_pool(todo: list[tuple[Submission, str]], names: dict[Submission, st
                 except Exception as exc:  # noqa: BLE001 - a worker that crashed grades nothing
                     result = jobs.worker_failed(sub, names[sub], exc)
                 yield sub, digest, result
+    except BaseException:  # Ctrl-C, or the batch stopped reading: end the workers now, not after their notebooks
+        workers = list((pool._processes or {}).values())  # the executor's own map, alive until shutdown
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in workers:
+            process.kill()  # its warm parent and kernels follow it (their tethers)
+        raise
+    pool.shutdown(wait=True)
 
 
 class _CostliestFirst:
@@ -164,6 +172,7 @@ def start_worker(options: Options, cores: list[int] | None, taken, batch: int | 
     """A pool worker's first step: die with the batch ``batch`` (its process id), take the next
     core (when held to one), then start the warm parent, which, and every kernel forked from
     it, inherits the core."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a terminal's Ctrl-C is the batch's to handle (it ends us)
     if batch is not None:
         die_with(batch)
     if cores is not None:

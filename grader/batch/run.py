@@ -35,6 +35,19 @@ from grader.seeds import fingerprint, seed_label
 from grader.submissions import SetAside, Submission, UsageError, choose, content_hash, discover, name_for
 
 
+class Interrupted(KeyboardInterrupt):
+    """The batch was stopped (Ctrl-C) after ``kept`` of its ``total`` submissions had results: those
+    are in the gradebook, and grades.csv and the feedback are written from it; the same command
+    again grades only the rest (unchanged files are reused). A ``KeyboardInterrupt`` still, for
+    code that knows nothing of batches."""
+
+    def __init__(self, kept: int, total: int):
+        super().__init__(f"interrupted: {kept} of {total} submission(s) have their results kept "
+                         f"(grades.csv and feedback written); run the same command again to grade the other "
+                         f"{total - kept}")
+        self.kept, self.total = kept, total
+
+
 @dataclass(frozen=True)
 class Summary:
     """What a batch did, for the command line's last lines."""
@@ -173,6 +186,7 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
     before = {(r.student, r.notebook): r for r in book.latest()} if todo else {}
     kernel_changes: Counter = Counter()
     bar = Progress(len(subs), reused, progress)
+    interrupted = False
     try:
         for sub, digest, result in _strategy(todo, names, secret, options):
             if change := kernel_versions_changed(before.get((result.student, result.notebook)), result):
@@ -181,6 +195,8 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
             write_result(out, result)
             results[sub] = result
             bar.step(result)
+    except KeyboardInterrupt:
+        interrupted = True  # what is graded is kept and written below; then the caller is told
     finally:
         bar.close()
         latest = book.latest()
@@ -193,6 +209,8 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
         for who in set(students):
             write_feedback(out, who, mine.get(who, []), set_aside=book.set_aside(who))
         book.close()
+    if interrupted:
+        raise Interrupted(len(results), len(subs))
     graded = {s.student for s in subs} | {x.student for x in set_aside}
     held = {(r.student, r.notebook) for r in latest}  # a file that could not be graded was handed in all the same
     missing = {who: [n for n in EXERCISES if (who, n) not in held] for who in sorted(graded)}

@@ -36,13 +36,26 @@ STATUS_WORDS = {
 }
 
 
-def markdown(student: str, results: list[SubmissionResult], set_aside: list = ()) -> str:
+def markdown(student: str, results: list[SubmissionResult], set_aside: list = (), *,
+             whole_course: bool = False) -> str:
     """The student's feedback: each notebook's score and tasks, then the files graded nowhere.
 
     ``set_aside`` holds ``submissions.SetAside`` values: files handed in that were not graded
     (a second file of the same notebook, a notebook in another assignment's folder), each with why.
+    With ``whole_course`` (``results`` are all of the student's), it opens with the total over
+    the course's notebooks and names each notebook the student has not handed in.
+
+    Examples
+    --------
+    >>> r = SubmissionResult("ada", "01_rigid_motion", 3.5, 4.0, [])
+    >>> text = markdown("ada", [r], whole_course=True)
+    >>> print(text.splitlines()[2]); "- `05_representations` —" in text
+    Total: **3.50 / 27** over the course's 6 notebooks (5 not handed in count 0)
+    True
     """
     lines = [f"# Feedback for {code_span(student, 120)}", ""]
+    if whole_course:
+        lines += _course_total(results)
     if set_aside:
         lines += ["## Files not graded", ""]
         lines += [f"- {x.sentence(lambda name: code_span(name, 120))}." for x in set_aside]
@@ -73,6 +86,22 @@ def markdown(student: str, results: list[SubmissionResult], set_aside: list = ()
     return "\n".join(lines).rstrip() + "\n"
 
 
+def _course_total(results: list[SubmissionResult]) -> list[str]:
+    """The total over the course's notebooks, and those not handed in (each counts 0)."""
+    mine = {r.notebook: r for r in results if r.notebook in EXERCISES}
+    missing = [name for name in EXERCISES if name not in mine]
+    total = sum(r.score for r in mine.values())
+    most = sum(ex.max_score for ex in EXERCISES.values())
+    unsaid = f" ({len(missing)} not handed in count 0)" if missing else ""
+    lines = [f"Total: **{_num(total)} / {_num(most)}** over the course's {len(EXERCISES)} notebooks{unsaid}", ""]
+    if missing:
+        lines += ["## Not handed in", ""]
+        lines += [f"- `{name}` — {EXERCISES[name].title}: no file of yours was found for it (0 / "
+                  f"{_num(EXERCISES[name].max_score)})." for name in missing]
+        lines.append("")
+    return lines
+
+
 def task_markdown(t: TaskResult) -> list[str]:
     """The lines that explain a task's first failing case (empty when every case passed): Markdown
     in which whatever the student's code produced is in a code span, never markup."""
@@ -96,7 +125,7 @@ def task_markdown(t: TaskResult) -> list[str]:
     return lines
 
 
-def to_html(student: str, results: list[SubmissionResult], set_aside: list = ()) -> str:
+def to_html(student: str, results: list[SubmissionResult], set_aside: list = (), *, whole_course: bool = False) -> str:
     """The same feedback as a standalone HTML page (no scripts, no outside resources).
 
     :func:`markdown`'s text rendered by mistune (CommonMark, with tables) with raw HTML escaped,
@@ -110,16 +139,16 @@ def to_html(student: str, results: list[SubmissionResult], set_aside: list = ())
     >>> "<code>&lt;img src=x&gt;</code>" in page, "<img" in page, "<title>Feedback for &lt;b&gt;ada" in page
     (True, False, True)
     """
-    body = Markup(_MARKDOWN(markdown(student, results, set_aside)))  # safe: mistune escaped every raw HTML and text
+    body = Markup(_MARKDOWN(markdown(student, results, set_aside, whole_course=whole_course)))  # safe: mistune escaped every raw HTML and text
     return templates.render("feedback.html.j2", student=student, body=body)
 
 
 def write_feedback(out: Path, student: str, results: list[SubmissionResult], set_aside: list = ()) -> None:
     """``OUT/<student>/feedback.md`` and ``.html``, from every result of the student's (the
-    gradebook's latest) and the files of theirs that were graded nowhere."""
+    gradebook's latest) and the files of theirs that were graded nowhere, with the course total."""
     folder = Path(out) / student
-    write_atomic(folder / "feedback.md", markdown(student, results, set_aside))
-    write_atomic(folder / "feedback.html", to_html(student, results, set_aside))
+    write_atomic(folder / "feedback.md", markdown(student, results, set_aside, whole_course=True))
+    write_atomic(folder / "feedback.html", to_html(student, results, set_aside, whole_course=True))
 
 
 def _sentence(text: str) -> str:

@@ -188,6 +188,36 @@ def test_bad_arguments_exit_non_zero(tmp_path):
     assert code.returncode == 2 and "no such file" in code.stderr
 
 
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_ctrl_c_says_in_one_line_what_is_kept_and_a_rerun_resumes(graded, tmp_path, workers):
+    """A terminal's Ctrl-C reaches the whole process group: the batch, its workers, their kernels.
+    What comes out is one line saying how many results are kept and that a rerun resumes: no
+    traceback from the batch, a worker or a stopped kernel's tasks."""
+    subs = tmp_path / "subs"
+    for student in ("ada", "cleo", "ben"):
+        (subs / student).mkdir(parents=True)
+        for name in ("01_rigid_motion", "02_velocity_propagation"):
+            shutil.copy(graded["subs"] / student / f"{name}.ipynb", subs / student)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "grader", "grade", str(subs), "--out", str(out), "--secret-file", str(graded["secret"]),
+           "--workers", workers]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(out.glob("*/*.json"))) < 2:
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    kept = len(list(out.glob("*/*.json")))
+    assert proc.returncode == 130 and kept < 6, "the interrupt came too late to test"
+    said = [line for line in err.splitlines() if " graded · " not in line]  # the progress lines aside
+    assert said == [f"jgrade grade: interrupted: {kept} of 6 submission(s) have their results kept (grades.csv and "
+                    f"feedback written); run the same command again to grade the other {6 - kept}"], err
+    assert (out / "grades.csv").exists()
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0 and f"reused {kept} unchanged" in again.stdout, again.stdout + again.stderr
+    assert len(list(out.glob("*/*.json"))) == 6
+
+
 def test_a_batch_killed_midway_resumes_with_every_result_exactly_once(graded, tmp_path):
     subs = tmp_path / "subs"
     for student in ("ada", "cleo"):

@@ -11,7 +11,7 @@ import pytest
 from grader.batch import command
 from grader.batch.progress import Progress
 from grader.gradescope.config import CONFIG_NAME, SECRET_NAME, ConfigError, config_for, read_config
-from grader.outputs.feedback import markdown, to_html
+from grader.outputs.feedback import markdown, to_html, write_feedback
 from grader.outputs.numbers import score_csv, score_text
 from grader.results import FirstFailure, SubmissionResult, TaskFeedback, TaskResult
 from grader.seeds import check_secret, load_secret
@@ -37,20 +37,59 @@ def _done(student, notebook="01_rigid_motion", error=None):
     return SubmissionResult(student, notebook, 0.0 if error else 4.0, 4.0, [], error=error)
 
 
-def test_the_progress_line_shows_counts_errors_eta_and_the_last_submission():
-    out = io.StringIO()
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+class _Clock:
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+
+def test_on_a_terminal_the_progress_is_one_line_redrawn_with_counts_errors_and_the_last_submission():
+    out = _Terminal()
     bar = Progress(5, 2, out)
     first = out.getvalue()
-    assert "2/5 graded" in first and "0 could not be graded" in first and "ETA ?" in first
+    assert "2/5 graded" in first and "0 could not be graded" in first and "left" not in first
     bar.step(_done("ada"))
     bar.step(_done("ben", "03_explicit_jacobian", error="not a readable notebook"))
     bar.close()
     text = out.getvalue()
     assert text.endswith("\n") and text.count("\n") == 1  # one line, redrawn in place, ended once
     last = text.rstrip("\n").split("\r")[-1]
-    assert "4/5 graded" in last and "1 could not be graded" in last
-    assert "ben/03_explicit_jacobian" in last and "ETA ?" not in last
+    assert "4/5 graded" in last and "1 could not be graded" in last and "ben/03_explicit_jacobian" in last
     assert (bar.count, bar.errors) == (4, 1)
+
+
+def test_off_a_terminal_the_progress_is_plain_lines_every_twentieth_and_at_the_end():
+    out, clock = io.StringIO(), _Clock()  # a pipe or a log file: no isatty
+    bar = Progress(100, 10, out, clock=clock)
+    for k in range(87):
+        clock.now += 60 if k == 0 else 2  # the first pays for starting kernels
+        bar.step(_done(f"s{k:02}"))
+    bar.close()
+    lines = out.getvalue().splitlines()
+    assert "\r" not in out.getvalue() and len(lines) == 18  # 15, 20, ..., 95, then 97 at the end
+    assert lines[0] == "15/100 graded · 0 could not be graded · about 3 min left · last: s04/01_rigid_motion"
+    assert lines[-1] == "97/100 graded · 0 could not be graded · about 6 s left · last: s86/01_rigid_motion"
+
+
+def test_the_time_left_waits_for_a_few_graded_and_leaves_out_the_first_ones_start():
+    out, clock = _Terminal(), _Clock()
+    bar = Progress(40, 0, out, clock=clock)
+    clock.now += 300  # five minutes to the first result: the warm parents and kernels starting
+    bar.step(_done("a"))
+    clock.now += 3
+    bar.step(_done("b"))
+    assert "left" not in bar._desc()  # two results say nothing of the pace
+    clock.now += 3
+    bar.step(_done("c"))
+    bar.close()
+    assert "about 2 min left" in out.getvalue().split("\r")[-1]  # 37 to go at 3 s each, not at 102 s
 
 
 def test_the_progress_line_keeps_a_student_id_from_driving_the_terminal():
@@ -190,3 +229,18 @@ def test_the_secret_folder_follows_xdg_config_home_else_dot_config(tmp_path, mon
     assert created and path == tmp_path / "home" / ".config" / "jgrade" / "jgrade-secret.key"
     assert path.stat().st_mode & 0o077 == 0 and len(secret) == 64
     assert load_secret(None, command.default_secret_dir()) == (secret, path, False)
+
+
+def test_a_students_feedback_opens_with_the_course_total_and_names_what_was_not_handed_in(tmp_path):
+    handed_in = [SubmissionResult("ada", "01_rigid_motion", 3.5, 4.0, []),
+                 SubmissionResult("ada", "06_singularities", 0.0, 6.0, [], error="not a readable notebook")]
+    write_feedback(tmp_path, "ada", handed_in)
+    text = (tmp_path / "ada" / "feedback.md").read_text()
+    lines = text.splitlines()
+    assert lines[2] == "Total: **3.50 / 27** over the course's 6 notebooks (4 not handed in count 0)"
+    missing = [line for line in lines if line.startswith("- `")]
+    assert [line.split("`")[1] for line in missing] == ["02_velocity_propagation", "03_explicit_jacobian",
+                                                         "04_jacobian_frames", "05_representations"]
+    assert "could not be graded" in text  # 06 was handed in: it is not among the missing
+    page = (tmp_path / "ada" / "feedback.html").read_text()
+    assert "Total: <strong>3.50 / 27</strong>" in page and "Not handed in" in page
