@@ -33,6 +33,9 @@ class CaseResult:
     generic: bool = False
 
 
+#: What a case of a function the student has not written yet says (its stub raises NotImplementedError).
+NOT_IMPLEMENTED = "not implemented yet (it raises NotImplementedError)"
+
 def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
     """Turn what the kernel sent for one case into a status, in this process.
 
@@ -46,7 +49,7 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
     status = raw.get("status")
     message = str(raw.get("message", ""))[:600]
     if status == "not_implemented":
-        return CaseResult(index, "raised", "not implemented yet (it raises NotImplementedError)")
+        return CaseResult(index, "raised", NOT_IMPLEMENTED)
     if status in ("raised", "missing", "timeout", "kernel_died", "bad_output"):
         return CaseResult(index, status, message)
     if status != "returned":

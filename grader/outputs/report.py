@@ -1,11 +1,13 @@
 """``jgrade report DIR``: the class report, one HTML page for the instructor.
 
 The page is computed from the gradebook's latest results (as ``jgrade export`` reads them) and
-shows, in order: a header (students, submissions, grader versions, when it was made), the score
-distribution of every notebook, the pass rate of every task, the most frequent recognised
-mistakes, the submissions that could not be graded and why, and the runs whose kernel had
-trouble (cells that raised, timed out or killed the kernel, restarts, dropped output, missing
-isolation).
+shows, in order: a header (students, submissions, grader versions, when it was made), the
+students by total, lowest first (each with every notebook's score, blank, not handed in or not
+graded, and a link to the student's feedback), the score distribution of every notebook (blank
+and missing notebooks counted apart from scores), the pass rate of every task, every recognised
+mistake with the students who made it, the submissions that could not be graded and why, and the
+runs whose kernel had trouble (cells that raised, timed out or killed the kernel, restarts,
+dropped output, missing isolation).
 
 Layout, by default ``DIR/report/`` (``--out`` chooses another folder)::
 
@@ -29,6 +31,7 @@ import io
 import os
 from collections import Counter, defaultdict
 from pathlib import Path
+from urllib.parse import quote
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -38,6 +41,7 @@ from exercises.catalog import EXERCISES
 
 from grader.outputs import templates
 from grader.outputs.gradebook import latest_results, write_atomic
+from grader.judging.verdicts import NOT_IMPLEMENTED
 from grader.outputs.numbers import score_text
 from grader.results import SubmissionResult, TaskFeedback, TaskResult
 
@@ -45,8 +49,6 @@ from grader.results import SubmissionResult, TaskFeedback, TaskResult
 KERNEL_STATUSES = ("timeout", "kernel_died")
 #: Figures, by key, and where they go under the report folder.
 FIGURES = {"scores": "figures/scores.png", "pass_rates": "figures/pass-rates.png"}
-#: How many mistakes the page lists (the rest are counted).
-TOP_MISTAKES = 20
 HIST_BINS = 10
 _TOL = 1e-9
 
@@ -71,7 +73,8 @@ def main(*, results_dir: Path, out: Path | None = None, gradebook: Path | None =
     figures = write_figures(data, folder)  # before the page, so the page never points at a missing figure
     page = folder / "report.html"
     link = os.path.relpath(Path(results_dir) / found["page"], folder) if found else ""
-    write_atomic(page, render_html(data, figures, similarity=found, similarity_page=link))
+    feedback = os.path.relpath(Path(results_dir), folder)  # each student's feedback is <results>/<student>/
+    write_atomic(page, render_html(data, figures, similarity=found, similarity_page=link, feedback_folder=feedback))
     print(f"wrote the class report of {data['students']} student(s), {data['submissions']} submission(s) to {page}")
     return 0
 
@@ -113,7 +116,14 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
         ``pass_rate`` (``full_marks / submissions``), ``mean_cases_passed`` (mean of
         ``passed / total``);
         ``mistakes``: per recognised mistake, most students first: ``notebook``, ``task``,
-        ``mistake``, ``students`` (how many made it), ``cases`` (on how many cases in all);
+        ``mistake``, ``students`` (how many made it), ``who`` (their ids, sorted), ``cases``
+        (on how many cases in all);
+        ``ranking``: per student, lowest total first: ``student``, ``total`` (over the course's
+        notebooks; blank, missing and ungraded ones count 0), ``notebooks`` ({notebook: a score,
+        or ``"blank"``, ``"not handed in"``, ``"not graded"``});
+        per notebook also ``blank`` (handed in with no task answered: every case of every task
+        not implemented or missing; counted apart, not among ``scores``) and ``not_handed_in``
+        (students of the class without a result for it);
         ``ungraded``: ``student``, ``notebook``, ``error`` of each submission that could not be graded;
         ``kernel_problems``: per submission whose run had trouble: ``student``, ``notebook`` and
         ``problems`` (a list of phrases);
@@ -144,12 +154,13 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
         mine = [r for r in results if r.notebook == name]
         if not mine:
             continue
-        scores = sorted(float(r.score) for r in mine if r.graded)
+        scores = sorted(float(r.score) for r in mine if r.graded and not is_blank(r))
         max_score = float(exercise.max_score)
         counts, bins = np.histogram(scores, bins=HIST_BINS, range=(0.0, max_score or 1.0))
         notebooks.append({
             "name": name, "title": exercise.title, "max_score": max_score, "scores": scores,
-            "ungraded": sum(1 for r in mine if not r.graded),
+            "ungraded": sum(1 for r in mine if not r.graded), "blank": sum(1 for r in mine if is_blank(r)),
+            "not_handed_in": len(students) - len({r.student for r in mine}),
             "mean": float(np.mean(scores)) if scores else None,
             "median": float(np.median(scores)) if scores else None,
             "bins": [float(b) for b in bins], "counts": [int(c) for c in counts],
@@ -182,8 +193,26 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
             for mistake, count in t.feedback.mistakes.items():
                 made[(r.notebook, t.name, mistake)].add(r.student)
                 cases[(r.notebook, t.name, mistake)] += int(count)
-    mistakes = [{"notebook": k[0], "task": k[1], "mistake": k[2], "students": len(made[k]), "cases": cases[k]}
+    mistakes = [{"notebook": k[0], "task": k[1], "mistake": k[2], "students": len(made[k]), "who": sorted(made[k]),
+                 "cases": cases[k]}
                 for k in sorted(made, key=lambda k: (-len(made[k]), -cases[k], *task_order(k[:2]), k[2]))]
+
+    ranking = []
+    held_by = {(r.student, r.notebook): r for r in results}
+    for who in students:
+        cells, total = {}, 0.0
+        for name in EXERCISES:
+            r = held_by.get((who, name))
+            if r is None:
+                cells[name] = "not handed in"
+            elif not r.graded:
+                cells[name] = "not graded"
+            elif is_blank(r):
+                cells[name] = "blank"
+            else:
+                cells[name], total = score_text(r.score), total + float(r.score)
+        ranking.append({"student": who, "total": total, "notebooks": cells})
+    ranking.sort(key=lambda row: (row["total"], row["student"]))
 
     ungraded = [{"student": r.student, "notebook": r.notebook, "error": str(r.error)}
                 for r in sorted(results, key=lambda r: (r.student, order.get(r.notebook, len(order)), r.notebook))
@@ -205,8 +234,29 @@ def class_report(results: list[SubmissionResult], *, made_at: str = "", source: 
         "grader_versions": dict(sorted(Counter(str(r.grader_version or "?") for r in results).items())),
         "notebooks": notebooks, "tasks": tasks, "mistakes": mistakes, "ungraded": ungraded,
         "kernel_problems": kernel_problems, "isolation_missing": dict(sorted(isolation_missing.items())),
-        "empty": empty, "missing": missing,
+        "empty": empty, "missing": missing, "ranking": ranking,
+        "course_max": float(sum(ex.max_score for ex in EXERCISES.values())),
     }
+
+
+def is_blank(result: SubmissionResult) -> bool:
+    """Whether a graded notebook was handed in with nothing answered: every case of every task
+    raised ``NotImplementedError`` (the stub as released) or found no function.
+
+    Examples
+    --------
+    >>> from grader.results import FirstFailure
+    >>> stub = TaskResult("skew", 0.0, 1.0, 0, 20, TaskFeedback({"raised": 20}, FirstFailure(1, "", [], "raised", NOT_IMPLEMENTED)))
+    >>> is_blank(SubmissionResult("ada", "01_rigid_motion", 0.0, 4.0, [stub])), is_blank(SubmissionResult("ada", "01_rigid_motion", 0.0, 4.0, []))
+    (True, False)
+    """
+    def unanswered(t: TaskResult) -> bool:
+        first = t.feedback.first_failure
+        return (t.passed == 0 and first is not None
+                and (first.status == "missing" or (first.status == "raised" and first.message == NOT_IMPLEMENTED))
+                and set(t.feedback.statuses) <= {"raised", "missing"})
+
+    return result.graded and bool(result.tasks) and all(unanswered(t) for t in result.tasks)
 
 
 def _run_problems(result: SubmissionResult) -> list[str]:
@@ -300,11 +350,12 @@ def _similarity(book: Path, results_dir: Path) -> dict:
 
 
 def render_html(data: dict, figures: dict[str, str], *, similarity: dict | None = None,
-                similarity_page: str = "") -> str:
+                similarity_page: str = "", feedback_folder: str = "..") -> str:
     """The report page for ``data`` (from :func:`class_report`), showing ``figures`` (key: relative path).
 
     The page is the template ``templates/report.html.j2``, autoescaped: every string of ``data``
-    is shown as text.
+    is shown as text. ``feedback_folder`` is where the students' folders are, relative to the
+    page (each student's name links to their ``feedback.html``).
 
     Examples
     --------
@@ -313,5 +364,7 @@ def render_html(data: dict, figures: dict[str, str], *, similarity: dict | None 
     >>> "&lt;b&gt;ada&lt;/b&gt;" in page, "<b>" in page
     (True, False)
     """
-    return templates.render("report.html.j2", data=data, figures=figures, top_mistakes=TOP_MISTAKES,
-                            similarity=similarity, similarity_page=similarity_page)
+    links = {row["student"]: f"{quote(feedback_folder)}/{quote(row['student'], safe='')}/feedback.html"
+             for row in data.get("ranking", ())}  # a student id is a folder's name: any text, quoted whole
+    return templates.render("report.html.j2", data=data, figures=figures, similarity=similarity,
+                            similarity_page=similarity_page, feedback_links=links, notebook_names=list(EXERCISES))

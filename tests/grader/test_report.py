@@ -12,6 +12,7 @@ import pytest
 from exercises.catalog import EXERCISES
 from grader import cli
 from grader.outputs import report
+from grader.judging.verdicts import NOT_IMPLEMENTED
 from grader.outputs.gradebook import Gradebook
 from grader.results import SubmissionResult
 
@@ -124,6 +125,45 @@ def test_class_report_numbers_by_hand(results_dir):
     assert data["kernel_problems"] == [{"student": "ben", "notebook": "03_explicit_jacobian", "problems": [
         "cells that timed out: 5", "kernel restarted 1 time(s)", "3 case(s) took too long"]}]
     assert data["isolation_missing"] == {"network": 1}
+
+
+def _stub(name, points, cases):
+    """A task left as released: every case raises NotImplementedError."""
+    first = {"case": 1, "label": "", "inputs": [], "status": "raised", "message": NOT_IMPLEMENTED}
+    return {"name": name, "score": 0.0, "max_score": points, "passed": 0, "total": cases,
+            "feedback": {"statuses": {"raised": cases}, "first_failure": first}}
+
+
+def test_students_by_total_blank_and_missing_notebooks_apart_and_who_made_each_mistake(results_dir):
+    book = Gradebook(results_dir / "gradebook.sqlite")
+    blank = [_stub(t.name, 1.0, 20) for t in EXERCISES["01_rigid_motion"].tasks]
+    book.store(_result("dee", "01_rigid_motion", blank), "d1")  # handed in as released
+    book.note_students(["eve"])  # in the class, nothing handed in
+    book.close()
+    data = report.class_report(_latest(results_dir), roster=["eve"])
+    ranking = [(row["student"], row["total"]) for row in data["ranking"]]
+    assert ranking == [("dee", 0.0), ("eve", 0.0), (HOSTILE, pytest.approx(2.5)), ("cy", pytest.approx(2.5)),
+                       ("ben", pytest.approx(2.3 + 2.0)), ("ada", pytest.approx(4.0 + 2.0))]
+    cells = {row["student"]: row["notebooks"] for row in data["ranking"]}
+    assert cells["dee"]["01_rigid_motion"] == "blank" and cells["eve"]["01_rigid_motion"] == "not handed in"
+    assert cells[HOSTILE]["01_rigid_motion"] == "not graded" and cells["ada"]["01_rigid_motion"] == "4"
+    rigid = data["notebooks"][0]
+    assert rigid["scores"] == pytest.approx([2.3, 2.5, 4.0])  # the blank one is not a score of 0
+    assert (rigid["blank"], rigid["not_handed_in"], rigid["ungraded"]) == (1, 1, 1)
+    assert {m["mistake"]: m["who"] for m in data["mistakes"]}["skew transposed"] == ["ben", "cy"]
+
+
+def test_the_page_lists_every_mistake_and_links_each_student_to_their_feedback(results_dir):
+    book = Gradebook(results_dir / "gradebook.sqlite")
+    for k in range(30):  # more mistakes than a page used to list
+        book.store(_result(f"s{k:02}", "01_rigid_motion", _rigid(0, 20, 20, 20, {"skew": {f"mistake {k:02}": 20}})), f"m{k}")
+    book.close()
+    assert report.main(results_dir=results_dir) == 0
+    page = (results_dir / "report" / "report.html").read_text()
+    assert all(f"mistake {k:02}" in page for k in range(30)) and "more.</p>" not in page
+    assert 'href="../ada/feedback.html"' in page
+    assert 'href="../%3Cscript%3Ealert%281%29%3C%2Fscript%3E/feedback.html"' in page  # the id quoted whole
+    assert page.index('id="students"') < page.index('id="scores"')
 
 
 def _png_size(path: Path) -> tuple[int, int]:

@@ -42,7 +42,8 @@ def render(name: str, **context) -> str:
     --------
     >>> page = render("report.html.j2", data={"students": 0, "submissions": 0, "graded": 0, "ungraded": [],
     ...     "grader_versions": {}, "made_at": "<now>", "source": "", "isolation_missing": {}, "notebooks": [],
-    ...     "tasks": [], "mistakes": [], "kernel_problems": [], "empty": [], "missing": []}, figures={}, top_mistakes=20)
+    ...     "tasks": [], "mistakes": [], "kernel_problems": [], "empty": [], "missing": [], "ranking": []},
+    ...     figures={}, feedback_links={}, notebook_names=[])
     >>> "Made &lt;now&gt;." in page, "<now>" in page
     (True, False)
     """
