@@ -776,17 +776,23 @@ def generic_hypotheses(kind, expected, args=(), names=None, **knobs):
     Examples
     --------
     >>> [name for name, _, _ in generic_hypotheses("allclose", [[1.0, 2.0], [3.0, 4.0]])]
-    ['negated', 'transposed', 'columns reversed']
+    ['negated', 'transposed', 'columns reversed', 'the inverse map']
+    >>> [name for name, _, _ in generic_hypotheses("allclose", -2.5)]
+    ['negated', 'squared', 'reciprocal', 'sign lost']
     """
     if kind == "bool":
         return [(f"always {v}", f"your function answers {v} on every case, also where the right answer is {not v}", v)
                 for v in (False, True) if isinstance(expected, (bool, np.bool_)) and bool(expected) != v]
-    if kind != "allclose":
-        return []
     try:
-        return _generic_hypotheses(expected, args, names, knobs)
-    except (TypeError, ValueError, IndexError):
-        return []
+        if kind == "allclose":
+            return _generic_hypotheses(expected, args, names, knobs)
+        if kind == "sympy_equal":
+            return _symbolic_hypotheses(expected, knobs)
+        if kind == "unit_left_null":
+            return _direction_hypotheses(expected)
+    except (TypeError, ValueError, IndexError, ArithmeticError, np.linalg.LinAlgError):
+        pass
+    return []
 
 
 def _generic_hypotheses(expected, args, names, knobs):
@@ -802,12 +808,21 @@ def _generic_hypotheses(expected, args, names, knobs):
     else:
         e = _squeeze(np.asarray(expected, dtype=float))
         out.append(("negated", "every sign of your answer is flipped: it is the negative of the right one", -e))
+        if e.ndim == 0 and np.isfinite(e):
+            out += _scalar_hypotheses(float(e))
         if e.ndim == 2:
             out.append(("transposed", "your matrix is the transpose of the right one (rows and columns swapped)",
                         e.T))
             if e.shape[1] > 1:
                 out.append(("columns reversed", "your columns are in reverse order: column i belongs to joint i "
                             "(or to the i-th variable)", e[:, ::-1]))
+            if np.all(np.isfinite(e)) and min(e.shape) > 1:
+                s_e = np.linalg.svd(e, compute_uv=False)
+                if s_e[-1] > 1e-6 * s_e[0]:  # full rank, well conditioned: one (pseudo-)inverse, whatever the machine
+                    out.append(("the inverse map", "your matrix maps the other way: it is the "
+                                + ("inverse" if e.shape[0] == e.shape[1] else "pseudo-inverse")
+                                + " of the right one (check which quantity the matrix takes and which it gives)",
+                                np.linalg.pinv(e)))
         elif e.ndim == 1 and e.size > 1:
             out.append(("entries reversed", "your entries are in reverse order", e[::-1]))
         if e.ndim in (1, 2) and e.shape[0] == 6:
@@ -841,6 +856,59 @@ def _generic_hypotheses(expected, args, names, knobs):
     return kept
 
 
+def _scalar_hypotheses(e):
+    """The right number squared, its square root, its reciprocal, its absolute value (where
+    each differs from it and is a real number)."""
+    out = [("squared", "your answer is the square of the right one (a square root forgotten?)", e * e)]
+    if e > 0:
+        out.append(("square root", "your answer is the square root of the right one (a square root taken once "
+                    "too often?)", math.sqrt(e)))
+    if abs(e) > 1e-9:
+        out.append(("reciprocal", "your answer is 1 over the right one", 1.0 / e))
+    if e < 0:
+        out.append(("sign lost", "your answer is the absolute value of the right one: its sign is lost", -e))
+    return out
+
+
+def _symbolic_hypotheses(expected, knobs):
+    """For a SymPy answer: a matrix negated, transposed, with its columns reversed; an expression
+    negated, squared, its absolute value, its reciprocal. Kept where they differ from it."""
+    import sympy as sp
+
+    out = []
+    if isinstance(expected, sp.MatrixBase):
+        out.append(("negated", "every sign of your answer is flipped: it is the negative of the right one", -expected))
+        out.append(("transposed", "your matrix is the transpose of the right one (rows and columns swapped)",
+                    expected.T))
+        if expected.shape[1] > 1:
+            out.append(("columns reversed", "your columns are in reverse order: column i belongs to joint i "
+                        "(or to the i-th variable)", expected[:, ::-1]))
+    elif isinstance(expected, sp.Expr) and not expected.is_zero:
+        out.append(("negated", "your expression is the negative of the right one", -expected))
+        out.append(("squared", "your expression is the square of the right one (a square root forgotten, or "
+                    "det(J^T J) = det(J)^2 for det(J)?)", expected ** 2))
+        out.append(("sign lost", "your expression is the absolute value of the right one: its sign is lost "
+                    "(sqrt(x^2) = |x|)", sp.Abs(expected)))
+        out.append(("reciprocal", "your expression is 1 over the right one", 1 / expected))
+    seed = knobs.get("seed", SEED)
+    kept = {k: knobs[k] for k in ("rtol", "atol", "points") if k in knobs}
+    return [(n, h, v) for n, h, v in out if not sympy_equal(expected, v, seed=seed, **kept)[0]]
+
+
+def _direction_hypotheses(expected):
+    """For a lost direction (``unit_left_null``): the direction ``J`` produces most, the first
+    left singular vector, when it is one line (the largest singular value alone)."""
+    J = np.asarray(expected["J"], dtype=float)
+    if J.ndim != 2 or min(J.shape) < 1 or not np.all(np.isfinite(J)):
+        return []
+    U, s, _ = np.linalg.svd(J)
+    if s.size > 1 and s[0] - s[1] <= 1e-6 * max(1.0, s[0]):
+        return []  # no one first direction: which one an SVD returns is the machine's
+    return [("the largest singular value's direction", "your direction is the one J produces most (the first "
+             "column of U, for the largest singular value), not the one it cannot produce (the last column, "
+             "for the smallest)", UnitVectors.spanned_by(U[:, 0]))]
+
+
 def _rotation(a):
     """``a`` as a rotation matrix, or ``None`` when it is not one (within 1e-9)."""
     if isinstance(a, (str, bytes, bool)) or a is None:
@@ -870,12 +938,14 @@ def findings(kind, expected, got, args=(), **knobs):
     >>> findings("allclose", [1.0, 2.0], [2.0, 4.0])
     [('scaled by 2', 'your answer is the right one times 2')]
     """
-    if kind != "allclose":
-        return []
     try:
-        return _findings(expected, got, args, {k: knobs[k] for k in ("rtol", "atol") if k in knobs})
-    except (TypeError, ValueError, IndexError):
-        return []
+        if kind == "sympy_equal":
+            return _symbolic_shape_findings(expected, got, knobs.get("seed", SEED), knobs)
+        if kind == "allclose":
+            return _findings(expected, got, args, {k: knobs[k] for k in ("rtol", "atol") if k in knobs})
+    except (TypeError, ValueError, IndexError, ArithmeticError):
+        pass
+    return []
 
 
 def _several(expected):
@@ -898,8 +968,10 @@ def _findings(expected, got, args, tol):
     if problem:
         return []
     g = _squeeze(g)
-    if g.shape != e.shape or not np.all(np.isfinite(g)) or not np.all(np.isfinite(e)) or e.size == 0:
+    if not np.all(np.isfinite(g)) or not np.all(np.isfinite(e)) or e.size == 0:
         return []
+    if g.shape != e.shape:
+        return _numeric_shape_findings(e, g, tol)
     rtol, atol = tol.get("rtol", 1e-6), tol.get("atol", 1e-8)
     close = np.isclose(g, e, rtol=rtol, atol=atol)
     out = []
@@ -932,6 +1004,131 @@ def _findings(expected, got, args, tol):
                      "0.0174533": " (pi/180: an angle converted to radians once too often?)"}
             out.append((f"scaled by {c:.6g}", f"your answer is the right one times {c:.6g}{words.get(f'{c:.6g}', '')}"))
     return out
+
+
+#: What an exception's text says went wrong, as ``(pattern, name, hint)``: the first pattern the
+#: message holds (lower case) names it. ``{shapes}`` is the case's array arguments and their sizes.
+RAISED = (
+    ("must be square", "a square-only operation on a non-square matrix",
+     "det, inv, eig and solve need a square matrix, and this case's is not ({shapes}): the task allows "
+     "non-square matrices; singular values (np.linalg.svd) exist for any shape"),
+    ("dimensions except for the concatenation axis must match", "blocks that do not fit together",
+     "the arrays you join (np.block, np.hstack, np.vstack, np.concatenate) do not fit for this case ({shapes}): "
+     "size each block from the arrays beside it (np.zeros((A.shape[0], 3))), not with fixed numbers"),
+    ("could not be broadcast together", "arrays of shapes that do not combine",
+     "NumPy could not combine arrays of these shapes ({shapes}): * multiplies entry by entry (a matrix product "
+     "is @), and + and - need arrays of the same shape"),
+    ("mismatch in its core dimension", "a matrix product of sizes that do not fit",
+     "in A @ B, A needs as many columns as B has rows, and here they differ ({shapes}): is a factor transposed, "
+     "or are the factors in the wrong order?"),
+    ("dtype('o')", "NumPy on SymPy objects",
+     "a NumPy function got SymPy objects: on symbolic matrices and expressions use SymPy's own (M.det(), "
+     "M.inv(), sp.sqrt, sp.sin), and np.array(M, dtype=float) only once every entry is a number"),
+    ("loop of ufunc does not support argument", "NumPy on SymPy objects",
+     "a NumPy function got SymPy objects: on symbolic matrices and expressions use SymPy's own (M.det(), "
+     "M.inv(), sp.sqrt, sp.sin), and np.array(M, dtype=float) only once every entry is a number"),
+    ("convert expression to float", "a SymPy expression where a number is needed",
+     "float() or a NumPy function got a SymPy expression that still holds symbols: keep symbolic work in SymPy "
+     "(sp.sin, M.det()), or substitute numbers first"),
+)
+
+
+def explain_raised(message, args=(), names=None):
+    """Why a case raised, in words a student can act on, from the exception's text and the case's
+    arguments: ``(name, hint)``, or ``None`` when the text says nothing :data:`RAISED` knows.
+
+    Examples
+    --------
+    >>> name, hint = explain_raised("LinAlgError: Last 2 dimensions of the array must be square",
+    ...                             [np.zeros((6, 7))], ["J"])
+    >>> name, "(J: 6 x 7)" in hint
+    ('a square-only operation on a non-square matrix', True)
+    >>> explain_raised("ValueError: math domain error") is None
+    True
+    """
+    text = str(message).lower()
+    for pattern, name, hint in RAISED:
+        if pattern in text:
+            return name, hint.format(shapes=_array_shapes(args, names) or "see the case's inputs")
+    return None
+
+
+def _array_shapes(args, names):
+    """The case's array arguments with their sizes, in words (``J: 6 x 7``)."""
+    out = []
+    for k, a in enumerate(args):
+        if isinstance(a, (str, bytes, bool)) or a is None or isinstance(a, dict):
+            continue
+        try:
+            shape = np.shape(a)
+        except (TypeError, ValueError):
+            continue
+        if len(shape) in (1, 2) and np.size(a) > 1:
+            label = _one_line(str(names[k]), 30) if names is not None and k < len(names) else f"argument {k + 1}"
+            out.append(f"{label}: {' x '.join(str(d) for d in shape)}")
+    return ", ".join(out)
+
+
+def _shape_findings(e, g, same, add_columns):
+    """What an answer of the wrong shape is, when it is part of the right one: its rows or its
+    columns, some missing (at the start or at the end) or some extra; its first rows right and
+    the rest of another size; the right columns added up. ``e`` and ``g`` are 2-D (NumPy arrays
+    or SymPy matrices) of different shapes; ``same(a, b)`` compares two of the same shape as the
+    task does, ``add_columns(a)`` is ``a`` times a column of ones."""
+    (m, n), (p, q) = e.shape, g.shape
+
+    def part(a, axis, k, count):
+        return a[k:k + count, :] if axis == 0 else a[:, k:k + count]
+
+    out = []
+    for axis, size, got, word in ((0, m, p, "rows"), (1, n, q, "columns")):
+        if (m, n)[1 - axis] != (p, q)[1 - axis] or got == size:
+            continue
+        small, large = (g, e) if got < size else (e, g)
+        count, total = min(got, size), max(got, size)
+        starts = [k for k in range(total - count + 1) if same(part(large, axis, k, count), small)]
+        if not starts:
+            lead = next((k for k in range(count, 0, -1) if same(part(e, axis, 0, k), part(g, axis, 0, k))), 0)
+            if lead:
+                out.append((f"first {word} right, then {word} of another size",
+                            f"your first {lead} {word} are right; after them the right answer has {size - lead} "
+                            f"{word} and yours {got - lead}"))
+            continue
+        where = ("at the end" if starts == [0] else "at the start" if starts == [total - count] else "in between")
+        if got < size:
+            out.append((f"{word} missing {where}", f"your {word} are right, but {size - got} of the {size} are "
+                        f"missing {where}" + (" (column j belongs to joint j)" if word == "columns" else "")))
+        else:
+            out.append((f"extra {word} {where}", f"the right {word} are all in your answer, with {got - size} "
+                        f"more {where}"))
+    if q == 1 and p == m and n > 1 and same(add_columns(e), g):
+        out.append(("columns added up", "your answer is the sum of the right columns (the matrix times a column of "
+                    "ones), not the matrix itself"))
+    return out
+
+
+def _numeric_shape_findings(e, g, tol):
+    """:func:`_shape_findings` of two finite NumPy arrays of different shapes (1-D read as columns)."""
+    if e.ndim == 1:
+        e = e[:, None]
+    if g.ndim == 1:
+        g = g[:, None] if g.size != e.shape[1] or e.shape[1] == 1 else g[None, :]
+    if e.ndim != 2 or g.ndim != 2:
+        return []
+    return _shape_findings(e, g, lambda a, b: a.shape == b.shape and allclose(a, b, **tol)[0],
+                           lambda a: a.sum(axis=1, keepdims=True))
+
+
+def _symbolic_shape_findings(expected, got, seed, knobs):
+    """:func:`_shape_findings` of two SymPy matrices of different shapes, compared as ``sympy_equal`` does."""
+    import sympy as sp
+
+    if not isinstance(expected, sp.MatrixBase) or not isinstance(got, sp.MatrixBase) or expected.shape == got.shape:
+        return []
+    kept = {k: knobs[k] for k in ("rtol", "atol", "points") if k in knobs}
+    return _shape_findings(expected, got,
+                           lambda a, b: a.shape == b.shape and sympy_equal(a, b, seed=seed, **kept)[0],
+                           lambda a: a * sp.ones(a.shape[1], 1))
 
 
 def _joint_types(args):
@@ -1008,6 +1205,9 @@ def name_mistake(cases):
     True
     """
     failed = [c for c in cases if c.get("status") != "passed"]
+    if failed and all(c.get("status") == "raised" for c in failed):  # explained alike (``explain_raised``), or not
+        said = [f for f in failed[0].get("found", ()) if all(f in c.get("found", ()) for c in failed)]
+        return said[:1] or None
     if not failed or any(c.get("status") != "wrong" for c in failed):
         return None
     declared, universe = set(), []

@@ -118,6 +118,10 @@ def _report(name, func):
     named = _name(spec, func, runs)
     if named:
         lines.append("    " + named)
+    elif first["status"] == "raised":  # no name for every case; this one's exception may still say why
+        said = explain_raised(first["message"], first["args"], _parameters(func))
+        if said:
+            lines.append(f"    Why it raised: {said[1]}.")
     return "\n".join(lines)
 
 
@@ -211,7 +215,8 @@ def _name(spec, func, runs):
         return ""
     if len(named) == 1 and named[0] not in generic:
         return f"This looks like a known mistake, {named[0]}: {hints[named[0]]}"
-    return "What it looks like: " + "; equally, ".join(hints[n] for n in named) + "."
+    raised = all(r["status"] == "raised" for r in runs if r["status"] != "passed")
+    return ("Why it raised: " if raised else "What it looks like: ") + "; equally, ".join(hints[n] for n in named) + "."
 
 
 def _named(spec, func, runs):
@@ -244,6 +249,10 @@ def _named(spec, func, runs):
                 found.append(n)
         elif r["status"] == "passed":
             ruled = ruled_out(kind, expected, r["args"])
+        elif r["status"] == "raised" and (said := explain_raised(r["message"], r["args"], names)):
+            hints.setdefault(said[0], said[1])
+            generic.add(said[0])
+            found.append(said[0])
         # a pass speaks against a mistake only when none of its values would pass too
         wrong_here = [n for n, _, value in declared
                       if r["status"] != "passed" or not may_also_be_right(kind, expected, value, **options)]

@@ -88,14 +88,19 @@ def plan(exercise: Exercise, secret: bytes, student: str, options: Options) -> d
     return planned
 
 
+def argument_names(task: Task) -> list[str] | None:
+    """The names of the task's arguments (its reference's parameters), for the words of a diagnosis."""
+    try:
+        return list(inspect.signature(task.reference).parameters)
+    except (TypeError, ValueError):
+        return None
+
+
 def _generic(task: Task, case: Case, expected: Any) -> list[tuple[str, str, Any]]:
     """The generic wrong answers of a case that differ from ``expected``, none named like a known mistake."""
-    try:
-        names = list(inspect.signature(task.reference).parameters)
-    except (TypeError, ValueError):
-        names = None
     declared = {m.name for m in task.mistakes}
-    return [g for g in generic_hypotheses(task.compare, expected, case.args, names, **task.compare_options)
+    return [g for g in generic_hypotheses(task.compare, expected, case.args, argument_names(task),
+                                          **task.compare_options)
             if g[0] not in declared]
 
 

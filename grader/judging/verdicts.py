@@ -9,12 +9,12 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-from exercises.checks import (case_record, compare, findings, matches_mistake, may_also_be_right, name_mistake,
-                              ruled_out)
+from exercises.checks import (case_record, compare, explain_raised, findings, matches_mistake, may_also_be_right,
+                              name_mistake, ruled_out)
 from exercises.spec import Task
 
 from grader.judging import bounded, codec
-from grader.judging.cases import PlannedCase, hypotheses
+from grader.judging.cases import PlannedCase, argument_names, hypotheses
 from grader.options import Options
 
 
@@ -36,6 +36,7 @@ class CaseResult:
 #: What a case of a function the student has not written yet says (its stub raises NotImplementedError).
 NOT_IMPLEMENTED = "not implemented yet (it raises NotImplementedError)"
 
+
 def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
     """Turn what the kernel sent for one case into a status, in this process.
 
@@ -50,7 +51,10 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
     message = str(raw.get("message", ""))[:600]
     if status == "not_implemented":
         return CaseResult(index, "raised", NOT_IMPLEMENTED)
-    if status in ("raised", "missing", "timeout", "kernel_died", "bad_output"):
+    if status == "raised":  # what the exception's text and the case's arguments say, when they say anything
+        said = explain_raised(message, planned.case.args, argument_names(task))
+        return CaseResult(index, status, message, found=[list(said)] if said else [])
+    if status in ("missing", "timeout", "kernel_died", "bad_output"):
         return CaseResult(index, status, message)
     if status != "returned":
         return CaseResult(index, "bad_output", "the harness sent an unexpected message")
@@ -83,8 +87,7 @@ def judge(task: Task, planned: PlannedCase, raw: dict) -> CaseResult:
             same = False
         if same:
             matched.append(name)
-    found = [[n, h] for n, h in findings(task.compare, planned.expected, value, planned.case.args,
-                                          **task.compare_options)]
+    found = [[n, h] for n, h in findings(task.compare, planned.expected, value, planned.case.args, **knobs)]
     return CaseResult(index, "wrong", why, matched=matched, found=found)
 
 
@@ -118,13 +121,14 @@ def name_task(task: Task, planned: list[PlannedCase], results: list[CaseResult])
         records.append(case_record(status, _wrong_here(task, p, status), [g[0] for g in p.generic],
                                    r.matched if r is not None else [], found, ruled))
     named = name_mistake(records)
-    if not named:
-        return results
+    if not named:  # no name for the task; a case that raised may still be explained on its own
+        return [CaseResult(r.index, r.status, r.message, r.found[0][0], r.found[0][1], r.matched, r.found, True)
+                if r.status == "raised" and r.found else r for r in results]
     is_generic = not (len(named) == 1 and named[0] not in generic)
     name = " / ".join(named)
     hint = "; equally, ".join(hints[n] for n in named) if is_generic else hints[named[0]]
     return [CaseResult(r.index, r.status, r.message, name, hint, r.matched, r.found, is_generic)
-            if r.status == "wrong" else r for r in results]
+            if r.status in ("wrong", "raised") else r for r in results]
 
 
 def _wrong_here(task: Task, planned: PlannedCase, status: str) -> list[str]:

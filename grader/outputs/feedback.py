@@ -114,7 +114,8 @@ def task_markdown(t: TaskResult) -> list[str]:
     if first.message:
         lines += ["", f"> {code_span(first.message)}"]
     if first.mistake and first.diagnosis:
-        lines += ["", f"**What it looks like:** {_sentence(first.hint or '')}"]
+        lead = "Why it raised" if first.status == "raised" else "What it looks like"
+        lines += ["", f"**{lead}:** {_sentence(first.hint or '')}"]
     elif first.mistake:
         lines += ["", f"**This looks like a known mistake: {first.mistake}.** {first.hint or ''}"]
     if first.inputs:
