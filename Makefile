@@ -20,7 +20,7 @@ ifeq ($(LATEST),1)
 # Inside that copy: the newest releases the bounds of pyproject.toml and kernel-requirements.txt allow.
 define INSTALL_GRADER
 $(BIN)/python -m pip install --quiet --upgrade pip setuptools wheel
-$(BIN)/python -m pip install --quiet -e '.[test,lab,cluster]'
+$(BIN)/python -m pip install --quiet -e '.[test,lab,cluster,service]'
 endef
 INSTALL_KERNEL = $(KVENV)/bin/python -m pip install --quiet -r kernel-requirements.txt
 else

@@ -53,6 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                   "hidden-case scores in its gradebook"))
     _add_gradescope(sub.add_parser("gradescope", help="build a Gradescope autograder zip (it carries the secret: "
                                                       "keep it private)"))
+    _add_serve(sub.add_parser("serve", help="the course's submission service: students sign in, hand in and get "
+                                            "hidden-case feedback in seconds (needs the 'service' extra)"))
     p = sub.add_parser("bench", help="measure grading against plain notebook execution on this machine")
     p.add_argument("--students", type=int, default=40, help="students in the class graded in parts by every setup")
     p.add_argument("--batch-students", type=int, default=12,
@@ -139,6 +141,26 @@ def _add_grading_options(p: argparse.ArgumentParser) -> None:
                    help="process limit of a kernel")
     p.add_argument("--scheduler", metavar="ADDRESS", default=DEFAULT.scheduler,
                    help="grade on the workers of this Dask scheduler, e.g. tcp://host:8786 (needs the 'cluster' extra)")
+
+
+def _add_serve(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--course", type=Path, metavar="DIR",
+                   help="the course folder: its settings (course.toml), secret, database and results")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1)")
+    p.add_argument("--port", type=_at_least_one, default=8000, help="port to listen on (default: 8000)")
+    p.add_argument("--workers", type=_at_least_one, default=1, metavar="N",
+                   help="hand-ins graded at once, at least 1 (default: 1)")
+    p.set_defaults(func=_serve)
+    sub = p.add_subparsers(dest="serve_command")
+    students = sub.add_parser("students", help="the course's students").add_subparsers(dest="students_command",
+                                                                                       required=True)
+    q = students.add_parser("import", help="add the students of a roster (CSV: login, name) and print a sign-in "
+                                           "link for each")
+    q.add_argument("roster", type=Path, metavar="ROSTER", help="a CSV file with the columns login and name")
+    q.add_argument("--course", type=Path, metavar="DIR", required=True, help="the course folder")
+    q.add_argument("--base-url", default="http://127.0.0.1:8000",
+                   help="the service's address as students reach it, for the links (default: http://127.0.0.1:8000)")
+    q.set_defaults(func=_serve_students_import)
 
 
 def _add_gradescope(p: argparse.ArgumentParser) -> None:
@@ -270,6 +292,20 @@ def _gradescope(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
     return gradescope.main(out=args.out, secret_file=args.secret_file, notebooks=args.notebook or None,
                            cases=cases, visibility=args.visibility, student_key=args.student_key,
                            new_secret=args.new_secret)
+
+
+def _serve(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if args.course is None:
+        parser.error("jgrade serve: --course DIR is required")
+    from grader.service import command as serve
+
+    return serve.main(course=args.course, host=args.host, port=args.port, workers=args.workers)
+
+
+def _serve_students_import(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.service import command as serve
+
+    return serve.import_students(course=args.course, roster=args.roster, base_url=args.base_url)
 
 
 def _bench(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

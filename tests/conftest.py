@@ -20,6 +20,7 @@ LONGEST_FIRST = (
     "tests/grader/test_kernel_failures.py",
     "tests/exercises/test_mistake_names.py",
     "tests/hostile/test_kernel_limits.py",
+    "tests/service/test_serve_end_to_end.py",
 )
 
 

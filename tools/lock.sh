@@ -2,8 +2,8 @@
 # `make lock`: write the pinned environments, from what pyproject.toml, requirements/build.in and
 # kernel-requirements.txt allow (`make lock` installs the uv it runs with; nothing else needs uv).
 #
-#   requirements/grader.lock      .venv and the Dask workers: the grader with its test, lab and
-#                                 cluster extras, and pip and setuptools, which install and build it
+#   requirements/grader.lock      .venv and the Dask workers: the grader with its test, lab,
+#                                 cluster and service extras, and pip and setuptools, which install and build it
 #   requirements/autograder.lock  Gradescope's grader: the same pins, without the extras
 #   requirements/kernel.lock      .venv-kernel and Gradescope's kernel: the same pins of the
 #                                 libraries it shares with the grader (numpy, sympy, ...)
@@ -21,7 +21,7 @@ if [ "${1:-}" = "--keep" ]; then upgrade=(); fi
 compile() {
     "$UV" pip compile --quiet --generate-hashes --python-version 3.11 --custom-compile-command "make lock" "$@"
 }
-grader_inputs=(pyproject.toml requirements/build.in --extra test --extra lab --extra cluster)
+grader_inputs=(pyproject.toml requirements/build.in --extra test --extra lab --extra cluster --extra service)
 autograder_inputs=(pyproject.toml requirements/build.in -c requirements/grader.lock)
 kernel_inputs=(kernel-requirements.txt -c requirements/grader.lock)
 

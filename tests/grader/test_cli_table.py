@@ -12,7 +12,8 @@ import pytest
 from grader import cli
 from grader.options import SimilarityOptions
 
-COMMANDS = ["demo", "release", "solve", "grade", "export", "report", "similarity", "nbgrader", "gradescope", "bench", "validate"]
+COMMANDS = ["demo", "release", "solve", "grade", "export", "report", "similarity", "nbgrader", "gradescope", "serve", "bench",
+            "validate"]
 
 # (argv, the module whose main it calls, the keyword arguments expected)
 ROUTES = [
@@ -39,6 +40,8 @@ ROUTES = [
     (["bench", "--similarity-students", "0"], "grader.bench",
      {"students": 40, "repeat": 3, "batch_students": 12, "similarity_students": 0}),
     (["nbgrader", "source", "c"], "grader.nbgrader_course.source", {"course": Path("c")}),
+    (["serve", "--course", "c"], "grader.service.command", {"course": Path("c"), "host": "127.0.0.1", "port": 8000,
+                                                            "workers": 1}),
     (["validate", "--students", "4"], "grader.course.validate", {"students": 4}),
 ]
 

@@ -53,7 +53,7 @@ def requirements_of(lines) -> list[Requirement]:
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 BASE = requirements_of(PYPROJECT["project"]["dependencies"])
-EXTRAS = [r for extra in ("test", "lab", "cluster")
+EXTRAS = [r for extra in ("test", "lab", "cluster", "service")
           for r in requirements_of(PYPROJECT["project"]["optional-dependencies"][extra])]
 BUILD = requirements_of((REQ / "build.in").read_text().splitlines())
 KERNEL = requirements_of((ROOT / "kernel-requirements.txt").read_text().splitlines())
@@ -155,7 +155,7 @@ def test_the_stamps_depend_on_the_locks_so_a_changed_lock_reinstalls():
 def test_make_test_latest_installs_the_newest_releases_only_in_its_copy():
     latest = make_dry_run(".venv/.installed", ".venv-kernel/.installed", LATEST="1")
     assert "--require-hashes" not in latest
-    assert "-e '.[test,lab,cluster]'" in latest and "-r kernel-requirements.txt" in latest
+    assert "-e '.[test,lab,cluster,service]'" in latest and "-r kernel-requirements.txt" in latest
     rules = (ROOT / "Makefile").read_text()
     recipe = rules.split("\ntest-latest:", 1)[1].split("\n\n", 1)[0]
     assert "$(MAKE) -C $(LATEST_COPY) LATEST=1" in recipe and "tools/lock_drift.py" in recipe

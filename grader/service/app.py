@@ -1,0 +1,318 @@
+"""The service's web pages: Starlette routes, one function a route, Jinja2 templates.
+
+=======================  =====  ==========================================================
+``/``                    GET    signed out: how to sign in; signed in: every notebook, its
+                                attempts left, when the next comes, and every attempt
+``/signin/{token}``      GET    the page of a sign-in link: a button that signs in
+``/signin``              POST   sign in with a link's token: a session cookie
+``/signout``             POST   sign out (CSRF)
+``/submit``              POST   hand in one notebook or several (CSRF; bounded)
+``/attempts/{id}``       GET    one attempt: queued (with its place), grading, or graded
+``/attempts/{id}/feedback``  GET  the attempt's feedback page (``feedback.to_html``)
+=======================  =====  ==========================================================
+
+A student sees only their own attempts: another student's attempt is "not found", exactly as
+one that does not exist. Every POST but the sign-in (whose token is its own proof) must carry
+the session's CSRF token. Pages are sent with a Content-Security-Policy that allows no script
+and no outside resource, and are never cached; no page links outside, and none sends a
+referrer, so a sign-in link's token never leaves in a header.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import jinja2
+from sqlalchemy import select
+from sqlalchemy.orm import sessionmaker
+from starlette.applications import Starlette
+from starlette.concurrency import run_in_threadpool
+from starlette.datastructures import UploadFile
+from starlette.exceptions import HTTPException
+from starlette.requests import Request
+from starlette.responses import HTMLResponse, RedirectResponse, Response
+from starlette.routing import Route
+
+from exercises.catalog import EXERCISES
+
+from grader.outputs.feedback import to_html
+from grader.outputs.numbers import score_text
+from grader.results import SubmissionResult
+from grader.service import auth, queue, uploads
+from grader.service.course import Course
+from grader.service.models import Submission
+from grader.service.publish import counted
+
+TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).resolve().parent / "templates"),
+                               autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True,
+                               lstrip_blocks=True)
+TEMPLATES.filters.update(score=lambda x: "–" if x is None else score_text(x), minutes=lambda s: _duration(s))
+
+HEADERS = {
+    "Content-Security-Policy": "default-src 'none'; style-src 'unsafe-inline'; form-action 'self'; "
+                               "frame-ancestors 'none'; base-uri 'none'",
+    "X-Content-Type-Options": "nosniff",
+    "Referrer-Policy": "no-referrer",
+    "Cache-Control": "no-store",
+    "X-Frame-Options": "DENY",
+}
+#: The largest sign-in or sign-out form (a token or two).
+SMALL_FORM_BYTES = 4096
+#: Room for a form's fields and the multipart framing, on top of the notebooks themselves.
+FORM_SLACK_BYTES = 64 * 1024
+
+
+def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure_cookies: bool = False) -> Starlette:
+    """The service's ASGI app for ``course``, on the database of ``factory``.
+
+    ``clock`` gives the time (seconds since the epoch): tests pass their own. The session cookie
+    is Secure when the request came over HTTPS (uvicorn takes the scheme from an HTTPS proxy on
+    this machine: ``X-Forwarded-Proto`` from 127.0.0.1 only), or always with ``secure_cookies``.
+    """
+    busy: set[int] = set()  # students whose hand-in is being received: one at a time each
+
+    def page(template: str, status: int = 200, who: auth.SignedIn | None = None, **context) -> HTMLResponse:
+        text = TEMPLATES.get_template(template).render(who=who, when=_when, **context)
+        return HTMLResponse(text, status_code=status, headers=HEADERS)
+
+    def signed_in(request: Request) -> auth.SignedIn | None:
+        with factory() as db:
+            return auth.signed_in(db, request.cookies.get(auth.COOKIE), clock())
+
+    def home(request: Request) -> Response:
+        who = signed_in(request)
+        if who is None:
+            return page("signed_out.html.j2")
+        notebooks = _notebooks(factory, course, who, clock())
+        waiting = any(s.state in ("queued", "grading") for nb in notebooks for s, _ in nb["attempts"])
+        return page("home.html.j2", who=who, notebooks=notebooks, waiting=waiting)
+
+    def signin_page(request: Request) -> Response:
+        token = request.path_params["token"]
+        with factory() as db:
+            student = auth.link_student(db, token, clock())
+        if student is None:
+            return page("message.html.j2", 404, title="This sign-in link does not work",
+                        text="It has expired or was never issued. Ask your instructor for a new one.")
+        return page("signin.html.j2", token=token, name=student.name or student.login)
+
+    async def small_form(request: Request):
+        """A form of a few short fields (sign-in, sign-out), or ``None`` for a larger body."""
+        length = request.headers.get("content-length")
+        if length is None or not length.isdigit() or int(length) > SMALL_FORM_BYTES:
+            return None
+        try:
+            return await request.form(max_files=0, max_fields=5, max_part_size=1024)
+        except HTTPException:
+            return None
+
+    async def signin(request: Request) -> Response:
+        form = await small_form(request)
+        if form is None:
+            return page("message.html.j2", 400, title="Sign-in failed", text="The form was not the sign-in form.")
+        token = form.get("token")
+        if not isinstance(token, str):
+            return page("message.html.j2", 400, title="Sign-in failed", text="The form carried no sign-in token.")
+
+        def start() -> str | None:
+            with factory() as db:
+                student = auth.link_student(db, token, clock())
+                if student is None:
+                    return None
+                return auth.start_session(db, student, clock(), course.settings.session_seconds)
+
+        cookie = await run_in_threadpool(start)
+        if cookie is None:
+            return page("message.html.j2", 404, title="This sign-in link does not work",
+                        text="It has expired or was never issued. Ask your instructor for a new one.")
+        response = RedirectResponse("/", status_code=303, headers=HEADERS)
+        response.set_cookie(auth.COOKIE, cookie, max_age=int(course.settings.session_seconds), httponly=True,
+                            samesite="lax", secure=secure_cookies or request.url.scheme == "https", path="/")
+        return response
+
+    async def signout(request: Request) -> Response:
+        who = await run_in_threadpool(signed_in, request)
+        if who is None:
+            return page("signed_out.html.j2", 401)
+        form = await small_form(request)
+        if form is None or not auth.csrf_ok(who, form.get("csrf")):
+            return _csrf_refused(page)
+        await run_in_threadpool(lambda: _end(factory, who, clock()))
+        response = RedirectResponse("/", status_code=303, headers=HEADERS)
+        response.delete_cookie(auth.COOKIE, path="/", httponly=True, samesite="lax", secure=secure_cookies)
+        return response
+
+    async def submit(request: Request) -> Response:
+        who = await run_in_threadpool(signed_in, request)
+        if who is None:
+            return page("signed_out.html.j2", 401)
+        settings = course.settings
+        limit = settings.max_files * settings.max_upload_bytes + FORM_SLACK_BYTES
+        length = request.headers.get("content-length")
+        if length is None or not length.isdigit():
+            return page("message.html.j2", 411, who, title="Nothing handed in",
+                        text="The browser did not say how large the upload is; hand in from the form on your page.")
+        if int(length) > limit:
+            return page("message.html.j2", 413, who, title="Nothing handed in",
+                        text=f"The upload is larger than {settings.max_files} notebook(s) of at most "
+                             f"{settings.max_upload_bytes / 2**20:g} MiB each. Clear the notebooks' outputs "
+                             "(Edit > Clear Outputs of All Cells), save, and hand them in again.")
+        if who.student_id in busy:  # a flood from one student waits for no one's turn but their own
+            return page("message.html.j2", 429, who, title="Nothing handed in",
+                        text="Another hand-in of yours is still being received. Wait for it, then try again.")
+        busy.add(who.student_id)
+        try:
+            try:
+                form = await request.form(max_files=settings.max_files, max_fields=5, max_part_size=1024)
+            except HTTPException as exc:
+                return page("message.html.j2", 400, who, title="Nothing handed in",
+                            text=f"The upload could not be read ({exc.detail}). Hand in at most "
+                                 f"{settings.max_files} notebook(s) at once.")
+            try:
+                if not auth.csrf_ok(who, form.get("csrf")):
+                    return _csrf_refused(page)
+                files = [f for f in form.getlist("notebooks") if isinstance(f, UploadFile)]
+                if not files:
+                    return page("message.html.j2", 400, who, title="Nothing handed in",
+                                text="Choose a notebook file first.")
+                outcomes = await run_in_threadpool(_hand_in, factory, course, who, files, clock())
+            finally:
+                await form.close()  # the parser's temporary files
+        finally:
+            busy.discard(who.student_id)
+        taken = [o for o in outcomes if o["queued"]]
+        status = 200 if taken else 429 if any(o.get("no_attempts") for o in outcomes) else 400
+        return page("handed_in.html.j2", status, who, outcomes=outcomes)
+
+    def attempt(request: Request) -> Response:
+        who = signed_in(request)
+        if who is None:
+            return page("signed_out.html.j2", 401)
+        with factory() as db:
+            sub = _own_attempt(db, who, request.path_params["id"])
+            if sub is None:
+                return _not_found(page, who)
+            place = queue.position(db, sub)
+            result = _result(sub)
+        return page("attempt.html.j2", who=who, sub=sub, place=place, result=result,
+                    title=EXERCISES[sub.notebook].title if sub.notebook in EXERCISES else sub.notebook)
+
+    def feedback(request: Request) -> Response:
+        who = signed_in(request)
+        if who is None:
+            return page("signed_out.html.j2", 401)
+        with factory() as db:
+            sub = _own_attempt(db, who, request.path_params["id"])
+            if sub is None or sub.state not in ("graded", "failed") or sub.result is None:
+                return _not_found(page, who)
+            result = _result(sub)
+        return HTMLResponse(to_html(who.login, [result]), headers=HEADERS)
+
+    routes = [
+        Route("/", home, methods=["GET"]),
+        Route("/signin/{token}", signin_page, methods=["GET"]),
+        Route("/signin", signin, methods=["POST"]),
+        Route("/signout", signout, methods=["POST"]),
+        Route("/submit", submit, methods=["POST"]),
+        Route("/attempts/{id:int}", attempt, methods=["GET"]),
+        Route("/attempts/{id:int}/feedback", feedback, methods=["GET"]),
+    ]
+    return Starlette(routes=routes)
+
+
+def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: list[UploadFile],
+             now: float) -> list[dict]:
+    """Receive each file, then queue it if an attempt of its notebook is left: one outcome a file."""
+    outcomes = []
+    for f in files:
+        got = uploads.receive(course.uploads, f.filename, f.file, max_bytes=course.settings.max_upload_bytes)
+        if isinstance(got, uploads.Rejected):
+            outcomes.append({"name": got.original_name, "queued": False, "why": got.why})
+            continue
+        queued = queue.enqueue(factory, student_id=who.student_id, login=who.login, notebook=got.notebook,
+                               policy=course.settings.policy(got.notebook), now=now, folder=got.folder,
+                               original_name=got.original_name, content_hash=got.content_hash, size=got.size)
+        if isinstance(queued, queue.NoAttemptsLeft):
+            uploads.discard(course.uploads, got.folder)
+            nxt = queued.allowance.next_at
+            outcomes.append({"name": got.original_name, "queued": False, "no_attempts": True, "notebook": got.notebook,
+                             "why": f"no attempt of {got.notebook} is left" +
+                                    (f"; the next comes {_when(nxt, now)}" if nxt is not None else "")})
+            continue
+        outcomes.append({"name": got.original_name, "queued": True, "notebook": got.notebook, "id": queued.id,
+                         "attempt": queued.attempt})
+    return outcomes
+
+
+def _notebooks(factory: sessionmaker, course: Course, who: auth.SignedIn, now: float) -> list[dict]:
+    """The signed-in student's page: per notebook its allowance, its attempts, which one counts."""
+    with factory() as db:
+        subs = db.scalars(select(Submission).where(Submission.student_id == who.student_id)
+                          .order_by(Submission.notebook, Submission.attempt.desc())).all()
+        rows = []
+        for name, exercise in EXERCISES.items():
+            policy = course.settings.policy(name)
+            mine = [s for s in subs if s.notebook == name]
+            pick = counted(mine, policy.counts)
+            rows.append({"name": name, "title": exercise.title, "max_score": exercise.max_score,
+                         "allowance": queue.allowance(db, who.student_id, name, policy, now), "policy": policy,
+                         "counted": pick, "attempts": [(s, queue.position(db, s)) for s in mine], "now": now})
+        return rows
+
+
+def _own_attempt(db, who: auth.SignedIn, raw_id) -> Submission | None:
+    """The attempt ``raw_id`` when it is the signed-in student's; ``None`` otherwise, whether
+    it is someone else's or none at all (so the answer tells nothing of other students)."""
+    sub = db.get(Submission, int(raw_id))
+    if sub is None or sub.student_id != who.student_id:
+        return None
+    return sub
+
+
+def _result(sub: Submission) -> SubmissionResult | None:
+    return SubmissionResult.from_json(json.loads(sub.result)) if sub.result else None
+
+
+def _end(factory: sessionmaker, who: auth.SignedIn, now: float) -> None:
+    with factory() as db:
+        auth.end_session(db, who, now)
+
+
+def _csrf_refused(page) -> Response:
+    return page("message.html.j2", 403, title="Refused",
+                text="The form did not carry this page's security token (it may be from an old tab, or from "
+                     "another site). Open your page again and use its form.")
+
+
+def _not_found(page, who) -> Response:
+    return page("message.html.j2", 404, who, title="Not found", text="There is no such attempt of yours.")
+
+
+def _when(at: float | None, now: float | None = None) -> str:
+    """A moment for a student: the UTC time, and how far away when ``now`` is given.
+
+    >>> _when(0.0), _when(600.0, 0.0)
+    ('1970-01-01 00:00 UTC', '1970-01-01 00:10 UTC (in 10 min)')
+    """
+    if at is None:
+        return "–"
+    text = datetime.fromtimestamp(at, timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    if now is None:
+        return text
+    minutes = max(0, round((at - now) / 60))
+    away = f"in {minutes} min" if minutes < 120 else f"in {minutes / 60:.1f} h"
+    return f"{text} ({away})"
+
+
+def _duration(seconds: float) -> str:
+    """A refill period in words.
+
+    >>> _duration(1800), _duration(3600), _duration(5400), _duration(86400)
+    ('30 min', '1 h', '1.5 h', '24 h')
+    """
+    if seconds < 3600:
+        return f"{seconds / 60:g} min"
+    return f"{seconds / 3600:g} h"

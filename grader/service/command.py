@@ -1,0 +1,199 @@
+"""``jgrade serve``: the course's submission service, and ``jgrade serve students import``.
+
+``main`` prepares the course folder (its secret made on the first start, the database
+upgraded to the newest revision), holds it against a second service, puts back in the queue
+whatever a killed service left being graded, publishes what it left unpublished, and only then
+starts the grading workers and the web server (uvicorn). The workers end with it, however it
+ends.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import multiprocessing
+import os
+import sys
+import threading
+import time
+import uuid
+from pathlib import Path
+
+from sqlalchemy import select
+
+from grader.options import Options
+from grader.service import auth, models, publish, queue, worker
+from grader.service.course import prepare
+from grader.service.models import AuditEvent, Student
+from grader.service.settings import SettingsError
+from grader.submissions import UsageError
+from grader.untrusted import clashing_id, csv_cell, one_line
+
+
+def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: int = 1,
+         options: Options = Options(), stream=None) -> int:
+    """Serve ``course`` on ``host:port`` with ``workers`` grading processes until stopped.
+
+    Exit status 2 when the course folder cannot be served (bad settings, another secret's
+    results, another service on it); 0 after a stop (Ctrl-C, SIGTERM).
+    """
+    stream = stream or sys.stdout
+    try:
+        served, created = prepare(course)
+        lock = queue.hold_course(served.folder)
+    except (SettingsError, UsageError, queue.CourseBusy, OSError, ValueError) as exc:
+        print(f"jgrade serve: {exc}", file=sys.stderr)
+        return 2
+    try:
+        if created:
+            print(f"created a new instructor secret in {served.folder / 'secret.key'} — keep it; the same secret "
+                  "gives the same grades", file=stream)
+        url = models.database_url(served.folder)
+        factory = models.open_database(url)
+        back = queue.requeue_abandoned(factory)
+        if back:
+            print(f"{back} hand-in(s) left being graded by a stopped service are queued again", file=stream)
+        publish.publish_pending(factory, served.folder, served.secret, served.settings)
+        from grader.batch.command import describe_kernels
+
+        describe_kernels(options, command="serve", stream=stream)
+        pool = _Workers(served.folder, url, workers, options, factory)
+        print(f"serving {served.folder} on http://{host}:{port}/ with {workers} grading worker(s); "
+              f"results in {served.results}", file=stream, flush=True)
+        try:
+            _serve(served, factory, host, port)
+        finally:
+            pool.stop()
+    finally:
+        lock.close()
+    return 0
+
+
+class _Workers:
+    """The grading processes, each dying with this one; one that ends (a crash, the kernel's OOM
+    killer) is replaced, by the same thread that started it (the one whose end kills them).
+
+    Each run's workers have fresh names, so a worker of an earlier run could never finish a
+    hand-in that was queued again.
+    """
+
+    def __init__(self, folder: Path, url: str, count: int, options: Options, factory, check_seconds: float = 2.0):
+        self._args = (str(folder), url, options)
+        self._factory = factory
+        self._context = multiprocessing.get_context("spawn")  # nothing of this process (database, lock) inherited
+        self._run = uuid.uuid4().hex[:8]
+        self._started = 0
+        self._stopping = threading.Event()
+        self._ready = threading.Event()
+        self.processes: list = []
+        self._thread = threading.Thread(target=self._keep, args=(count, check_seconds), name="jgrade-serve-workers",
+                                        daemon=True)
+        self._thread.start()
+        self._ready.wait(timeout=60)
+
+    def _start(self):
+        folder, url, options = self._args
+        name = f"{self._run}-{self._started}"
+        self._started += 1
+        p = self._context.Process(target=worker.run, name=name, args=(folder, url, name, os.getpid(), options))
+        p.start()
+        return p
+
+    def _keep(self, count: int, check_seconds: float) -> None:
+        self.processes = [self._start() for _ in range(count)]
+        self._ready.set()
+        while not self._stopping.wait(check_seconds):
+            for k, p in enumerate(self.processes):
+                if p.is_alive() or self._stopping.is_set():
+                    continue
+                print(f"jgrade serve: a grading worker ended (exit code {p.exitcode}); starting another",
+                      file=sys.stderr, flush=True)
+                try:
+                    queue.requeue_abandoned(self._factory, worker=p.name)  # what it held is graded again
+                except Exception as exc:  # noqa: BLE001 - the next start queues it again all the same
+                    print(f"jgrade serve: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+                self.processes[k] = self._start()
+        for p in self.processes:
+            p.kill()  # its warm parent and kernels follow it (their tethers)
+        for p in self.processes:
+            p.join(timeout=10)
+
+    def stop(self) -> None:
+        self._stopping.set()
+        self._thread.join(timeout=30)
+
+
+def _serve(course, factory, host: str, port: int) -> None:
+    import uvicorn
+
+    from grader.service.app import create_app
+
+    # proxy headers are believed only from 127.0.0.1 (uvicorn's default): an HTTPS proxy on this machine
+    config = uvicorn.Config(create_app(course, factory), host=host, port=port, log_level="warning",
+                            proxy_headers=True, forwarded_allow_ips="127.0.0.1", server_header=False,
+                            date_header=False)
+    uvicorn.Server(config).run()
+
+
+def import_students(*, course: Path, roster: Path, base_url: str = "http://127.0.0.1:8000",
+                    stream=None, now: float | None = None) -> int:
+    """Add the students of ``roster`` (a CSV file with columns ``login`` and ``name``) to ``course``
+    and print a sign-in link for each, as CSV (login, name, link).
+
+    A login is checked as a student id is (``untrusted.clashing_id``); a roster with any bad row
+    adds no one, and every bad row is named. A student already there keeps their attempts and
+    gets a new link (their old links still work until they expire).
+    """
+    now = time.time() if now is None else now
+    stream = stream or sys.stdout
+    try:
+        served, created = prepare(course)
+        rows = _read_roster(Path(roster))
+    except (SettingsError, UsageError, OSError, ValueError) as exc:
+        print(f"jgrade serve students import: {exc}", file=sys.stderr)
+        return 2
+    factory = models.open_database(models.database_url(served.folder))
+    links = []
+    with factory() as db, db.begin():
+        for login, name in rows:
+            student = db.scalar(select(Student).where(Student.login == login))
+            if student is None:
+                student = Student(login=login, name=name, created_at=now)
+                db.add(student)
+                db.flush()
+                db.add(AuditEvent(at=now, actor="instructor", action="student_added", student_id=student.id))
+            else:
+                student.name = name or student.name
+            token = auth.issue_link(db, student, now, served.settings.link_seconds)
+            links.append((login, name, f"{base_url.rstrip('/')}/signin/{token}"))
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["login", "name", "link"])
+    writer.writerows([(csv_cell(login), csv_cell(name), link) for login, name, link in links])
+    stream.write(out.getvalue())
+    days = served.settings.link_seconds / 86400
+    print(f"jgrade serve: {len(links)} student(s) in {served.folder}; each link signs its student in for "
+          f"{days:g} day(s) — send each student their own", file=sys.stderr)
+    return 0
+
+
+def _read_roster(path: Path) -> list[tuple[str, str]]:
+    """The roster's (login, name) rows; ``ValueError`` naming every bad row."""
+    text = path.read_text(encoding="utf-8-sig")
+    reader = csv.DictReader(io.StringIO(text))
+    if reader.fieldnames is None or "login" not in reader.fieldnames:
+        raise ValueError(f"{path}: expected a CSV file whose first line names the columns login and name")
+    rows, problems, seen = [], [], set()
+    for n, row in enumerate(reader, start=2):
+        login = (row.get("login") or "").strip()
+        name = one_line((row.get("name") or "").strip(), 200)
+        why = clashing_id(login) or ("longer than 200 characters" if len(login) > 200 else None) or \
+            ("a second row of the same login" if login in seen else None)
+        if why:
+            problems.append(f"line {n}: login {login!r}: {why}")
+            continue
+        seen.add(login)
+        rows.append((login, name))
+    if problems:
+        raise ValueError(f"{path}: no student added, fix these rows first: " + "; ".join(problems))
+    return rows

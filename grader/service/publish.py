@@ -1,0 +1,98 @@
+"""The counted attempt of each student's notebook, written where ``jgrade report`` and ``export`` read.
+
+``DIR/results`` is a results folder as ``jgrade grade`` writes it, through the same functions:
+the gradebook (``Gradebook.store``: the counted attempt is the latest of its student and
+notebook), the result file (``write_result``), ``grades.csv`` (``write_grades_csv``) and the
+student's ``feedback.md`` and ``.html`` (``write_feedback``). Which attempt counts is the
+course's setting: the last graded, or the best (of equal scores, the later).
+
+The service's own database says what is graded (``finish`` commits the result first); this is
+done after, and marked done (``Submission.published``), so a service killed in between does it
+again at its next start (:func:`publish_pending`): writing the same counted attempt twice
+changes nothing. One publisher at a time (a lock file), so that ``grades.csv`` is never
+written from an older view of the gradebook over a newer one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+from pathlib import Path
+
+from sqlalchemy import select, update
+from sqlalchemy.orm import sessionmaker
+
+from grader.batch.run import gradebook_path
+from grader.options import Options
+from grader.outputs.feedback import write_feedback
+from grader.outputs.gradebook import Gradebook, write_grades_csv, write_result
+from grader.results import SubmissionResult
+from grader.seeds import fingerprint
+from grader.service.models import Student, Submission
+from grader.service.settings import Settings
+
+
+def results_dir(course: Path) -> Path:
+    """``DIR/results``: the course's results folder (``jgrade report DIR/results`` reads it)."""
+    return Path(course) / "results"
+
+
+def counted(subs: list[Submission], counts: str) -> Submission | None:
+    """The hand-in that is the grade, of one student's graded hand-ins of one notebook."""
+    graded = [s for s in subs if s.state == "graded" and s.result is not None]
+    if not graded:
+        return None
+    if counts == "last":
+        return max(graded, key=lambda s: s.attempt)
+    return max(graded, key=lambda s: (s.score or 0.0, s.attempt))
+
+
+def publish(factory: sessionmaker, course: Path, secret: bytes, settings: Settings, student_id: int,
+            notebook: str) -> SubmissionResult | None:
+    """Write the counted attempt of ``student_id``'s ``notebook`` into ``DIR/results``; return it."""
+    out = results_dir(course)
+    with _one_publisher(course):
+        with factory() as db:  # read, and let go of the database before the files are written
+            login = db.get(Student, student_id).login
+            subs = db.scalars(select(Submission).where(Submission.student_id == student_id,
+                                                       Submission.notebook == notebook)).all()
+            pick = counted(list(subs), settings.policy(notebook).counts)
+        book = Gradebook(gradebook_path(out, Options()))
+        try:
+            book.hold_secret(fingerprint(secret), matches_results=lambda r: True)
+            book.note_students([login])
+            result = None
+            if pick is not None:
+                result = SubmissionResult.from_json(json.loads(pick.result))
+                book.store(result, pick.content_hash)
+                write_result(out, result)
+            latest = book.latest()
+            write_grades_csv(out, book.students(), latest)
+            write_feedback(out, login, [r for r in latest if r.student == login])
+        finally:
+            book.close()
+        with factory() as db, db.begin():
+            seen = [s.id for s in subs if s.state == "graded"]  # one graded since is published by its own worker
+            db.execute(update(Submission).where(Submission.id.in_(seen)).values(published=True))
+        return result
+
+
+def publish_pending(factory: sessionmaker, course: Path, secret: bytes, settings: Settings) -> int:
+    """Publish every student's notebook with a graded hand-in not yet published; returns how many."""
+    with factory() as db:
+        pending = db.execute(select(Submission.student_id, Submission.notebook).where(
+            Submission.state == "graded", Submission.published.is_(False)).distinct()).all()
+    for student_id, notebook in pending:
+        publish(factory, course, secret, settings, student_id, notebook)
+    return len(pending)
+
+
+@contextlib.contextmanager
+def _one_publisher(course: Path):
+    with open(Path(course) / ".jgrade-publish.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)

@@ -1,0 +1,58 @@
+"""A grading worker: a process of its own that loops claim, grade, store, publish.
+
+It grades exactly as ``jgrade grade`` does (``grader.batch.jobs.grade_job``, which is
+``pipeline.grade_notebook`` with a grader failure made a result), with ``Options.attempt`` the
+hand-in's attempt number, so each attempt draws hidden cases of its own. It dies with the
+service (``grader.batch.local.start_worker``: ``die_with``, then its warm parent), and its
+sandboxes die with it: a service killed with ``kill -9`` leaves no worker grading behind it,
+and the hand-in it held is put back in the queue when the service starts again.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from sqlalchemy.orm import sessionmaker
+
+from grader.batch import jobs, local
+from grader.options import Options
+from grader.service import models, publish, queue, uploads
+from grader.service.course import Course
+from grader.submissions import Submission
+
+#: Seconds an idle worker waits before it looks at the queue again.
+POLL_SECONDS = 0.25
+
+
+def grade_one(factory: sessionmaker, course: Course, claimed: queue.Claimed, worker: str, options: Options,
+              grade=jobs.grade_job) -> str:
+    """Grade the hand-in ``claimed``, store its result and publish it; returns its new state."""
+    path = uploads.path_of(course.uploads, claimed.folder, claimed.notebook)
+    result = grade(Submission(claimed.login, path), claimed.notebook, course.secret,
+                   options.with_(attempt=str(claimed.attempt)))
+    state = queue.finish(factory, claimed, result, worker)
+    if state == "graded":
+        with factory() as db:
+            student_id = db.get(models.Submission, claimed.id).student_id
+        publish.publish(factory, course.folder, course.secret, course.settings, student_id, claimed.notebook)
+    return state
+
+
+def run(folder: str, url: str, name: str, parent: int, options: Options) -> None:
+    """A worker process's whole life (``multiprocessing``'s target): until the service ends."""
+    local.start_worker(options, None, None, parent)
+    course = Course.open(Path(folder))
+    factory = sessionmaker(models.engine_for(url), expire_on_commit=False)
+    while True:
+        try:
+            claimed = queue.claim(factory, name)
+            if claimed is None:
+                time.sleep(POLL_SECONDS)
+                continue
+            grade_one(factory, course, claimed, name, options)
+        except Exception as exc:  # noqa: BLE001 - the database or the results folder failed: say so, go on
+            # a hand-in this worker held stays "grading" until the service's next start queues it again
+            print(f"jgrade serve: worker {name}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+            time.sleep(5 * POLL_SECONDS)

@@ -1,0 +1,132 @@
+"""Attempts as a token bucket, on an injected clock: attempts left, refill, refusal, grants, a flood."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+from hypothesis import given, settings as hsettings, strategies as st
+
+from grader.service.bucket import attempts_left
+from grader.service.models import Grant, Submission
+from grader.service.settings import Policy, Settings
+
+from servicebench import notebook_bytes, with_settings
+
+TWO_AN_HOUR = Settings(attempts=Policy(capacity=2, refill_seconds=1800.0))
+
+
+def attempts(bench, login="ada") -> list[int]:
+    with bench.factory() as db:
+        return [s.attempt for s in db.query(Submission).filter(Submission.notebook == "01_rigid_motion")]
+
+
+def test_attempts_left_refill_and_refusal_through_the_pages(bench):
+    b = with_settings(bench, TWO_AN_HOUR)
+    ada = b.sign_in("ada")
+    nb = ("01_rigid_motion.ipynb", notebook_bytes())
+    assert "Attempts left: <strong>2</strong> of 2" in ada.client.get("/").text
+    assert ada.hand_in(nb).status_code == 200
+    b.clock.advance(60)
+    assert ada.hand_in(nb).status_code == 200
+    page = ada.client.get("/").text
+    assert "Attempts left: <strong>0</strong> of 2" in page and "the next comes" in page and "(in 29 min)" in page
+    refused = ada.hand_in(nb)
+    assert refused.status_code == 429 and "no attempt of 01_rigid_motion is left" in refused.text
+    assert "(in 29 min)" in refused.text
+    assert attempts(b) == [1, 2]
+    assert len(list(b.course.uploads.glob("*/*"))) == 2  # the refused file is not kept
+    b.clock.advance(29 * 60 + 1)  # the first attempt's half hour is up
+    assert "Attempts left: <strong>1</strong> of 2" in ada.client.get("/").text
+    assert ada.hand_in(nb).status_code == 200
+    assert attempts(b) == [1, 2, 3]
+    b.clock.advance(10 * 3600)
+    assert "Attempts left: <strong>2</strong> of 2" in ada.client.get("/").text  # never more than the capacity
+
+
+def test_each_notebook_has_its_own_bucket_and_policy(bench):
+    b = with_settings(bench, TWO_AN_HOUR.with_(notebooks={"02_velocity_propagation": Policy(capacity=1)}))
+    ada = b.sign_in("ada")
+    assert ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes())).status_code == 200
+    assert ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes())).status_code == 200
+    second = ("02.ipynb", notebook_bytes("02_velocity_propagation"))
+    assert ada.hand_in(second).status_code == 200
+    assert ada.hand_in(second).status_code == 429
+
+
+def test_a_grant_adds_attempts_once_the_bucket_is_empty(bench):
+    b = with_settings(bench, Settings(attempts=Policy(capacity=1, refill_seconds=3600.0)))
+    ada = b.sign_in("ada")
+    nb = ("01_rigid_motion.ipynb", notebook_bytes())
+    assert ada.hand_in(nb).status_code == 200
+    assert ada.hand_in(nb).status_code == 429
+    with b.factory() as db, db.begin():
+        student_id = db.query(Submission).first().student_id
+        db.add(Grant(student_id=student_id, notebook="01_rigid_motion", attempts=1, reason="ill", created_at=b.clock()))
+    assert "Attempts left: <strong>1</strong>" in ada.client.get("/").text
+    assert ada.hand_in(nb).status_code == 200
+    assert ada.hand_in(nb).status_code == 429
+
+
+def test_a_failed_hand_in_costs_no_attempt(bench):
+    b = with_settings(bench, Settings(attempts=Policy(capacity=1)))
+    ada = b.sign_in("ada")
+    assert ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes())).status_code == 200
+    with b.factory() as db, db.begin():
+        db.query(Submission).update({"state": "failed"})
+    assert ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes())).status_code == 200
+
+
+def test_a_flood_from_one_student_is_refused_without_slowing_another(bench):
+    b = with_settings(bench, Settings(attempts=Policy(capacity=3, refill_seconds=3600.0)))
+    ada, ben = b.sign_in("ada"), b.sign_in("ben")
+    nb = ("01_rigid_motion.ipynb", notebook_bytes())
+    statuses: list[int] = []
+
+    def flood():
+        for _ in range(15):
+            statuses.append(ada.hand_in(nb).status_code)
+
+    threads = [threading.Thread(target=flood) for _ in range(2)]
+    for t in threads:
+        t.start()
+    bens, slowest = [], 0.0
+    for _ in range(3):
+        start = time.perf_counter()
+        bens.append(ben.hand_in(nb).status_code)
+        slowest = max(slowest, time.perf_counter() - start)
+    for t in threads:
+        t.join(timeout=60)
+    assert bens == [200, 200, 200]
+    assert statuses.count(200) == 3 and set(statuses) <= {200, 429} and len(statuses) == 30
+    with b.factory() as db:
+        by = {}
+        for s in db.query(Submission):
+            by.setdefault(s.student.login, []).append(s.attempt)
+    assert sorted(by["ada"]) == [1, 2, 3] and sorted(by["ben"]) == [1, 2, 3]
+    assert len(list(b.course.uploads.glob("*/*.ipynb"))) == 6  # a refused file is not kept
+    assert slowest < 10.0
+
+
+@hsettings(max_examples=200, deadline=None)
+@given(capacity=st.integers(1, 6), gaps=st.lists(st.floats(0, 5000), max_size=12), later=st.floats(0, 20000))
+def test_the_bucket_never_exceeds_its_capacity_and_refills_at_its_rate(capacity, gaps, later):
+    policy = Policy(capacity=capacity, refill_seconds=600.0)
+    times, now, taken = [], 0.0, []
+    for gap in gaps:
+        now += gap
+        left = attempts_left(policy, times, now)
+        assert 0 <= left.left <= capacity
+        if left.left:
+            times.append(now)
+            taken.append(now)
+    final = attempts_left(policy, times, now + later)
+    assert 0 <= final.left <= capacity
+    assert (final.next_at is None) == (final.left == capacity)
+    if final.next_at is not None:
+        assert final.next_at > now + later - 1e-6
+        assert attempts_left(policy, times, final.next_at + 1e-3).left == final.left + 1
+    # over any window, no more hand-ins than the capacity plus what the window refilled
+    for i, start in enumerate(taken):
+        inside = [t for t in taken[i:] if t <= start + 3000]
+        assert len(inside) <= capacity + 3000 / 600 + 1
