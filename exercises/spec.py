@@ -3,7 +3,7 @@
 A task is a declaration: its reference function (whose name is the curriculum function's), its
 points, how to draw its hidden cases from a seeded generator, its fixed public cases, how an
 answer is compared, and the known-wrong answers of its common mistakes. How cases are drawn
-lives in ``cases.py`` and ``families.py``; how answers are compared in ``checks.py``.
+lives in ``cases.py`` and ``families.py``; how answers are compared in ``checks/``.
 """
 
 from __future__ import annotations

@@ -3,6 +3,8 @@ the scaffold that adds the answer and check cells of a task the notebook does no
 
 from __future__ import annotations
 
+import ast
+import builtins
 import inspect
 import json
 import math
@@ -58,10 +60,79 @@ def _mistake_data(name: str, hint: str, value) -> dict:
     return {"name": name, "hint": hint, "set": form, "value": encode(plain)}
 
 
+def public_checks_source() -> str:
+    """The code of the public checks as a checks cell runs it, in one namespace: the modules of
+    ``exercises/checks/`` that ``exercises/public_checks.py`` needs (those defining a name it uses,
+    and the siblings they import), each after the siblings it imports and without those imports
+    (the namespace holds their names already), then ``public_checks.py`` itself. The package's
+    ``__init__`` (it only re-exports) and a module none of whose names the public checks reach
+    are left out. Two included modules that define one name are an error, as is a sibling import
+    the bundle cannot take out (one inside a function)."""
+    public = (EXERCISES_DIR / "public_checks.py").read_text(encoding="utf-8")
+    texts = {p.stem: p.read_text(encoding="utf-8") for p in sorted((EXERCISES_DIR / "checks").glob("*.py"))
+             if p.stem != "__init__"}
+    trees = {name: ast.parse(text) for name, text in texts.items()}
+    defined = {name: _defined_names(tree) for name, tree in trees.items()}
+    siblings = {name: _sibling_imports(name, tree) for name, tree in trees.items()}
+    wanted = {n.id for n in ast.walk(ast.parse(public)) if isinstance(n, ast.Name)} - set(dir(builtins))
+    order: list[str] = []
+
+    def add(name: str, path: tuple[str, ...] = ()) -> None:
+        if name in path:
+            raise ValueError(f"exercises/checks/{name}.py: imports itself through {' -> '.join(path)}")
+        if name not in order:
+            for sibling in sorted(siblings[name]):
+                add(sibling, (*path, name))
+            order.append(name)
+
+    for name in sorted(texts):
+        if defined[name] & wanted:
+            add(name)
+    seen: dict[str, str] = {}
+    for name in order:
+        for n in defined[name]:
+            if seen.setdefault(n, name) != name:
+                raise ValueError(f"exercises/checks/{name}.py: {n} is defined in {seen[n]}.py too, and the bundle is "
+                                 "one namespace")
+    parts = [_without_sibling_imports(texts[name], trees[name]) for name in order]
+    return "\n".join([*parts, public])
+
+
+def _defined_names(tree: ast.Module) -> set[str]:
+    """The names a module defines at its top level (not those it imports)."""
+    out = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            out.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            for target in node.targets if isinstance(node, ast.Assign) else [node.target]:
+                out |= {n.id for n in ast.walk(target) if isinstance(n, ast.Name)}
+    return out
+
+
+def _sibling_imports(name: str, tree: ast.Module) -> set[str]:
+    """The modules of ``exercises/checks/`` that module ``name`` imports (``from .x import ...``, at its
+    top level only: an import inside a function could not be taken out of the bundle)."""
+    top = {id(node) for node in tree.body}
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            if id(node) not in top or node.level != 1 or not node.module:
+                raise ValueError(f"exercises/checks/{name}.py, line {node.lineno}: only top-level imports "
+                                 "'from .sibling import ...' can be bundled")
+            out.add(node.module)
+    return out
+
+
+def _without_sibling_imports(text: str, tree: ast.Module) -> str:
+    """``text`` without the lines of its top-level ``from .sibling import ...`` statements."""
+    drop = {k for node in tree.body if isinstance(node, ast.ImportFrom) and node.level
+            for k in range(node.lineno, node.end_lineno + 1)}
+    return "\n".join(line for k, line in enumerate(text.split("\n"), start=1) if k not in drop)
+
+
 def checks_source(exercise: Exercise) -> str:
-    machinery = (EXERCISES_DIR / "checks.py").read_text(encoding="utf-8") + "\n" + (
-        EXERCISES_DIR / "public_checks.py"
-    ).read_text(encoding="utf-8")
+    machinery = public_checks_source()
     data = json.dumps(public_data(exercise), separators=(",", ":"), allow_nan=False)
     # the machinery decodes its data with the wire module (exercises/wire.py), run as a module of its own
     return (

@@ -589,7 +589,7 @@ def _tmpfs_problem() -> str | None:
 #: and the kernel computes as the machine is told to. Thread counts are not among them (a kernel
 #: runs one thread), nor NumPy's ``NPY_*_CPU_FEATURES``, which stop NumPy's import outright where
 #: the kernel's NumPy does not know a feature named. Grading does not rely on them: a value whose
-#: last digits depend on the BLAS is judged by what rounding cannot change (``exercises/checks.py``).
+#: last digits depend on the BLAS is judged by what rounding cannot change (``exercises/checks/wrong_values.py``).
 MACHINE_SETTINGS = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "OPENBLAS_BLOCK_FACTOR")
 
 

@@ -128,7 +128,8 @@ def test_each_held_out_answer_gets_the_name_it_was_read_for(k):
     namespace = {"np": np, "sp": sp}
     exec(_given(entry["notebook"]), namespace)  # noqa: S102 - the course's own helpers, then the bank's answer
     exec(entry["source"], namespace)  # noqa: S102
-    results = hidden_results(entry["task"], "student-1", namespace[entry["task"]])
+    # names, not speed: some answers simplify symbolically, 4 s a call here, more on a busy machine
+    results = hidden_results(entry["task"], "student-1", namespace[entry["task"]], call_timeout=120)
     failed = [r for r in results if r.status != "passed"]
     got = failed[0].mistake if failed else NOT_CAUGHT
     assert got == FIRST_NAME[k], (entry["mistake"], failed[0].message if failed else "")

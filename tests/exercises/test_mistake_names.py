@@ -43,12 +43,13 @@ def planned(task_name: str, student: str):
     return plan(alone, b"k" * 32, student, Options(cases=FEWER))[task_name]
 
 
-def hidden_results(task_name: str, student: str, func):
-    """The task's case results for ``func``, named as the feedback names them."""
+def hidden_results(task_name: str, student: str, func, call_timeout: float = Options().call_timeout):
+    """The task's case results for ``func``, named as the feedback names them (a call that takes
+    longer than ``call_timeout`` is a timeout, as in grading)."""
     _, task = TASKS[task_name]
     items = planned(task_name, student)
     sent = call_in_process({task_name: func}, task_name, [p.wire for p in items],
-                           max_value_bytes=Options().max_value_bytes, call_timeout=Options().call_timeout)
+                           max_value_bytes=Options().max_value_bytes, call_timeout=call_timeout)
     return name_task(task, items, [judge(task, items[r["index"]], r) for r in sent])
 
 
@@ -64,7 +65,7 @@ def hidden_name(task_name: str, student: str, func):
 @functools.lru_cache(maxsize=None)
 def public_module(exercise_name: str):
     """The checks cell of a notebook, as its kernel defines it."""
-    source = (cells.EXERCISES_DIR / "checks.py").read_text() + "\n" + (cells.EXERCISES_DIR / "public_checks.py").read_text()
+    source = cells.public_checks_source()  # as the checks cell builds it
     module = types.ModuleType("jacobian_public_checks")
     module._wire = wire  # as the checks cell puts it there
     exec(compile(source, "jacobian_public_checks", "exec"), module.__dict__)  # noqa: S102 - our own source

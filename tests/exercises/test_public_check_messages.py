@@ -24,7 +24,7 @@ from grader.course import cells
 
 def checks_module(public: dict | None = None, exercise: str = "01_rigid_motion"):
     """The checks cell's namespace, with the public data of ``exercise`` or ``public``."""
-    source = (cells.EXERCISES_DIR / "checks.py").read_text() + "\n" + (cells.EXERCISES_DIR / "public_checks.py").read_text()
+    source = cells.public_checks_source()  # as the checks cell builds it
     module = types.ModuleType("jacobian_public_checks")
     module._wire = wire  # as the checks cell puts it there
     exec(compile(source, "jacobian_public_checks", "exec"), module.__dict__)  # noqa: S102 - our own source
