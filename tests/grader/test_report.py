@@ -6,6 +6,7 @@ import os
 import re
 import struct
 from pathlib import Path
+from urllib.parse import unquote
 
 import pytest
 
@@ -13,6 +14,7 @@ from exercises.catalog import EXERCISES
 from grader import cli
 from grader.outputs import report
 from grader.judging.verdicts import NOT_IMPLEMENTED
+from grader.outputs.feedback import write_feedback
 from grader.outputs.gradebook import Gradebook
 from grader.results import SubmissionResult
 
@@ -224,13 +226,21 @@ def test_no_gradebook_is_a_clear_error(tmp_path, capsys):
 def test_the_page_in_a_real_browser(results_dir, tmp_path):
     from matplotlib.image import imread
 
+    latest = _latest(results_dir)
+    for who in {r.student for r in latest}:  # as a batch writes them, beside the gradebook
+        write_feedback(results_dir, who, [r for r in latest if r.student == who])
     report.main(results_dir=results_dir)
     page = results_dir / "report" / "report.html"
     profile = tmp_path / "chromium-profile"
 
     dom = chromium(profile, "--dump-dom", page.as_uri())
-    for section in ("summary", "scores", "tasks", "mistakes", "ungraded", "kernels"):
+    for section in ("summary", "students", "scores", "tasks", "mistakes", "ungraded", "kernels"):
         assert f'id="{section}"' in dom
+    links = re.findall(r'<a href="([^"]+/feedback\.html)">', dom)
+    assert len(links) == 4  # every student's name opens their feedback, the hostile id's too
+    for link in links:
+        opened = chromium(profile, "--dump-dom", (page.parent / unquote(link)).resolve().as_uri())
+        assert "<h1>Feedback for <code>" in opened and "Total: <strong>" in opened
     assert "4 student(s), 8 submission(s): 6 graded, 2 could not be graded." in dom
     assert "2 (67%)" in dom and "skew transposed" in dom and "3 case(s) took too long" in dom
     assert "&lt;script&gt;alert(1)&lt;/script&gt;" in dom and "<script" not in dom.lower()  # text, never an element
