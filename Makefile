@@ -6,6 +6,7 @@ STAMP  := $(VENV)/.installed
 KVENV  := .venv-kernel
 KSTAMP := $(KVENV)/.installed
 RSTAMP := $(VENV)/.report-browser
+PSTAMP := $(VENV)/.postgres
 # The locks every install uses (`make lock` writes them; see requirements/ and tools/lock.sh).
 LOCK   := requirements/grader.lock
 KLOCK  := requirements/kernel.lock
@@ -62,14 +63,19 @@ $(RSTAMP): tools/install-report-browser.sh $(STAMP)
 	bash tools/install-report-browser.sh
 	touch $(RSTAMP)
 
+# Debian's PostgreSQL, which the service's tests start a throwaway cluster of (skipped without it).
+$(PSTAMP): tools/install-postgres.sh $(STAMP)
+	bash tools/install-postgres.sh
+	touch $(PSTAMP)
+
 kernel-env: $(KSTAMP)
 
 setup: $(STAMP) $(KSTAMP)
 
-test: $(STAMP) $(KSTAMP) $(RSTAMP)
+test: $(STAMP) $(KSTAMP) $(RSTAMP) $(PSTAMP)
 	$(BIN)/python -m pytest
 
-test-fast: $(STAMP) $(KSTAMP) $(RSTAMP)
+test-fast: $(STAMP) $(KSTAMP) $(RSTAMP) $(PSTAMP)
 	$(BIN)/python -m pytest -m "not kernel"
 
 validate: $(STAMP) $(KSTAMP)

@@ -98,6 +98,10 @@ def _add_nbgrader(p: argparse.ArgumentParser) -> None:
     q = sub.add_parser("source", help="write the course's nbgrader source notebooks (the reference's answers "
                                       "between solution markers) and its nbgrader_config.py")
     q.add_argument("course", type=Path, metavar="COURSE", help="the nbgrader course folder")
+    q.add_argument("--course-id", metavar="ID", help="the course's id in nbgrader (default: COURSE's folder name, "
+                                                     "made into an id)")
+    q.add_argument("--exchange", type=Path, metavar="DIR",
+                   help="nbgrader's exchange folder, which every student's server reaches (default: COURSE/exchange)")
     q.set_defaults(func=_nbgrader_source)
     q = sub.add_parser("grade", help="grade what nbgrader collected on hidden cases and write the scores into "
                                      "its gradebook")
@@ -150,6 +154,8 @@ def _add_serve(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", type=_at_least_one, default=8000, help="port to listen on (default: 8000)")
     p.add_argument("--workers", type=_at_least_one, default=1, metavar="N",
                    help="hand-ins graded at once, at least 1 (default: 1)")
+    p.add_argument("--database", metavar="URL",
+                   help="the service's database, e.g. postgresql://user@host/db (default: DIR/service.sqlite)")
     p.set_defaults(func=_serve)
     sub = p.add_subparsers(dest="serve_command")
     students = sub.add_parser("students", help="the course's students").add_subparsers(dest="students_command",
@@ -160,7 +166,18 @@ def _add_serve(p: argparse.ArgumentParser) -> None:
     q.add_argument("--course", type=Path, metavar="DIR", required=True, help="the course folder")
     q.add_argument("--base-url", default="http://127.0.0.1:8000",
                    help="the service's address as students reach it, for the links (default: http://127.0.0.1:8000)")
+    q.add_argument("--database", metavar="URL", help="the database jgrade serve --database uses, if not the default")
     q.set_defaults(func=_serve_students_import)
+    instructors = sub.add_parser("instructors", help="the course's instructors").add_subparsers(
+        dest="instructors_command", required=True)
+    a = instructors.add_parser("add", help="give LOGIN the instructor's pages and print a sign-in link for them")
+    a.add_argument("login", metavar="LOGIN", help="the instructor's login (not a student's)")
+    a.add_argument("--course", type=Path, metavar="DIR", required=True, help="the course folder")
+    a.add_argument("--name", default="", help="the instructor's name, as the pages show it")
+    a.add_argument("--base-url", default="http://127.0.0.1:8000",
+                   help="the service's address as the instructor reaches it, for the link (default: http://127.0.0.1:8000)")
+    a.add_argument("--database", metavar="URL", help="the database jgrade serve --database uses, if not the default")
+    a.set_defaults(func=_serve_instructors_add)
 
 
 def _add_gradescope(p: argparse.ArgumentParser) -> None:
@@ -236,7 +253,7 @@ def _grading_options(args: argparse.Namespace, parser: argparse.ArgumentParser):
 def _nbgrader_source(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from grader.nbgrader_course import source
 
-    return source.main(course=args.course)
+    return source.main(course=args.course, course_id=args.course_id, exchange=args.exchange)
 
 
 def _nbgrader_grade(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -299,13 +316,22 @@ def _serve(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         parser.error("jgrade serve: --course DIR is required")
     from grader.service import command as serve
 
-    return serve.main(course=args.course, host=args.host, port=args.port, workers=args.workers)
+    return serve.main(course=args.course, host=args.host, port=args.port, workers=args.workers,
+                      database=args.database)
 
 
 def _serve_students_import(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from grader.service import command as serve
 
-    return serve.import_students(course=args.course, roster=args.roster, base_url=args.base_url)
+    return serve.import_students(course=args.course, roster=args.roster, base_url=args.base_url,
+                                 database=args.database)
+
+
+def _serve_instructors_add(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from grader.service import command as serve
+
+    return serve.add_instructor(course=args.course, login=args.login, name=args.name, base_url=args.base_url,
+                                database=args.database)
 
 
 def _bench(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -86,13 +86,15 @@ class Summary:
 
 def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, student: str | None = None,
         progress=sys.stderr, found: tuple[list[Submission], list[str]] | None = None,
-        set_aside: list[SetAside] = (), new_secret: bool = False) -> Summary:
+        set_aside: list[SetAside] = (), new_secret: bool = False, assigned: list[str] | None = None) -> Summary:
     """Grade everything in ``paths`` into ``out``; return a summary.
 
     ``found``, when given, is what to grade instead of what ``discover`` finds in ``paths``: the
     submissions and every student id (an nbgrader course's layout, say); ``set_aside`` are
     files the caller already decided not to grade, for the feedback and the summary. Of two
     files of one student that are the same notebook, one is graded (``submissions.choose``).
+    ``assigned``, when given, are the notebooks ``grades.csv``'s totals count (those an nbgrader
+    course released); every notebook of the course otherwise.
 
     Raises ``UsageError`` for bad paths, and for results drawn with another secret than
     ``secret`` (unless ``new_secret``), before anything is written.
@@ -103,7 +105,7 @@ def run(*, paths: list[Path], out: Path, secret: bytes, options: Options, studen
     out.mkdir(parents=True, exist_ok=True)
     with _only_grader(out):
         return _run(found=found, out=out, secret=secret, options=options, progress=progress,
-                    set_aside=list(set_aside), new_secret=new_secret)
+                    set_aside=list(set_aside), new_secret=new_secret, assigned=assigned)
 
 
 def gradebook_path(out: Path, options: Options) -> Path:
@@ -154,7 +156,7 @@ def _only_grader(out: Path):
         lock.close()
 
 
-def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Summary:
+def _run(*, found, out, secret, options, progress, set_aside, new_secret, assigned=None) -> Summary:
     subs, students = found
     # a student id that would land on the grader's own files (grades.csv, the gradebook) is refused
     refused = {who: why for who in students if (why := untrusted.clashing_id(who))}
@@ -201,7 +203,7 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret) -> Sum
         bar.close()
         latest = book.latest()
         everyone = book.students()
-        write_grades_csv(out, everyone, latest)  # the whole gradebook, whoever this run graded
+        write_grades_csv(out, everyone, latest, assigned=assigned)  # the whole gradebook, whoever this run graded
         mine = {r.student: [] for r in latest}
         for r in latest:
             mine[r.student].append(r)

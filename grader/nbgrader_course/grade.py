@@ -3,7 +3,8 @@ and write the scores and comments into the course's nbgrader gradebook.
 
 jgrade's own results (one JSON per notebook, ``feedback.md`` and ``feedback.html`` per student,
 ``grades.csv`` and its gradebook, which lets a rerun reuse unchanged submissions) go to
-``<course>/jgrade/`` unless told otherwise.
+``<course>/jgrade/`` unless told otherwise. ``grades.csv``'s ``total`` and ``max_total`` count the
+notebooks the course has released (those in nbgrader's gradebook), not every notebook of the course.
 """
 
 from __future__ import annotations
@@ -57,9 +58,11 @@ def main(*, course: Path, assignments: list[str] | None = None, folder: str = "s
         print(f"jgrade nbgrader: {exc}", file=sys.stderr)
         return 2
     grade_command.describe_kernels(options, command="nbgrader grade", stream=stream)
+    released = gradebook.released(db_url)  # grades.csv counts what the course has released, not all six
     try:
         summary = batch.run(paths=[], out=out, secret=secret, options=options, new_secret=new_secret,
-                            found=([s.submission for s in found], students), set_aside=[x for _, x in misplaced])
+                            found=([s.submission for s in found], students), set_aside=[x for _, x in misplaced],
+                            assigned=released)
     except UsageError as exc:
         print(f"jgrade nbgrader: {exc}", file=sys.stderr)
         return 2

@@ -54,6 +54,22 @@ def comment(result: SubmissionResult, task: str) -> str:
     return "\n".join([head, "", *task_markdown(t)]).rstrip()
 
 
+def released(db_url: str) -> list[str]:
+    """The course's notebooks that the assignments in nbgrader's gradebook at ``db_url`` hold, in
+    the course's order: what it has released so far, for ``grades.csv``'s totals.
+
+    nbgrader's gradebook holds an assignment's notebooks once ``nbgrader generate_assignment`` has
+    run on it (an assignment added in formgrader holds none until then). A notebook of another
+    name counts as the course's notebook whose tasks its grade cells are.
+    """
+    from nbgrader.api import Gradebook
+
+    with Gradebook(db_url) as gb:
+        names = {nb.name if nb.name in EXERCISES else getattr(_exercise_of(nb), "name", None)
+                 for assignment in gb.assignments for nb in assignment.notebooks}
+    return [name for name in EXERCISES if name in names]
+
+
 def write(db_url: str, graded: list[tuple[CourseSubmission, SubmissionResult]]) -> Written:
     """Write each result into nbgrader's gradebook at ``db_url``; one transaction per submission.
 

@@ -12,6 +12,7 @@ import os
 import sqlite3
 import tempfile
 import time
+from collections.abc import Iterable
 from pathlib import Path
 
 from exercises.catalog import EXERCISES
@@ -228,19 +229,23 @@ def latest_results(results_dir: Path, gradebook: Path | None = None) -> list[Sub
         book.close()
 
 
-def write_grades_csv(out: Path, students: list[str], results: list[SubmissionResult]) -> Path:
+def write_grades_csv(out: Path, students: list[str], results: list[SubmissionResult], *,
+                     assigned: Iterable[str] | None = None) -> Path:
     """A row per student (every student of the input, even one with nothing graded), a column per notebook.
 
     A cell is the score of the latest result; ``0`` for a file that could not be graded; empty
     where nothing was handed in or the grader failed on the file (no grade yet: the next run
-    grades it again).
+    grades it again). ``total`` and ``max_total`` count the notebooks ``assigned`` (those an
+    nbgrader course has released, say), every notebook of the course when it is ``None``; a
+    notebook not handed in counts 0 of its points.
     """
     by = {(r.student, r.notebook): r for r in results}
     columns = list(EXERCISES)  # an unrecognised file has its result and feedback, not a column
+    counted = set(columns if assigned is None else assigned) & set(columns)
     path = Path(out) / "grades.csv"
     lines = []
     header = ["student", *columns, "total", "max_total"]
-    max_total = sum(e.max_score for e in EXERCISES.values())
+    max_total = sum(e.max_score for name, e in EXERCISES.items() if name in counted)
     for student in sorted(set(students)):
         row = [csv_cell(student)]  # a folder's name is the student's: never a live formula
         total = 0.0
@@ -252,7 +257,7 @@ def write_grades_csv(out: Path, students: list[str], results: list[SubmissionRes
                 row.append("0")
             else:
                 row.append(_fmt(r.score))
-                total += r.score
+                total += r.score if nb in counted else 0.0
         row += [_fmt(total), _fmt(max_total)]
         lines.append(row)
     import io

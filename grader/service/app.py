@@ -41,7 +41,7 @@ from exercises.catalog import EXERCISES
 from grader.outputs.feedback import to_html
 from grader.outputs.numbers import score_text
 from grader.results import SubmissionResult
-from grader.service import auth, queue, uploads
+from grader.service import auth, instructor, queue, uploads
 from grader.service.course import Course
 from grader.service.models import Submission
 from grader.service.publish import counted
@@ -145,10 +145,17 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
         response.delete_cookie(auth.COOKIE, path="/", httponly=True, samesite="lax", secure=secure_cookies)
         return response
 
+    def teaches(who: auth.SignedIn) -> bool:
+        with factory() as db:
+            return auth.is_instructor(db, who.student_id)
+
     async def submit(request: Request) -> Response:
         who = await run_in_threadpool(signed_in, request)
         if who is None:
             return page("signed_out.html.j2", 401)
+        if await run_in_threadpool(teaches, who):  # an instructor's hand-in would be a student's grade
+            return page("message.html.j2", 403, who, title="Nothing handed in",
+                        text="Instructors do not hand in: sign in with a student's link to try the course as a student.")
         settings = course.settings
         limit = settings.max_files * settings.max_upload_bytes + FORM_SLACK_BYTES
         length = request.headers.get("content-length")
@@ -219,6 +226,7 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
         Route("/submit", submit, methods=["POST"]),
         Route("/attempts/{id:int}", attempt, methods=["GET"]),
         Route("/attempts/{id:int}/feedback", feedback, methods=["GET"]),
+        *instructor.routes(course, factory, clock=clock, secure_cookies=secure_cookies),  # /instructor/...
     ]
     return Starlette(routes=routes)
 

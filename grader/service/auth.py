@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from sqlalchemy import delete, select
 from sqlalchemy.orm import Session
 
-from grader.service.models import AuditEvent, SignInLink, Student, WebSession
+from grader.service.models import AuditEvent, Instructor, SignInLink, Student, WebSession
 
 COOKIE = "jgrade_session"
 
@@ -93,3 +93,14 @@ def end_session(db: Session, who: SignedIn, now: float) -> None:
 def csrf_ok(who: SignedIn, given: object) -> bool:
     """Whether a form's ``given`` CSRF token is the session's (compared in constant time)."""
     return isinstance(given, str) and hmac.compare_digest(given.encode(), who.csrf.encode())
+
+
+def is_instructor(db: Session, student_id: int) -> bool:
+    """Whether the person ``student_id`` has the instructor's role (``jgrade serve instructors add``)."""
+    return db.get(Instructor, student_id) is not None
+
+
+def instructor_signed_in(db: Session, cookie: str | None, now: float) -> SignedIn | None:
+    """The instructor who holds the session cookie ``cookie``; ``None`` for a student, and for nobody."""
+    who = signed_in(db, cookie, now)
+    return who if who is not None and is_instructor(db, who.student_id) else None

@@ -20,6 +20,7 @@ import uuid
 from pathlib import Path
 
 from sqlalchemy import select
+from sqlalchemy.exc import SQLAlchemyError
 
 from grader.options import Options
 from grader.service import auth, models, publish, queue, worker
@@ -31,15 +32,18 @@ from grader.untrusted import clashing_id, csv_cell, one_line
 
 
 def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: int = 1,
-         options: Options = Options(), stream=None) -> int:
+         database: str | None = None, options: Options = Options(), stream=None) -> int:
     """Serve ``course`` on ``host:port`` with ``workers`` grading processes until stopped.
 
-    Exit status 2 when the course folder cannot be served (bad settings, another secret's
-    results, another service on it); 0 after a stop (Ctrl-C, SIGTERM).
+    ``database`` is a SQLAlchemy URL (``postgresql://user@host/db``); by default the course's
+    own ``DIR/service.sqlite``. Exit status 2 when the course folder or the database cannot be
+    served (bad settings, another secret's results, another service on it, a database that does
+    not answer); 0 after a stop (Ctrl-C, SIGTERM).
     """
     stream = stream or sys.stdout
     try:
         served, created = prepare(course)
+        url = models.database_for(served.folder, database)
         lock = queue.hold_course(served.folder)
     except (SettingsError, UsageError, queue.CourseBusy, OSError, ValueError) as exc:
         print(f"jgrade serve: {exc}", file=sys.stderr)
@@ -48,8 +52,12 @@ def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: in
         if created:
             print(f"created a new instructor secret in {served.folder / 'secret.key'} — keep it; the same secret "
                   "gives the same grades", file=stream)
-        url = models.database_url(served.folder)
-        factory = models.open_database(url)
+        try:
+            factory = models.open_database(url)
+        except SQLAlchemyError as exc:
+            print(f"jgrade serve: the database {models.shown(url)} cannot be used: {type(exc).__name__}: "
+                  f"{str(exc).splitlines()[0] if str(exc) else ''}", file=sys.stderr)
+            return 2
         back = queue.requeue_abandoned(factory)
         if back:
             print(f"{back} hand-in(s) left being graded by a stopped service are queued again", file=stream)
@@ -59,7 +67,7 @@ def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: in
         describe_kernels(options, command="serve", stream=stream)
         pool = _Workers(served.folder, url, workers, options, factory)
         print(f"serving {served.folder} on http://{host}:{port}/ with {workers} grading worker(s); "
-              f"results in {served.results}", file=stream, flush=True)
+              f"results in {served.results}; database {models.shown(url)}", file=stream, flush=True)
         try:
             _serve(served, factory, host, port)
         finally:
@@ -136,7 +144,7 @@ def _serve(course, factory, host: str, port: int) -> None:
 
 
 def import_students(*, course: Path, roster: Path, base_url: str = "http://127.0.0.1:8000",
-                    stream=None, now: float | None = None) -> int:
+                    database: str | None = None, stream=None, now: float | None = None) -> int:
     """Add the students of ``roster`` (a CSV file with columns ``login`` and ``name``) to ``course``
     and print a sign-in link for each, as CSV (login, name, link).
 
@@ -148,13 +156,19 @@ def import_students(*, course: Path, roster: Path, base_url: str = "http://127.0
     stream = stream or sys.stdout
     try:
         served, created = prepare(course)
+        url = models.database_for(served.folder, database)
         rows = _read_roster(Path(roster))
     except (SettingsError, UsageError, OSError, ValueError) as exc:
         print(f"jgrade serve students import: {exc}", file=sys.stderr)
         return 2
-    factory = models.open_database(models.database_url(served.folder))
+    factory = models.open_database(url)
     links = []
     with factory() as db, db.begin():
+        instructors = [login for login, _ in rows if _is_instructor(db, login)]
+        if instructors:  # their link would open the instructor's pages: no student row may be one
+            print(f"jgrade serve students import: {', '.join(map(repr, instructors))} sign(s) in as an instructor "
+                  "of this course; a student needs a login of their own (no one was added)", file=sys.stderr)
+            return 2
         for login, name in rows:
             student = db.scalar(select(Student).where(Student.login == login))
             if student is None:
@@ -176,6 +190,57 @@ def import_students(*, course: Path, roster: Path, base_url: str = "http://127.0
           f"{days:g} day(s) — send each student their own", file=sys.stderr)
     return 0
 
+
+def _is_instructor(db, login: str) -> bool:
+    from grader.service.models import Instructor
+
+    person = db.scalar(select(Student).where(Student.login == login))
+    return person is not None and db.get(Instructor, person.id) is not None
+
+
+def add_instructor(*, course: Path, login: str, name: str = "", base_url: str = "http://127.0.0.1:8000",
+                   database: str | None = None, stream=None, now: float | None = None) -> int:
+    """Give ``login`` the instructor's role on ``course`` and print their sign-in link (to the
+    instructor's pages); adding an instructor again gives a new link.
+
+    The link is stored and expires as a student's does. A login that is already a student's is
+    refused: an instructor signs in under a login of their own, so no student's hand-ins or
+    results are ever theirs.
+    """
+    from grader.service.models import Instructor
+
+    now = time.time() if now is None else now
+    stream = stream or sys.stdout
+    login, name = login.strip(), one_line(name.strip(), 200)
+    why = clashing_id(login) or ("longer than 200 characters" if len(login) > 200 else None)
+    try:
+        if why:
+            raise ValueError(f"login {login!r}: {why}")
+        served, _ = prepare(course)
+        url = models.database_for(served.folder, database)
+    except (SettingsError, UsageError, OSError, ValueError) as exc:
+        print(f"jgrade serve instructors add: {exc}", file=sys.stderr)
+        return 2
+    factory = models.open_database(url)
+    with factory() as db, db.begin():
+        person = db.scalar(select(Student).where(Student.login == login))
+        if person is not None and db.get(Instructor, person.id) is None:
+            print(f"jgrade serve instructors add: {login!r} is a student of this course; an instructor needs "
+                  "a login of their own", file=sys.stderr)
+            return 2
+        if person is None:
+            person = Student(login=login, name=name, created_at=now)
+            db.add(person)
+            db.flush()
+            db.add(Instructor(student_id=person.id, created_at=now))
+            db.add(AuditEvent(at=now, actor="instructor", action="instructor_added", student_id=person.id))
+        elif name:
+            person.name = name
+        token = auth.issue_link(db, person, now, served.settings.link_seconds)
+    print(f"{base_url.rstrip('/')}/instructor/signin/{token}", file=stream)
+    print(f"jgrade serve: {login} may open the instructor's pages of {served.folder}; the link signs them in for "
+          f"{served.settings.link_seconds / 86400:g} day(s)", file=sys.stderr)
+    return 0
 
 def _read_roster(path: Path) -> list[tuple[str, str]]:
     """The roster's (login, name) rows; ``ValueError`` naming every bad row."""

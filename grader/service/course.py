@@ -3,7 +3,8 @@
 ======================  ==========================================================================
 ``course.toml``         the settings (optional: ``settings.py`` has every default)
 ``secret.key``          the instructor's secret, made on the first start (readable by its owner only)
-``service.sqlite``      the service's database (students, sessions, the queue, the audit log)
+``service.sqlite``      the service's database (students, sessions, the queue, the audit log), unless
+                        ``jgrade serve --database postgresql://...`` keeps it in PostgreSQL
 ``uploads/<uuid>/``     each hand-in's notebook, under names the server made
 ``results/``            a results folder as ``jgrade grade`` writes it: ``jgrade report DIR/results``
 ======================  ==========================================================================

@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Literal
 
 from sqlalchemy import Boolean, Float, ForeignKey, Integer, String, Text, UniqueConstraint, create_engine, event
-from sqlalchemy.engine import Engine
+from sqlalchemy.engine import Engine, make_url
+from sqlalchemy.exc import ArgumentError
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship, sessionmaker
 
 #: A submission's states: waiting, held by a worker, graded (``result`` set), or given up on
@@ -135,14 +136,51 @@ def database_url(course: Path) -> str:
     return f"sqlite:///{Path(course).resolve() / 'service.sqlite'}"
 
 
+def database_for(course: Path, database: str | None) -> str:
+    """The database ``jgrade serve --database`` names, else the course's own SQLite file.
+
+    ``ValueError`` for a URL that is neither ``sqlite:///FILE`` nor ``postgresql://...``:
+
+    >>> database_for(Path("/c"), "mysql://u@h/db")
+    Traceback (most recent call last):
+    ...
+    ValueError: --database: expected postgresql://USER@HOST/DATABASE or sqlite:///FILE, got 'mysql://u@h/db'
+    """
+    if database is None:
+        return database_url(course)
+    try:
+        backend = make_url(database).get_backend_name()
+    except ArgumentError:
+        backend = None
+    if backend not in ("postgresql", "sqlite"):
+        raise ValueError(f"--database: expected postgresql://USER@HOST/DATABASE or sqlite:///FILE, got "
+                         f"{shown(database)!r}")
+    return database
+
+
+def shown(url: str) -> str:
+    """``url`` with any password hidden, to print."""
+    try:
+        return make_url(url).render_as_string(hide_password=True)
+    except ArgumentError:
+        return url.split("@")[-1]
+
+
 def engine_for(url: str) -> Engine:
     """An engine for ``url``; a SQLite one waits for the file's lock, in WAL mode, every commit on disk.
 
-    The SQLite connection's settings are the only statements written here, and only for SQLite:
-    everything else goes through the ORM, the same on PostgreSQL.
+    ``postgresql://`` is driven by psycopg 3 (``postgresql+psycopg``, the ``service`` extra's driver),
+    whichever driver this SQLAlchemy takes by default. The SQLite connection's settings are the
+    only statements written here, and only for SQLite: everything else goes through the ORM, the
+    same on PostgreSQL.
     """
-    if not url.startswith("sqlite"):
-        return create_engine(url, pool_pre_ping=True)
+    parsed = make_url(url)
+    if parsed.get_backend_name() == "postgresql":
+        if parsed.drivername == "postgresql":
+            parsed = parsed.set(drivername="postgresql+psycopg")
+        return create_engine(parsed, pool_pre_ping=True)
+    if parsed.get_backend_name() != "sqlite":
+        return create_engine(parsed, pool_pre_ping=True)
     engine = create_engine(url, connect_args={"timeout": 60, "check_same_thread": False})
 
     @event.listens_for(engine, "connect")
@@ -172,3 +210,13 @@ def open_database(url: str) -> sessionmaker:
     engine = engine_for(url)
     migrations.upgrade(engine)
     return sessionmaker(engine, expire_on_commit=False)
+
+
+class Instructor(Base):
+    """The instructor's role: a row of ``students`` (signed in with a link, as a student is) who may
+    open the instructor's pages (``instructor.py``). Added by ``jgrade serve instructors add``."""
+
+    __tablename__ = "instructors"
+
+    student_id: Mapped[int] = mapped_column(ForeignKey("students.id"), primary_key=True)
+    created_at: Mapped[float] = mapped_column(Float, nullable=False)

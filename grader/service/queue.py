@@ -2,10 +2,16 @@
 
 * :func:`enqueue` takes an attempt out of the student's bucket and queues the hand-in, in one
   transaction (refused, as a value, when no attempt is left);
-* :func:`claim` gives a worker the oldest queued hand-in: a conditional ``UPDATE`` that only one
-  worker's can win, on SQLite and PostgreSQL alike;
+* :func:`claim` gives a worker the oldest queued hand-in: on PostgreSQL a ``SELECT ... FOR UPDATE
+  SKIP LOCKED``, so many workers (on several machines) each take a different one at once, none
+  waiting or retrying; on SQLite (one writer at a time) a conditional ``UPDATE`` only one can win;
+* a claim is a lease: ``claimed_at`` is when its worker last said it still grades (:func:`renew`,
+  every few seconds, from ``worker.py``'s heartbeat). A lease not renewed for ``LEASE_SECONDS``
+  (a worker that died on another machine, where no process monitor sees it) is put back in the
+  queue by the next :func:`claim`;
 * :func:`finish` writes the result and the new state in one transaction, so no result is ever
-  half written, and no hand-in is graded twice;
+  half written, and no hand-in is graded twice: only the claim that still holds the hand-in
+  can finish it (not one whose lease expired meanwhile);
 * :func:`requeue_abandoned`, at start and before any worker runs, puts back what a killed
   service left ``grading``: after ``kill -9`` at any moment, every hand-in is graded once;
 * :func:`hold_course` refuses a second service on the same course folder.
@@ -33,6 +39,10 @@ from grader.service.settings import Policy
 #: Times a worker takes a hand-in up before the service gives up on it (``failed``): a hand-in
 #: that keeps killing its worker must not block the queue, nor cost the student an attempt.
 MAX_TRIES = 3
+
+#: Seconds a claim holds its hand-in without being renewed; a worker renews every ``HEARTBEAT_SECONDS``.
+LEASE_SECONDS = 60.0
+HEARTBEAT_SECONDS = 5.0
 
 
 class CourseBusy(Exception):
@@ -64,6 +74,8 @@ class Claimed:
     notebook: str
     attempt: int
     folder: str
+    #: The hand-in's ``tries`` when claimed: which claim this is (a lease lost and claimed again is another).
+    tries: int = 0
 
 
 #: One hand-in at a time within this process: the bucket's check and the insert must not
@@ -99,25 +111,63 @@ def enqueue(factory: sessionmaker, *, student_id: int, login: str, notebook: str
         return Queued(sub.id, attempt)
 
 
-def claim(factory: sessionmaker, worker: str, now: float | None = None) -> Claimed | None:
+def claim(factory: sessionmaker, worker: str, now: float | None = None, *,
+          lease_seconds: float = LEASE_SECONDS) -> Claimed | None:
     """The oldest queued hand-in, now ``grading`` by ``worker``; ``None`` when the queue is empty.
 
-    The ``UPDATE ... WHERE state = 'queued'`` succeeds for one claimer only; a worker that loses
-    the race tries the next oldest.
+    Leases older than ``lease_seconds`` are put back in the queue first. On PostgreSQL the row
+    is taken with ``SELECT ... FOR UPDATE SKIP LOCKED``: a row another claimer holds is passed
+    over, so concurrent claims neither wait nor retry. On SQLite every transaction holds the
+    write lock (``BEGIN IMMEDIATE``), and the ``UPDATE ... WHERE state = 'queued'`` succeeds for
+    one claimer only; one that loses tries the next oldest.
     """
     now = time.time() if now is None else now
     while True:
         with factory() as db, db.begin():
-            oldest = db.scalar(select(Submission.id).where(Submission.state == "queued")
-                               .order_by(Submission.id).limit(1))
-            if oldest is None:
-                return None
-            won = db.execute(update(Submission).where(Submission.id == oldest, Submission.state == "queued")
-                             .values(state="grading", worker=worker, claimed_at=now, tries=Submission.tries + 1))
-            if won.rowcount != 1:
-                continue
-            sub = db.get(Submission, oldest)
-            return Claimed(sub.id, sub.student.login, sub.notebook, sub.attempt, sub.folder)
+            _expire(db, now, lease_seconds)
+            oldest = select(Submission).where(Submission.state == "queued").order_by(Submission.id).limit(1)
+            if db.get_bind().dialect.name == "postgresql":
+                sub = db.scalars(oldest.with_for_update(skip_locked=True)).first()
+                if sub is None:
+                    return None
+                sub.state, sub.worker, sub.claimed_at, sub.tries = "grading", worker, now, sub.tries + 1
+            else:
+                sub_id = db.scalar(oldest.with_only_columns(Submission.id))
+                if sub_id is None:
+                    return None
+                won = db.execute(update(Submission).where(Submission.id == sub_id, Submission.state == "queued")
+                                 .values(state="grading", worker=worker, claimed_at=now, tries=Submission.tries + 1))
+                if won.rowcount != 1:
+                    continue
+                sub = db.get(Submission, sub_id, populate_existing=True)
+            db.flush()
+            return Claimed(sub.id, sub.student.login, sub.notebook, sub.attempt, sub.folder, sub.tries)
+
+
+def renew(factory: sessionmaker, claimed: Claimed, worker: str, now: float | None = None) -> bool:
+    """Renew the lease of ``claimed`` (``claimed_at = now``), only while that claim still holds it;
+    ``False`` once it does not (its lease expired and the hand-in was queued again, or it was finished)."""
+    now = time.time() if now is None else now
+    with factory() as db, db.begin():
+        held = db.execute(update(Submission).where(
+            Submission.id == claimed.id, Submission.state == "grading", Submission.worker == worker,
+            Submission.tries == claimed.tries).values(claimed_at=now))
+        return held.rowcount == 1
+
+
+def requeue_expired(factory: sessionmaker, now: float | None = None, *, lease_seconds: float = LEASE_SECONDS) -> int:
+    """Put back in the queue every hand-in whose lease was not renewed for ``lease_seconds``; how many."""
+    now = time.time() if now is None else now
+    with factory() as db, db.begin():
+        return _expire(db, now, lease_seconds)
+
+
+def _expire(db: Session, now: float, lease_seconds: float) -> int:
+    expired = select(Submission).where(Submission.state == "grading", Submission.claimed_at < now - lease_seconds)
+    if db.get_bind().dialect.name == "postgresql":
+        expired = expired.with_for_update(skip_locked=True)  # another claimer putting it back already: leave it
+    subs = db.scalars(expired).all()
+    return _put_back(db, subs, now, {"lease_expired": True, "lease_seconds": lease_seconds}) if subs else 0
 
 
 def finish(factory: sessionmaker, claimed: Claimed, result: SubmissionResult, worker: str,
@@ -130,8 +180,11 @@ def finish(factory: sessionmaker, claimed: Claimed, result: SubmissionResult, wo
     """
     now = time.time() if now is None else now
     with factory() as db, db.begin():
-        sub = db.get(Submission, claimed.id)
-        if sub is None or sub.state != "grading" or sub.worker != worker:
+        # on PostgreSQL the row is locked first: a claim putting back its expired lease meanwhile is
+        # waited for (then this finish is refused), never overwritten
+        sub = db.get(Submission, claimed.id, with_for_update=True)
+        if sub is None or sub.state != "grading" or sub.worker != worker or \
+                (claimed.tries and sub.tries != claimed.tries):  # its lease ran out: another claim holds it
             return sub.state if sub is not None else "gone"  # requeued meanwhile: the other grading counts
         if result.infrastructure and sub.tries < MAX_TRIES:
             sub.state, sub.worker, sub.claimed_at = "queued", None, None
@@ -157,16 +210,45 @@ def requeue_abandoned(factory: sessionmaker, now: float | None = None, *, worker
     with factory() as db, db.begin():
         held = select(Submission).where(Submission.state == "grading")
         subs = db.scalars(held if worker is None else held.where(Submission.worker == worker)).all()
+        return _put_back(db, subs, now, {"worker": worker}) if subs else 0
+
+
+def _put_back(db: Session, subs: list[Submission], now: float, why: dict) -> int:
+    """Queue ``subs`` again (``failed`` after ``MAX_TRIES``), with one audit line; how many are queued."""
+    held_by = {s.id: s.worker for s in subs}
+    for sub in subs:
+        sub.worker, sub.claimed_at = None, None
+        sub.state = "queued" if sub.tries < MAX_TRIES else "failed"
+        if sub.state == "failed":
+            sub.graded_at = now
+    db.add(AuditEvent(at=now, actor="service", action="requeue", detail=json.dumps(
+        {"submissions": [s.id for s in subs], **why, "held_by": held_by,
+         "failed": [s.id for s in subs if s.state == "failed"]})))
+    return sum(s.state == "queued" for s in subs)
+
+
+def regrade(factory: sessionmaker, *, actor: str, now: float, student_id: int | None = None,
+            notebook: str | None = None) -> list[int]:
+    """Put graded and failed hand-ins back in the queue, audited as ``actor``'s; returns their ids.
+
+    All of them, or ``student_id``'s, or ``student_id``'s of ``notebook``. Each is graded again as
+    it was first (its own attempt's cases), with its tries counted afresh; one queued or being
+    graded now is left as it is. Its old result stays in ``DIR/results`` until the new one is
+    published.
+    """
+    with factory() as db, db.begin():
+        chosen = select(Submission).where(Submission.state.in_(("graded", "failed")))
+        if student_id is not None:
+            chosen = chosen.where(Submission.student_id == student_id)
+        if notebook is not None:
+            chosen = chosen.where(Submission.notebook == notebook)
+        subs = db.scalars(chosen.order_by(Submission.id)).all()
         for sub in subs:
-            sub.worker, sub.claimed_at = None, None
-            sub.state = "queued" if sub.tries < MAX_TRIES else "failed"
-            if sub.state == "failed":
-                sub.graded_at = now
-        if subs:
-            db.add(AuditEvent(at=now, actor="service", action="requeue", detail=json.dumps(
-                {"submissions": [s.id for s in subs], "worker": worker,
-                 "failed": [s.id for s in subs if s.state == "failed"]})))
-        return sum(s.state == "queued" for s in subs)
+            sub.state, sub.worker, sub.claimed_at, sub.graded_at, sub.tries = "queued", None, None, None, 0
+            sub.score, sub.max_score, sub.result, sub.published = None, None, None, False
+        db.add(AuditEvent(at=now, actor=actor, action="regrade", student_id=student_id, detail=json.dumps(
+            {"submissions": [s.id for s in subs], "notebook": notebook})))
+        return [s.id for s in subs]
 
 
 def position(db: Session, sub: Submission) -> int | None:

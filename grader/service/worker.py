@@ -6,11 +6,17 @@ hand-in's attempt number, so each attempt draws hidden cases of its own. It dies
 service (``grader.batch.local.start_worker``: ``die_with``, then its warm parent), and its
 sandboxes die with it: a service killed with ``kill -9`` leaves no worker grading behind it,
 and the hand-in it held is put back in the queue when the service starts again.
+
+While it grades, a heartbeat thread renews the claim's lease (``queue.renew``) every
+``queue.HEARTBEAT_SECONDS``, and stops once the claim no longer holds the hand-in: a worker
+that dies where the service cannot see it (another machine) stops renewing, and its hand-in
+is queued again when the lease runs out; it could not store a result if it came back.
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -26,12 +32,45 @@ from grader.submissions import Submission
 POLL_SECONDS = 0.25
 
 
+class Heartbeat:
+    """Renews the lease of ``claimed`` every ``every`` seconds, in a thread, until :meth:`stop` or
+    until the claim has lost its hand-in (``lost``); a database error is said and tried again."""
+
+    def __init__(self, factory: sessionmaker, claimed: queue.Claimed, worker: str, every: float):
+        self.lost = False
+        self.beats = 0
+        self._stopping = threading.Event()
+        self._thread = threading.Thread(target=self._beat, args=(factory, claimed, worker, every),
+                                        name=f"jgrade-lease-{claimed.id}", daemon=True)
+        self._thread.start()
+
+    def _beat(self, factory, claimed, worker, every) -> None:
+        while not self._stopping.wait(every):
+            try:
+                if not queue.renew(factory, claimed, worker):
+                    self.lost = True
+                    return
+                self.beats += 1
+            except Exception as exc:  # noqa: BLE001 - the database is away: the lease may run out, finish says so
+                print(f"jgrade serve: worker {worker}: lease of hand-in {claimed.id} not renewed: "
+                      f"{type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+
+    def stop(self) -> None:
+        self._stopping.set()
+        self._thread.join(timeout=60)
+
+
 def grade_one(factory: sessionmaker, course: Course, claimed: queue.Claimed, worker: str, options: Options,
-              grade=jobs.grade_job) -> str:
-    """Grade the hand-in ``claimed``, store its result and publish it; returns its new state."""
+              grade=jobs.grade_job, heartbeat_seconds: float = queue.HEARTBEAT_SECONDS) -> str:
+    """Grade the hand-in ``claimed`` (renewing its lease meanwhile), store its result and publish it;
+    returns its new state."""
     path = uploads.path_of(course.uploads, claimed.folder, claimed.notebook)
-    result = grade(Submission(claimed.login, path), claimed.notebook, course.secret,
-                   options.with_(attempt=str(claimed.attempt)))
+    heartbeat = Heartbeat(factory, claimed, worker, heartbeat_seconds)
+    try:
+        result = grade(Submission(claimed.login, path), claimed.notebook, course.secret,
+                       options.with_(attempt=str(claimed.attempt)))
+    finally:
+        heartbeat.stop()
     state = queue.finish(factory, claimed, result, worker)
     if state == "graded":
         with factory() as db:
@@ -53,6 +92,6 @@ def run(folder: str, url: str, name: str, parent: int, options: Options) -> None
                 continue
             grade_one(factory, course, claimed, name, options)
         except Exception as exc:  # noqa: BLE001 - the database or the results folder failed: say so, go on
-            # a hand-in this worker held stays "grading" until the service's next start queues it again
+            # a hand-in this worker held is queued again when its lease runs out (no heartbeat renews it now)
             print(f"jgrade serve: worker {name}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
             time.sleep(5 * POLL_SECONDS)

@@ -39,9 +39,13 @@ ROUTES = [
      {"students": 5, "repeat": 2, "batch_students": 3, "similarity_students": 300}),
     (["bench", "--similarity-students", "0"], "grader.bench",
      {"students": 40, "repeat": 3, "batch_students": 12, "similarity_students": 0}),
-    (["nbgrader", "source", "c"], "grader.nbgrader_course.source", {"course": Path("c")}),
+    (["nbgrader", "source", "c"], "grader.nbgrader_course.source", {"course": Path("c"), "course_id": None,
+                                                                     "exchange": None}),
+    (["nbgrader", "source", "c", "--course-id", "robotics-26", "--exchange", "/srv/nbgrader/exchange"],
+     "grader.nbgrader_course.source", {"course": Path("c"), "course_id": "robotics-26",
+                                       "exchange": Path("/srv/nbgrader/exchange")}),
     (["serve", "--course", "c"], "grader.service.command", {"course": Path("c"), "host": "127.0.0.1", "port": 8000,
-                                                            "workers": 1}),
+                                                            "workers": 1, "database": None}),
     (["validate", "--students", "4"], "grader.course.validate", {"students": 4}),
 ]
 

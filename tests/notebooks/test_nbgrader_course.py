@@ -2,9 +2,10 @@
 
 One temporary course, built once for the module: ``jgrade nbgrader source``, nbgrader's own
 ``generate_assignment`` (its command line once, for the config file it reads; its Python API for
-the rest), three students' submissions, ``nbgrader autograde`` (whose executed notebooks the
-notebook tests below read: every notebook is run once, by nbgrader), ``nbgrader validate``,
-``jgrade nbgrader grade`` into nbgrader's gradebook, and ``nbgrader generate_feedback``.
+the rest), ``release_assignment`` (its command line, into the exchange that config names), three
+students' submissions, ``nbgrader autograde`` (whose executed notebooks the notebook tests below
+read: every notebook is run once, by nbgrader), ``nbgrader validate``, ``jgrade nbgrader grade``
+into nbgrader's gradebook, and ``nbgrader generate_feedback``.
 
 The students: ``blank`` hands in every released notebook as it is; ``solved`` fills every answer
 with the reference's code; ``mallory`` (notebook 01 only) transposes ``skew``, makes ``unskew``
@@ -15,6 +16,7 @@ check cell of the unanswered ``point_velocity_in_base`` by ``pass``.
 
 from __future__ import annotations
 
+import csv
 import io
 import json
 import os
@@ -35,6 +37,7 @@ from grader.course import cells, release, solve
 from grader.nbgrader_course import grade, gradebook, layout, source
 from grader.nbgrader_course.layout import CourseSubmission
 from grader.options import DEFAULT
+from grader.outputs.numbers import score_csv
 from grader.results import SubmissionResult, TaskFeedback, TaskResult
 
 from nbrun import errors_of, text_of
@@ -112,6 +115,9 @@ def course(tmp_path_factory):
         cli = subprocess.run([str(Path(sys.executable).parent / "nbgrader"), "generate_assignment", EXERCISES_FIRST],
                              cwd=root, env=env, capture_output=True, text=True, timeout=300)
         assert cli.returncode == 0, cli.stderr[-3000:]
+        # and the step that failed without a course id: into the exchange folder the config names
+        released_cli = subprocess.run([str(Path(sys.executable).parent / "nbgrader"), "release_assignment",
+                                       EXERCISES_FIRST], cwd=root, env=env, capture_output=True, text=True, timeout=300)
         api = _api(root)
         for name in EXERCISES:
             if name != EXERCISES_FIRST:
@@ -146,7 +152,7 @@ def course(tmp_path_factory):
     autograded = {(s, a): cells.read(p) for s in ("blank", "solved", "mallory")
                   for a in EXERCISES if (p := root / "autograded" / s / a / f"{a}.ipynb").exists()}
     return SimpleNamespace(root=root, db=db, released=released, by_nbgrader=by_nbgrader, validated=validated,
-                           status=status, jgraded=jgraded, autograded=autograded, api=api)
+                           status=status, jgraded=jgraded, autograded=autograded, api=api, released_cli=released_cli)
 
 
 EXERCISES_FIRST = next(iter(EXERCISES))
@@ -166,6 +172,40 @@ def test_generate_assignment_from_the_source_gives_the_notebook_jgrade_releases(
             mine = b.metadata.get("nbgrader", {})
             assert {k: v for k, v in a.metadata.get("nbgrader", {}).items() if k in mine} == mine, name
         assert cells.exercise_name(nb) == name
+
+
+@pytest.mark.kernel
+def test_release_assignment_finds_the_course_id_and_the_exchange_in_the_config_jgrade_wrote(course):
+    assert course.released_cli.returncode == 0, course.released_cli.stderr[-3000:]
+    assert "Creating exchange directory" not in course.released_cli.stderr  # nbgrader's system-wide default
+    assert "Permissions for exchange directory" not in course.released_cli.stderr  # as nbgrader asks
+    outbound = course.root / "exchange" / course.root.name / "outbound" / EXERCISES_FIRST / f"{EXERCISES_FIRST}.ipynb"
+    assert cells.read(outbound).cells[0].source == course.released[EXERCISES_FIRST].cells[0].source
+
+
+def test_source_writes_a_course_id_and_an_exchange_folder_or_the_lines_to_add(tmp_path, capsys):
+    from traitlets.config.loader import PyFileConfigLoader
+
+    root = tmp_path / "Robotics 2026 (spring)"
+    root.mkdir()
+    assert source.main(course=root, stream=io.StringIO()) == 0
+    config = PyFileConfigLoader("nbgrader_config.py", path=str(root)).load_config()
+    assert config.CourseDirectory.course_id == "Robotics-2026-spring"
+    assert config.Exchange.root == str(root / "exchange")
+    assert config.ClearSolutions.code_stub == {"python": "raise NotImplementedError"}
+    assert (root / "exchange").stat().st_mode & 0o7777 == 0o1777  # everyone writes; only owners rename
+    # a course with a config of its own: left as it is, with the lines it lacks printed
+    (root / "nbgrader_config.py").write_text("c = get_config()\nc.CourseDirectory.course_id = 'rob26'\n")
+    out = io.StringIO()
+    assert source.main(course=root, course_id="other", exchange=tmp_path / "srv" / "exchange", stream=out) == 0
+    said = out.getvalue()
+    assert (root / "nbgrader_config.py").read_text() == "c = get_config()\nc.CourseDirectory.course_id = 'rob26'\n"
+    assert "sets CourseDirectory.course_id already; --course-id changed nothing" in said
+    assert "    c.ClearSolutions.code_stub = {'python': 'raise NotImplementedError'}  #" in said
+    assert f"    c.Exchange.root = {str(tmp_path / 'srv' / 'exchange')!r}  #" in said
+    assert "c.CourseDirectory.course_id = 'other'" not in said and (tmp_path / "srv" / "exchange").is_dir()
+    assert source.main(course=root, course_id="my course/../x", stream=out) == 2
+    assert "--course-id: expected letters, digits" in capsys.readouterr().err
 
 
 @pytest.mark.kernel
@@ -309,10 +349,14 @@ def test_a_notebook_planted_in_another_assignment_and_a_duplicate_change_no_grad
     solved has Jupyter's ``-Copy1`` (a blank one) beside her 01. Grading 02, then 01, then 02
     again must leave Mallory's 02 at 0 in nbgrader's gradebook as in jgrade's result, grade
     everyone's 01 (solved's from the file named as the notebook), and tell both students which
-    file was graded nowhere and why."""
+    file was graded nowhere and why. The course has released 01 and 02 only: grades.csv's
+    totals count those two."""
     root = tmp_path / "course"
     shutil.copytree(course.root, root, symlinks=True)
     second = list(EXERCISES)[1]
+    with nbgrader_api.Gradebook(f"sqlite:///{root}/gradebook.db") as gb:
+        for name in list(EXERCISES)[2:]:
+            gb.remove_assignment(name)
     shutil.copy(root / "submitted" / "blank" / second / f"{second}.ipynb",
                 (root / "submitted" / "mallory" / second).mkdir() or root / "submitted" / "mallory" / second)
     shutil.copy(root / "submitted" / "solved" / second / f"{second}.ipynb",
@@ -341,6 +385,11 @@ def test_a_notebook_planted_in_another_assignment_and_a_duplicate_change_no_grad
     mallory = (root / "jgrade" / "mallory" / "feedback.md").read_text()
     assert "## Files not graded" in mallory and "`extra.ipynb`" in mallory and f"hand it in for {second}" in mallory
     assert f"`{copy.name}` is also {EXERCISES_FIRST}" in (root / "jgrade" / "solved" / "feedback.md").read_text()
+    rows = {r["student"]: r for r in csv.DictReader(io.StringIO((root / "jgrade" / "grades.csv").read_text()))}
+    both = EXERCISES[EXERCISES_FIRST].max_score + EXERCISES[second].max_score
+    assert {r["max_total"] for r in rows.values()} == {score_csv(both)}  # not the six notebooks' 27
+    assert rows["solved"]["total"] == score_csv(both) and rows["blank"]["total"] == "0"
+    assert rows["mallory"][second] == "0" and rows["mallory"]["total"] == rows["mallory"][EXERCISES_FIRST]
 
 
 def test_the_layout_follows_no_link_and_a_notebook_handed_in_twice_is_graded_once_by_a_stated_rule(tmp_path, capsys):

@@ -190,6 +190,15 @@ COVERED = {
                                    "test_nobody_gets_nothing",
     ("/attempts/{id:int}/feedback", "GET"): "test_another_student_finds_nothing_not_even_that_it_exists, "
                                             "test_nobody_gets_nothing",
+    # the instructor's, in test_instructor.py: test_every_instructor_page_opens_for_an_instructor and
+    # test_a_student_and_nobody_get_what_a_missing_page_gets (its ``routes``), or as named
+    ("/instructor/signin/{token}", "GET"): "test_a_students_link_does_not_sign_in_as_an_instructor",
+    ("/instructor/signin", "POST"): "test_a_students_link_does_not_sign_in_as_an_instructor",
+    **{(path, method): "test_instructor.routes" for method, path in [
+        ("GET", "/instructor/"), ("GET", "/instructor/students/{id:int}"),
+        ("GET", "/instructor/attempts/{id:int}/feedback"), ("GET", "/instructor/grants"),
+        ("POST", "/instructor/grants"), ("POST", "/instructor/regrade"), ("GET", "/instructor/audit"),
+        ("GET", "/instructor/export/{format}")]},
 }
 
 

@@ -1,21 +1,37 @@
 """The queue is a table: claims are atomic, results whole, a killed service's work queued again,
-and the counted attempt written where jgrade report and export read."""
+and the counted attempt written where jgrade report and export read; each test on SQLite and on
+PostgreSQL (a real cluster, ``conftest.postgres``; skipped, saying why, where none is installed)."""
 
 from __future__ import annotations
 
 import csv
 import threading
+import time
 
 import pytest
 
 from grader.options import Options
 from grader.outputs.gradebook import latest_results
 from grader.results import SubmissionResult
-from grader.service import publish, queue, worker
+from grader.service import models, publish, queue, worker
 from grader.service.models import AuditEvent, Submission
 from grader.service.settings import Policy, Settings
 
-from servicebench import fake_result, notebook_bytes, results_json, with_settings
+from servicebench import Bench, fake_result, new_bench, notebook_bytes, results_json, with_settings
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def bench(request, tmp_path, monkeypatch) -> Bench:
+    """The bench on the course's SQLite file, or on a new database of the session's PostgreSQL
+    cluster (every command and page of the bench then uses it: ``database_url`` is where they ask)."""
+    if request.param == "postgresql":
+        url = request.getfixturevalue("postgres").new_database()
+        monkeypatch.setattr(models, "database_url", lambda course: url)
+    b = new_bench(tmp_path / "course")
+    engine = b.factory.kw["bind"]
+    assert engine.dialect.name == request.param
+    yield b
+    engine.dispose()
 
 
 def hand_in(bench, login="ada", times=1):
@@ -162,3 +178,82 @@ def test_sign_in_and_sign_out_forms_are_small(bench):
     client = bench.client()
     assert client.post("/signin", data={"token": token, "pad": "x" * 10_000}).status_code == 400
     assert client.post("/signin", data={"token": token}).status_code == 303
+
+
+def test_a_lease_not_renewed_is_queued_again_and_its_worker_cannot_finish(bench):
+    """A worker that died where no process monitor sees it (another machine) stops renewing its
+    lease; the next claim after ``LEASE_SECONDS`` takes the hand-in up again, and only that claim
+    can store a result: the hand-in is graded once."""
+    hand_in(bench, "ada")
+    t0, lease = 1_000.0, queue.LEASE_SECONDS
+    lost = queue.claim(bench.factory, "far-away", now=t0)
+    assert queue.renew(bench.factory, lost, "far-away", now=t0 + 30)  # still alive at t0 + 30, then gone
+    assert queue.claim(bench.factory, "w", now=t0 + 30 + lease - 1) is None  # its lease still holds
+    again = queue.claim(bench.factory, "w", now=t0 + 30 + lease + 1)
+    assert (again.id, again.tries) == (lost.id, 2)
+    assert not queue.renew(bench.factory, lost, "far-away")  # the stale worker learns it lost the hand-in
+    assert queue.finish(bench.factory, lost, fake_result("ada", "01_rigid_motion", 1.0), "far-away") == "grading"
+    assert queue.finish(bench.factory, again, fake_result("ada", "01_rigid_motion", 4.0), "w") == "graded"
+    with bench.factory() as db:
+        (sub,) = db.query(Submission).all()
+        assert (sub.state, sub.score, sub.tries) == ("graded", 4.0, 2)
+        (event,) = db.query(AuditEvent).filter_by(action="requeue").all()
+        assert '"lease_expired": true' in event.detail and '"far-away"' in event.detail
+        assert db.query(AuditEvent).filter(AuditEvent.action.like("grade_%")).count() == 1
+
+
+def test_a_claim_cannot_be_renewed_or_finished_by_an_earlier_claim_of_the_same_worker(bench):
+    hand_in(bench, "ada")
+    first = queue.claim(bench.factory, "w", now=1_000.0)
+    second = queue.claim(bench.factory, "w", now=1_000.0 + queue.LEASE_SECONDS + 1)  # the same name, again
+    assert second.tries == first.tries + 1
+    assert not queue.renew(bench.factory, first, "w") and queue.renew(bench.factory, second, "w")
+    assert queue.finish(bench.factory, first, fake_result("ada", "01_rigid_motion", 1.0), "w") == "grading"
+    assert queue.finish(bench.factory, second, fake_result("ada", "01_rigid_motion", 4.0), "w") == "graded"
+
+
+def test_a_hand_in_whose_leases_keep_running_out_is_given_up_after_max_tries(bench):
+    ada = hand_in(bench, "ada")
+    now = 1_000.0
+    for k in range(queue.MAX_TRIES):
+        assert queue.claim(bench.factory, f"w{k}", now=now) is not None
+        now += queue.LEASE_SECONDS + 1
+    assert queue.requeue_expired(bench.factory, now=now) == 0
+    assert states(bench) == ["failed"] and queue.claim(bench.factory, "w", now=now) is None
+    assert "it cost no attempt" in ada.client.get("/").text
+
+
+def test_the_heartbeat_renews_the_lease_while_grading_and_stops_once_the_hand_in_is_lost(bench):
+    hand_in(bench, "ada")
+    hand_in(bench, "ben")
+
+    def claimed_at(sub_id):
+        with bench.factory() as db:
+            return db.get(Submission, sub_id).claimed_at
+
+    def grade(sub, name, secret, options):  # grades until its lease was renewed twice
+        deadline = time.monotonic() + 10
+        while claimed_at(held.id) < held_at + 0.1 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        return fake_result(sub.student, name, 4.0, options.attempt)
+
+    held = queue.claim(bench.factory, "w")
+    with bench.factory() as db:
+        held_at = db.get(Submission, held.id).claimed_at
+    assert worker.grade_one(bench.factory, bench.course, held, "w", Options(), grade=grade,
+                            heartbeat_seconds=0.05) == "graded"
+    assert claimed_at(held.id) >= held_at + 0.1
+
+    other = queue.claim(bench.factory, "w")
+    beat = worker.Heartbeat(bench.factory, other, "w", 0.05)
+    try:
+        deadline = time.monotonic() + 10
+        while beat.beats < 2 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert beat.beats >= 2 and not beat.lost
+        assert queue.requeue_abandoned(bench.factory, worker="w") == 1  # its hand-in is taken away
+        while not beat.lost and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert beat.lost  # and it stops renewing
+    finally:
+        beat.stop()
