@@ -53,7 +53,8 @@ def _analytic_hidden(rng, k):
 #: The cases of ``representation_singular``, by answer, the kinds every student must get first.
 #: Besides exact singularities and regular angles: beta 2e-10 to 5e-10 off a singular value
 #: (``hair``: still singular by the contract's ``abs(...) < 1e-9``, which a tighter tolerance or
-#: ``== 0`` misses), 4e-9 to 9e-9 off (``close``: regular, which any tolerance of 1e-8 or more,
+#: ``== 0`` misses; below the singular value and above it in turn, which ``beta % pi < 1e-9``
+#: gets wrong below), 4e-9 to 9e-9 off (``close``: regular, which any tolerance of 1e-8 or more,
 #: ``np.isclose``'s among them, calls singular) and 1e-6 to 1e-4 off (``near``: regular, which a
 #: tolerance like 1e-3 calls singular); and a quaternion whose scalar part is exactly 0 (a half
 #: turn: no singularity of the quaternion representation, which has none); and each Euler family
@@ -77,6 +78,11 @@ def _singular_hidden(rng, k):
     count = {f: sum(kd.startswith(f + "-") and not kd.endswith(("-regular", "-crossed")) for kd in plan)
              for f in _BRANCHES}
     branches = {f: iter(dealt(rng, (0, 1), count[f])) for f in _BRANCHES}
+    # the hair cases of each family from below and from above in turn (below first, when there is
+    # one only): a test such as ``beta % pi < 1e-9`` is right above a singular value, wrong below
+    for f in _BRANCHES:
+        hair = sum(kd == f + "-hair" for kd in plan)
+        branches[f + "-side"] = iter(dealt(rng, (-1.0, 1.0), hair))
     # half the exact cases with beta a turn away (beta + 2 pi or - 2 pi): singular all the same
     exact = sum(kd.endswith("-exact") for kd in plan)
     branches["turns"] = iter(dealt(rng, (1, 0), exact))
@@ -108,7 +114,8 @@ def _singular_case(rng, plan_kind: str, branches: dict) -> Case:
         label = f"{kind} at a representation singularity"
         if how != "exact":
             lo, hi = _OFFSETS[how]
-            offset = float(rng.choice([-1.0, 1.0])) * 10.0 ** rng.uniform(lo, hi)
+            side = next(branches[family + "-side"]) if how == "hair" else float(rng.choice([-1.0, 1.0]))
+            offset = side * 10.0 ** rng.uniform(lo, hi)
             x[1] += offset
             size = f"beta about 1e{round(math.log10(abs(offset)))} from it"
             label = (f"{kind} at a representation singularity to within 1e-9 ({size})" if singular
@@ -196,6 +203,9 @@ def _public_singular():
             Case("ZYX with beta 5e-9 from pi/2: |cos beta| = 5e-9, not below 1e-9, so not singular",
                  ("euler_zyx", [-0.6, np.pi / 2 + 5e-9, 0.2])),
             Case("ZYZ at beta = 4e-10: |sin beta| is below 1e-9, so singular", ("euler_zyz", [1.1, 4e-10, 0.4])),
+            Case("ZYZ at beta = -1e-12, just below 0: singular", ("euler_zyz", [0.7, -1e-12, -0.2])),
+            Case("ZYZ at beta = pi - 1e-12, just below pi: singular", ("euler_zyz", [-0.4, np.pi - 1e-12, 0.9])),
+            Case("ZYX at beta = pi/2 - 1e-12, just below pi/2: singular", ("euler_zyx", [0.5, np.pi / 2 - 1e-12, -0.3])),
             Case("a quaternion with eta = 0 (a half turn)", ("quaternion", [0.0, 1.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0]))]
 
 

@@ -2,7 +2,7 @@
 
 import sys
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 # nbformat validates notebooks with jsonschema, whose format checkers import rfc3987-syntax when it
 # is installed (Jupyter's own packages install it); that module builds 39 lark grammars as it is

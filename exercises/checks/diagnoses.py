@@ -29,6 +29,17 @@ from .wrong_values import UnitVectors
 # that fit equally well are both left unnamed: a wrong name is worse than none.
 
 
+#: What an answer that is the same on every case looks like, and where to look: no guess at why.
+_ALWAYS = {
+    False: ("your function answers False on every case, also where the right answer is True: what it tests to "
+            "answer True did not hold on any of them. On a case that expects True, print the value your test "
+            "looks at and what it is compared with, and make sure your function can return True at all"),
+    True: ("your function answers True on every case, also where the right answer is False: what it tests to "
+           "answer True held on every one of them. On a case that expects False, print the value your test "
+           "looks at and what it is compared with, and make sure your function can return False at all"),
+}
+
+
 def generic_hypotheses(kind, expected, args=(), names=None, **knobs):
     """Wrong answers built from the right one that a student often returns, for a numeric task.
 
@@ -60,7 +71,7 @@ def generic_hypotheses(kind, expected, args=(), names=None, **knobs):
     ['negated', 'squared', 'reciprocal', 'sign lost']
     """
     if kind == "bool":
-        return [(f"always {v}", f"your function answers {v} on every case, also where the right answer is {not v}", v)
+        return [(f"always {v}", _ALWAYS[v], v)
                 for v in (False, True) if isinstance(expected, (bool, np.bool_)) and bool(expected) != v]
     try:
         if kind == "allclose":
