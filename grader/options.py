@@ -111,7 +111,9 @@ class SimilarityOptions:
     k : int
         The length of the fingerprinted pieces, in characters of code with names, strings,
         comments and layout taken out (copydetect's noise threshold): a match shorter than
-        this is never seen, one this long or longer always is.
+        this is never seen, one this long or longer always is. 15 rather than 20: on the
+        labelled class of ``tools/similarity_vs_dolos.py`` it found more of the heavily
+        disguised copies (per notebook 0.08 to 0.33) for as many false alarms, AUC 0.973 to 0.978.
     threshold : float
         A pair is shown on the page when one document has at least this share of its code in
         the other (both shares are in the CSV files).
@@ -129,9 +131,14 @@ class SimilarityOptions:
         Pairs shown side by side per notebook and per function (the rest are only listed).
     listed : int
         Pairs listed per notebook and per function (the CSV files hold them all).
+    common_share, common_min : float, int
+        Code most of the class shares is not evidence: a fingerprinted piece found in more than
+        ``common_share`` of the students with code in a notebook (or a function), and in at least
+        ``common_min`` of them, is left out of every document of it, as the released code is
+        (MOSS's ``-m``, Dolos's ``maxFingerprintPercentage``). ``common_share=1`` keeps every piece.
     """
 
-    k: int = 20
+    k: int = 15
     threshold: float = 0.5
     min_chars: int = 60
     max_line_chars: int = 1000
@@ -139,6 +146,8 @@ class SimilarityOptions:
     workers: int = 0
     shown: int = 20
     listed: int = 200
+    common_share: float = 0.3
+    common_min: int = 5
 
     def with_(self, **changes) -> "SimilarityOptions":
         return replace(self, **changes)

@@ -13,11 +13,16 @@ a minute or two on two cores; ``jgrade bench --similarity`` measures it.
 
 Writes, into DIR:
 
-* ``similarity.html``: the pairs at or above the threshold, most similar first, per notebook
-  and per function, side by side with the shared code marked;
+* ``similarity.html``: first the pairs of students across the course at or above the threshold
+  (a pair's figure the mean of its notebooks'), each opening its notebooks side by side; then
+  the pairs at or above the threshold per notebook and per function, most similar first, side
+  by side with the shared code marked;
+* ``similarity/pairs.csv``: every pair's course-wide figure and its figure in each notebook;
 * ``similarity/<notebook>.csv``: every pair's figures for that notebook;
 
-and keeps the figures in the gradebook (``DIR/gradebook.sqlite`` unless ``gradebook`` is given).
+and keeps in the gradebook (``DIR/gradebook.sqlite`` unless ``gradebook`` is given) each
+submission's code as read, the figures, the pieces most of the class shares and where the shown
+pairs match: a rerun on unchanged files parses, fingerprints and compares nothing.
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ from exercises.catalog import EXERCISES
 
 from grader import submissions
 from grader.batch.local import usable_cores
+from grader.layout import NOTEBOOKS_DIR
 from grader.options import Options, SimilarityOptions
 from grader.similarity import page
 from grader.similarity.code import (WHOLE, Owner, StudentCode, boilerplate, clean, digest, reference_code,
@@ -85,6 +91,7 @@ class Findings:
     reused: int
 
     _listed: dict = field(default_factory=dict, repr=False)
+    bases: dict = field(default_factory=dict, repr=False)  # each group's basis in the gradebook
 
     def listed(self, notebook: str, function: str) -> list[Pair]:
         """The pairs of one group to list on the page (the threshold and ``min_chars`` met), most
@@ -110,6 +117,17 @@ class Findings:
             found.sort(key=lambda p: (-p.score, p.b.is_reference, p.a.label, p.b.label))
         self._listed[key] = found
         return found
+
+    def ranges(self, notebook: str, function: str, a: str, b: str) -> tuple[list, list] | None:
+        """Where documents ``a`` and ``b`` of a group match, in each one's text, when the comparison
+        located it (the pairs the page shows side by side), else ``None``."""
+        result = self.results.get((notebook, function))
+        if result is None:
+            return None
+        if a <= b:
+            return result.ranges.get((a, b))
+        found = result.ranges.get((b, a))
+        return None if found is None else (found[1], found[0])
 
     def overlap(self, notebook: str, function: str, a: str, b: str) -> Overlap | None:
         """The overlap of documents ``a`` and ``b`` of a group (``Overlap(0, 0)`` for nothing in
@@ -141,6 +159,9 @@ def main(*, paths: list[Path], out: Path, gradebook: Path | None = None,
         findings = find(subs, options, store, stream=stream)
         made_at = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z").strip()
         written = page.write(findings, out, made_at=made_at, source=", ".join(str(p) for p in paths))
+        for (notebook, function), r in findings.results.items():  # what the page had to locate itself
+            if r.located_late:
+                store.store_matches(findings.bases[(notebook, function)], {ab: r.ranges[ab] for ab in r.located_late})
         store.set_latest(page.summary(findings, written["page"].relative_to(out).as_posix(), made_at))
     finally:
         store.close()
@@ -178,12 +199,36 @@ def find(subs: list[submissions.Submission], options: SimilarityOptions, store: 
         return _find(subs, options, store, pool, workers, stream)
 
 
+def code_keys(subs: list[submissions.Submission], options: SimilarityOptions) -> dict[tuple[str, str], str]:
+    """``{(student, file): key}``: what a submission's own code depends on (its bytes, read through
+    the grader's one door, ``submissions.content_hash``; the released notebooks; how a document
+    is read), under which the gradebook keeps it."""
+    released = digest("\0".join((NOTEBOOKS_DIR / f"{nb}.ipynb").read_text(encoding="utf-8") for nb in EXERCISES))
+    basis = f"{READING};{options.key};{released}"
+    return {(s.student, s.path.name): digest(f"{basis}\0{s.student}\0{s.path.name}\0{submissions.content_hash(s.path)}")
+            for s in subs}
+
+
 def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, workers: int, stream) -> Findings:
-    chunks = [subs[k::4 * workers] for k in range(4 * workers)]
+    keys = code_keys(subs, options)
+    kept = store.codes(set(keys.values()))
     codes, left = [], []
+    todo = []
+    for sub in subs:
+        found = kept.get(keys[(sub.student, sub.path.name)])
+        if found is None:
+            todo.append(sub)
+        else:
+            codes.append(StudentCode(Owner(clean(sub.student), clean(sub.path.name)), found["notebook"],
+                                     found["functions"], found["whole"], found["left_out"]))
+    chunks = [todo[k::4 * workers] for k in range(4 * workers)]
     for c, n in pool.map(read_code, chunks, [options] * len(chunks)):
         codes += c
         left += n
+    fresh = {(c.owner.name, c.owner.file): c for c in codes}
+    store.set_codes({keys[(s.student, s.path.name)]: {"notebook": c.notebook, "functions": c.functions, "whole": c.whole,
+                                                      "left_out": c.left_out}
+                     for s in todo if (c := fresh.get((clean(s.student), clean(s.path.name)))) is not None})
     order = {(s.student, s.path.name): k for k, s in enumerate(subs)}
     codes.sort(key=lambda c: order.get((c.owner.name, c.owner.file), 0))
     left.sort(key=lambda n: order.get((n.student, n.file), 0))
@@ -215,22 +260,49 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
                 doc = digest(text)
                 references[doc] = texts[doc] = text
                 owners[(notebook, function)][doc].append(owner)
+            weights = {d: sum(not o.is_reference for o in owners[(notebook, function)][d]) for d in students}
             jobs.append(GroupJob(notebook, function, students, references, released, options.k, options.threshold,
                                  options.min_chars, max_line_chars=options.max_line_chars,
-                                 max_code_chars=options.max_code_chars))
-    known = {nb: store.known(basis, set(texts)) for nb, basis in bases.items()}
-    jobs = [replace(j, sizes={d: s for d, s in known[j.notebook][0].items() if d in j.students or d in j.references},
-                    known={(a, b): o for (a, b), o in known[j.notebook][1].items()
-                           if (a in j.students or a in j.references) and (b in j.students or b in j.references)})
-            for j in jobs]
+                                 max_code_chars=options.max_code_chars, weights=weights,
+                                 common_share=options.common_share, common_min=options.common_min))
+    documents = {}
+    located: dict[tuple[str, str], dict] = {}
+    for k, j in enumerate(jobs):
+        documents[(j.notebook, j.function)] = digest(
+            f"{options.common_share};{options.common_min}\0" + ";".join(f"{d}*{w}" for d, w in sorted(j.weights.items()))
+            + "\0" + ";".join(sorted(j.references)))
+        kept = store.group(bases[j.notebook], j.function)
+        same = kept is not None and kept[0] == documents[(j.notebook, j.function)]
+        common, expected = (kept[1], None) if same else (None, kept[1] if kept is not None else None)
+        basis = group_basis(bases[j.notebook], j.function, common if same else expected)
+        sizes, pairs = store.known(basis, {*j.students, *j.references})
+        located[(j.notebook, j.function)] = store.matches(basis, {*j.students, *j.references}) if same else {}
+        jobs[k] = replace(j, common=common, expected=expected, sizes=sizes, known=pairs,
+                          locate=options.shown,
+                          located=frozenset(located[(j.notebook, j.function)]))
     results = run(jobs, pool, stream)
-    for notebook, basis in bases.items():
-        mine = [r for (nb, _), r in results.items() if nb == notebook]
-        store.store(basis, {d: s for r in mine for d, s in r.sizes.items() if d not in known[notebook][0]},
-                    [n for r in mine for n in r.new])
+    for (notebook, function), r in results.items():
+        basis = group_basis(bases[notebook], function, r.common)
+        store.store(basis, r.sizes, r.new)
+        store.store_matches(basis, r.ranges)
+        store.set_group(bases[notebook], function, documents[(notebook, function)], r.common)
+        r.ranges = {**located[(notebook, function)], **r.ranges}
     computed = sum(r.computed for r in results.values())
-    return Findings(options, codes, left, results, texts, {k: dict(v) for k, v in owners.items()}, computed,
-                    sum(j.count for j in jobs) - computed)
+    found = Findings(options, codes, left, results, texts, {k: dict(v) for k, v in owners.items()}, computed,
+                     sum(j.count for j in jobs) - computed)
+    found.bases = {key: group_basis(bases[key[0]], key[1], r.common) for key, r in results.items()}
+    return found
+
+
+def group_basis(notebook_basis: str, function: str, common) -> str:
+    """What a group's figures depend on: its notebook's basis, and the pieces left out of its
+    documents for being most of the class's (:func:`~grader.similarity.compare.common_pieces`)."""
+    import hashlib
+
+    import numpy as np
+
+    pieces = np.asarray(common if common is not None else [], dtype="<i8").tobytes()
+    return digest(f"{notebook_basis};{function};{hashlib.sha256(pieces).hexdigest()}")
 
 
 def run(jobs: list[GroupJob], pool, stream=None) -> dict[tuple[str, str], GroupResult]:

@@ -32,7 +32,7 @@ import itertools
 import logging
 import re
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from copydetect import CodeFingerprint, compare_files
@@ -136,6 +136,14 @@ class Stripped:
         last = self.raw_start[j] + (end - self.at[j]) if self.kept[j] else self.raw_end[j]
         return int(first), int(last)
 
+    def originals(self, starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`original` of many ranges at once."""
+        i = np.searchsorted(self.at, starts, side="right") - 1
+        j = np.searchsorted(self.at, ends - 1, side="right") - 1
+        first = np.where(self.kept[i], self.raw_start[i] + (starts - self.at[i]), self.raw_start[i])
+        last = np.where(self.kept[j], self.raw_start[j] + (ends - self.at[j]), self.raw_end[j])
+        return first, last
+
 
 _LEXER = PythonLexer()
 #: Characters given to Pygments at a time (then on to the line's end), so that a line left out
@@ -219,8 +227,9 @@ class Normalised:
         """
         i, j = np.searchsorted(self._at, [start, end - 1], side="right") - 1
         found: list[tuple[int, int]] = []
-        for first, last in self._spans[i:j + 1]:
-            a, b = self.stripped.original(int(first), int(last))
+        spans = self._spans[i:j + 1]
+        firsts, lasts = self.stripped.originals(spans[:, 0], spans[:, 1])
+        for a, b in zip(firsts.tolist(), lasts.tolist()):
             if found and not self.text[found[-1][1]:a].strip():
                 found[-1] = (found[-1][0], b)
             else:
@@ -326,8 +335,10 @@ def fingerprint(text: str, k: int, boilerplate: np.ndarray | None = None, *, max
                      boilerplate)
 
 
+@lru_cache(maxsize=16)
 def boilerplate_hashes(text: str, k: int, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE) -> np.ndarray:
-    """The pieces of ``text`` (the released code), to take out of every document."""
+    """The pieces of ``text`` (the released code), to take out of every document (each
+    notebook's once in a process: its groups share them; the array is not to be changed)."""
     if not text.strip():
         return np.array([])
     fp = fingerprint(text, k, max_line_chars=max_line_chars, max_code_chars=max_code_chars)
@@ -365,16 +376,71 @@ def overlap(a: CodeFingerprint, b: CodeFingerprint) -> Overlap:
 class Print:
     """A document's fingerprint as copydetect makes it, its pieces also kept as arrays sorted by
     hash, so that :func:`fast_overlap` finds what two documents share with a few array operations
-    where ``compare_files`` loops over the shared pieces in Python."""
+    where ``compare_files`` loops over the shared pieces in Python. ``coverage`` is how many
+    characters its pieces cover (copydetect's ``token_coverage``), and stays right once
+    :meth:`without` has taken pieces out."""
 
-    __slots__ = ("fp", "unique", "hashes", "positions")
+    __slots__ = ("fp", "unique", "hashes", "positions", "coverage", "k")
 
     def __init__(self, fp: CodeFingerprint):
         self.fp = fp
+        self.k = fp.k
         self.unique = np.array(sorted(fp.hashes), dtype=np.int64)
         pairs = sorted((int(h), int(p)) for h, ps in fp.hash_idx.items() for p in ps)
         self.hashes = np.array([h for h, _ in pairs], dtype=np.int64)
         self.positions = np.array([p for _, p in pairs], dtype=np.int64)
+        self.coverage = int(fp.token_coverage) if fp.filtered_code else 0
+
+    def without(self, common: np.ndarray) -> "Print":
+        """This fingerprint with the pieces whose hash is in ``common`` (sorted) taken out."""
+        if common.size == 0 or self.unique.size == 0:
+            return self
+        out = object.__new__(Print)
+        out.fp, out.k = self.fp, self.k
+        out.unique = self.unique[~_member(self.unique, common)]
+        keep = ~_member(self.hashes, common)
+        out.hashes, out.positions = self.hashes[keep], self.positions[keep]
+        out.coverage = _covered(out.positions, self.k)
+        return out
+
+
+def _member(values: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
+    """Which of ``values`` are in ``sorted_set``."""
+    if sorted_set.size == 0:
+        return np.zeros(values.shape, dtype=bool)
+    at = np.minimum(np.searchsorted(sorted_set, values), sorted_set.size - 1)
+    return sorted_set[at] == values
+
+
+def _covered(positions: np.ndarray, k: int) -> int:
+    """How many characters the pieces of ``k`` characters starting at ``positions`` cover."""
+    if positions.size == 0:
+        return 0
+    ps = np.unique(positions)
+    return int(np.minimum(np.diff(ps), k).sum()) + k
+
+
+def common_pieces(prints: dict[str, "Print"], weights: dict[str, int], share: float, least: int) -> np.ndarray:
+    """The hashes (sorted) found in more than ``share`` of the students and in at least ``least``
+    of them: ``prints`` their documents', ``weights`` how many students handed each in.
+
+    Examples
+    --------
+    >>> docs = {d: Print(fingerprint(f"def f(x):\\n    return np.linalg.norm(x) + {d}\\n", k=10)) for d in "123456"}
+    >>> shared = common_pieces(docs, dict.fromkeys(docs, 1), 0.3, 5)
+    >>> shared.size > 0, docs["1"].without(shared).coverage < docs["1"].coverage
+    (True, True)
+    """
+    students = sum(weights.get(d, 1) for d in prints)
+    if not prints or students < least:
+        return np.array([], dtype=np.int64)
+    hashes = np.concatenate([p.unique for p in prints.values()])
+    if hashes.size == 0:
+        return np.array([], dtype=np.int64)
+    counts = np.repeat([weights.get(d, 1) for d in prints], [p.unique.size for p in prints.values()])
+    values, where = np.unique(hashes, return_inverse=True)
+    held = np.bincount(where, weights=counts)
+    return values[(held > share * students) & (held >= least)]
 
 
 def fast_overlap(a: Print, b: Print) -> Overlap:
@@ -395,15 +461,15 @@ def fast_overlap(a: Print, b: Print) -> Overlap:
     shared = np.intersect1d(a.unique, b.unique, assume_unique=True)
     if shared.size == 0:
         return Overlap(0.0, 0.0)
-    k = a.fp.k
+    k = a.k
 
     def share(x: Print) -> float:
-        if not x.fp.filtered_code:
+        if not x.coverage:
             return 0.0
         at = np.minimum(np.searchsorted(shared, x.hashes), shared.size - 1)
         ps = np.sort(x.positions[shared[at] == x.hashes])
         covered = int(np.minimum(np.diff(ps), k).sum()) + k
-        return round(min(float(covered / x.fp.token_coverage), 1.0), 4)
+        return round(min(float(covered / x.coverage), 1.0), 4)
 
     return Overlap(share(a), share(b))
 
@@ -433,6 +499,12 @@ class GroupJob:
     sizes). Pairs at or above ``threshold`` whose documents both have ``min_chars`` are listed.
     A document is fingerprinted only when something about it is not known, read with the
     limits ``max_line_chars`` and ``max_code_chars`` (:func:`normalise`).
+
+    The pieces held by more than ``common_share`` of the students (``weights``: how many handed
+    each document in) and by ``common_min`` of them are left out (:func:`common_pieces`).
+    ``common`` is that set when it is known (the gradebook has it for these very documents);
+    otherwise every student document is fingerprinted to find it, and ``known`` (figures under
+    ``expected``, the set the gradebook had for this group) is used only if it comes out the same.
     """
 
     notebook: str
@@ -447,6 +519,13 @@ class GroupJob:
     sizes: dict[str, int] = field(default_factory=dict)
     max_line_chars: int = _LINE
     max_code_chars: int = _CODE
+    weights: dict[str, int] = field(default_factory=dict)
+    common_share: float = 1.0
+    common_min: int = 1
+    common: np.ndarray | None = None
+    expected: np.ndarray | None = None
+    locate: int = 0
+    located: frozenset = frozenset()
 
     def pairs(self) -> list[tuple[str, str]]:
         """Every pair to compare, ``a < b`` (a document handed in by two students is one document)."""
@@ -483,6 +562,9 @@ class GroupResult:
     overlaps: dict[tuple[str, str], Overlap]
     new: list[tuple[str, str, Overlap]]
     listed: set[tuple[str, str]]
+    common: np.ndarray = field(default_factory=lambda: np.array([], dtype=np.int64))
+    ranges: dict[tuple[str, str], tuple[list, list]] = field(default_factory=dict)
+    located_late: set[tuple[str, str]] = field(default_factory=set)  # located for the page, not by the comparison
 
     @property
     def computed(self) -> int:
@@ -505,20 +587,39 @@ def compare_group(job: GroupJob) -> GroupResult:
     limits = {"max_line_chars": job.max_line_chars, "max_code_chars": job.max_code_chars}
     bp = None
     fps: dict[str, Print] = {}
+    read: dict[str, Normalised] = {}
+    common = job.common
+    known = job.known
 
     def fp(doc: str) -> Print:
+        """The document's fingerprint, made once: read with where each piece was, so that the
+        code it shares is located from this very fingerprint (:func:`locate`)."""
         nonlocal bp
         if doc not in fps:
             if bp is None:
                 bp = boilerplate_hashes(job.boilerplate, job.k, **limits)
-            fps[doc] = Print(fingerprint(texts[doc], job.k, bp, **limits))
+            read[doc] = normalise(texts[doc], where=True, **limits)
+            fps[doc] = Print(_winnowed(read[doc].code, job.k, bp))
+            if common is not None and common.size:
+                fps[doc] = fps[doc].without(common)
         return fps[doc]
 
-    sizes = {doc: job.sizes[doc] if doc in job.sizes else size(fp(doc).fp) for doc in texts}
+    if common is None:
+        if job.common_share >= 1.0:
+            common = np.array([], dtype=np.int64)
+        else:
+            whole = {doc: fp(doc) for doc in job.students}
+            common = common_pieces(whole, job.weights, job.common_share, job.common_min)
+            for doc in whole:
+                fps[doc] = fps[doc].without(common)
+        expected = job.expected if job.expected is not None else np.array([], dtype=np.int64)
+        if not np.array_equal(common, expected):
+            known = {}
+    sizes = {doc: job.sizes[doc] if doc in job.sizes and known else fp(doc).coverage for doc in texts}
     overlaps: dict[tuple[str, str], Overlap] = {}
     new = []
     for a, b in job.pairs():
-        found = job.known.get((a, b))
+        found = known.get((a, b))
         if found is None:
             found = fast_overlap(fp(a), fp(b))
             new.append((a, b, found))
@@ -527,7 +628,47 @@ def compare_group(job: GroupJob) -> GroupResult:
     listed = {(a, b) for (a, b), o in overlaps.items()
               if o.score >= job.threshold and min(sizes[a], sizes[b]) >= job.min_chars}
     listed |= {(doc, doc) for doc in job.students if sizes[doc] >= job.min_chars}  # handed in alike by two
-    return GroupResult(job.notebook, job.function, sizes, overlaps, new, listed)
+    ranges = {}
+    if job.locate:
+        score = {ab: 1.0 if ab[0] == ab[1] else overlaps[ab].score for ab in listed}
+        first = sorted(listed, key=lambda ab: (-score[ab], ab))
+        cut = min(job.locate, len(first))
+        while cut < min(len(first), 2 * job.locate) and score[first[cut]] == score[first[cut - 1]]:
+            cut += 1  # the page orders ties its own way: the pairs tied with the last are located too
+        for a, b in first[:cut]:
+            if (a, b) not in job.located:
+                pa, pb = fp(a), fp(b)
+                ranges[(a, b)] = locate(pa, pb, read[a], read[b])
+    return GroupResult(job.notebook, job.function, sizes, overlaps, new, listed, common, ranges)
+
+
+def locate(a: Print, b: Print, a_doc: Normalised, b_doc: Normalised) -> tuple[list, list]:
+    """Where the code two fingerprints share is, in each document's own text: ``(start, end)``
+    character ranges (``a_doc``, ``b_doc``: the documents as read for ``a`` and ``b``, with
+    ``where=True``), from the pieces left once the released and the common code are taken out.
+
+    Examples
+    --------
+    >>> x, y = (normalise(t, where=True) for t in ("a = np.cross(w, [0, 0, 1]) * 2.0 + w[0]\\nb = 1\\n",
+    ...                                              "z = 7\\nc = np.cross(v, [0, 0, 1]) * 2.0 + v[0]\\n"))
+    >>> ra, rb = locate(Print(_winnowed(x.code, 10, None)), Print(_winnowed(y.code, 10, None)), x, y)
+    >>> x.text[slice(*ra[0])], y.text[slice(*rb[0])]
+    ('a = np.cross(w, [0, 0, 1]) * 2.0 + w[0]', 'c = np.cross(v, [0, 0, 1]) * 2.0 + v[0]')
+    """
+    shared = np.intersect1d(a.unique, b.unique, assume_unique=True)
+
+    def spans(x: Print, doc: Normalised) -> list[tuple[int, int]]:
+        if shared.size == 0 or x.positions.size == 0:
+            return []
+        ps = np.unique(x.positions[_member(x.hashes, shared)])
+        if ps.size == 0:
+            return []
+        breaks = np.flatnonzero(np.diff(ps) > x.k)
+        starts = np.concatenate([ps[:1], ps[breaks + 1]])
+        ends = np.concatenate([ps[breaks], ps[-1:]]) + x.k
+        return [span for s, e in zip(starts.tolist(), ends.tolist()) for span in doc.tokens(s, min(e, len(doc.code)))]
+
+    return spans(a, a_doc), spans(b, b_doc)
 
 
 class Locator:
@@ -541,17 +682,22 @@ class Locator:
         self._boilerplate: dict[str, np.ndarray] = {}
         self._docs: dict[tuple[str, str], tuple[CodeFingerprint, Normalised]] = {}
 
-    def matches(self, released: str, a: tuple[str, str], b: tuple[str, str]):
-        """``(ranges in a, ranges in b)`` for the documents ``a`` and ``b`` (``(id, text)`` each)."""
+    def matches(self, released: str, a: tuple[str, str], b: tuple[str, str], common: np.ndarray | None = None):
+        """``(ranges in a, ranges in b)`` for the documents ``a`` and ``b`` (``(id, text)`` each),
+        the pieces in ``common`` (the group's: :func:`common_pieces`) left out as the released code is."""
+        extra = b"" if common is None or not common.size else common.tobytes()
+        key = (released, extra)
         if released not in self._boilerplate:
             self._boilerplate[released] = boilerplate_hashes(released, self.k, **self.limits)
-        bp = self._boilerplate[released]
+        if key not in self._boilerplate:
+            self._boilerplate[key] = np.union1d(self._boilerplate[released], common)
+        bp = self._boilerplate[key]
         found = []
         for doc, text in (a, b):
-            if (released, doc) not in self._docs:
+            if (key, doc) not in self._docs:
                 normal = normalise(text, where=True, **self.limits)
-                self._docs[(released, doc)] = (_winnowed(normal.code, self.k, bp), normal)
-            found.append(self._docs[(released, doc)])
+                self._docs[(key, doc)] = (_winnowed(normal.code, self.k, bp), normal)
+            found.append(self._docs[(key, doc)])
         (fa, na), (fb, nb) = found
         return matches(fa, fb, na, nb)
 

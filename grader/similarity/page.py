@@ -1,8 +1,12 @@
 """The similarity page and CSV files of one run (:class:`~grader.similarity.command.Findings`).
 
-``similarity.html`` lists, per notebook and then per function, the pairs whose larger share is at
-or above the threshold, most similar first, and shows each side by side with the shared code
-marked; ``similarity/<notebook>.csv`` holds every pair's figures. Every string that comes from a
+``similarity.html`` leads with the pairs of students across the course (:func:`course_pairs`:
+a pair's figure is the mean of its notebooks' figures), most similar first, each row opening the
+pair's notebooks side by side with the shared code marked, each notebook's functions with their
+figures, and the short functions the two wrote identically; below it, per notebook and then per
+function, the pairs whose larger share is at or above the threshold. ``similarity/pairs.csv``
+holds every pair's course-wide and notebook figures, ``similarity/<notebook>.csv`` every pair's
+figures for one notebook. Every string that comes from a
 submission (student ids are folder names, file names, the code itself) is escaped: the page is
 a Jinja2 template with autoescaping on (``templates/similarity.html.j2``), and the marked code
 is built here from escaped pieces. The page has no script and loads nothing.
@@ -12,6 +16,7 @@ from __future__ import annotations
 
 import csv
 import io
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -31,10 +36,89 @@ CONTEXT_LINES = 4
 REPORT_PAIRS = 30
 
 
+#: Who the reference is in the course-wide pairs.
+REFERENCE = "reference"
+
+
+@dataclass
+class CoursePair:
+    """Two students (or a student and the reference, ``b == REFERENCE``) across the course.
+
+    Attributes
+    ----------
+    notebooks : dict
+        ``{notebook: figure}``: the larger share of the two's whole code in that notebook, for
+        the notebooks both have code of their own in (against the reference: the larger over its
+        documents; a student with two files for a notebook: the larger over them).
+    course : float
+        The mean of ``notebooks``' figures.
+    """
+
+    a: str
+    b: str
+    notebooks: dict[str, float] = field(default_factory=dict)
+    docs: dict[str, tuple[str, str]] = field(default_factory=dict, repr=False)  # the two documents behind each figure
+
+    @property
+    def course(self) -> float:
+        return sum(self.notebooks.values()) / len(self.notebooks) if self.notebooks else 0.0
+
+    @property
+    def with_reference(self) -> bool:
+        return self.b == REFERENCE
+
+
+def course_pairs(findings) -> list[CoursePair]:
+    """Every pair of students with a notebook both have code in, and every student with the
+    reference, most similar across the course first."""
+    if "course_pairs" in findings._listed:
+        return findings._listed["course_pairs"]
+    found: dict[tuple[str, str], CoursePair] = {}
+    for notebook in EXERCISES:
+        docs: dict[str, set[str]] = {}
+        for c in findings.codes:
+            if c.notebook == notebook and c.whole.strip():
+                docs.setdefault(c.owner.name, set()).add(digest(c.whole))
+        if not docs:
+            continue
+        refs = {digest(t) for t in reference_code(notebook).whole.values() if t.strip()}
+        names = sorted(docs)
+        for i, a in enumerate(names):
+            for b in [*names[i + 1:], REFERENCE]:
+                best, which = None, None
+                for x in sorted(docs[a]):
+                    for y in sorted(refs if b == REFERENCE else docs[b]):
+                        o = findings.overlap(notebook, WHOLE, x, y)
+                        if o is not None and (best is None or o.score > best):
+                            best, which = o.score, (x, y)
+                if best is not None:
+                    pair = found.setdefault((a, b), CoursePair(a, b))
+                    pair.notebooks[notebook] = best
+                    pair.docs[notebook] = which
+    pairs = sorted(found.values(), key=lambda p: (-p.course, p.with_reference, p.a, p.b))
+    findings._listed["course_pairs"] = pairs
+    return pairs
+
+
+def pairs_csv(findings) -> str:
+    """Every course-wide pair: ``a``, ``b``, ``course`` (the mean of its notebook figures), then
+    one column per notebook (empty where one of the two has no code of their own in it)."""
+    notebooks = [nb for nb in EXERCISES if any(c.notebook == nb for c in findings.codes)]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["a", "b", "course", *notebooks])
+    for p in course_pairs(findings):
+        w.writerow([csv_cell(p.a), csv_cell(p.b), f"{p.course:.3f}",
+                    *(f"{p.notebooks[nb]:.3f}" if nb in p.notebooks else "" for nb in notebooks)])
+    return buf.getvalue()
+
+
 def write(findings, out: Path, *, made_at: str, source: str) -> dict:
     """Write the page and the CSV files into ``out``; return ``{"page": path, "csv": [paths]}``."""
     out = Path(out)
-    csvs = []
+    pairs_path = out / "similarity" / "pairs.csv"
+    write_atomic(pairs_path, pairs_csv(findings))
+    csvs = [pairs_path]
     for notebook in EXERCISES:
         if any(c.notebook == notebook for c in findings.codes):
             path = out / "similarity" / f"{notebook}.csv"
@@ -46,11 +130,123 @@ def write(findings, out: Path, *, made_at: str, source: str) -> dict:
     return {"page": page, "csv": csvs}
 
 
-def groups(findings) -> list[dict]:
-    """What the page shows, per notebook: its whole code's pairs and each function's."""
+def leading(findings, locator: Locator) -> list[dict]:
+    """The page's first table: the pairs across the course at or above the threshold (at most
+    ``listed``), each with its notebooks (the first ``shown`` pairs side by side), each
+    notebook's functions and figures, and the short functions the two wrote identically."""
+    o = findings.options
+    rows = []
+    for k, p in enumerate(q for q in course_pairs(findings) if q.course >= o.threshold):
+        if k >= o.listed:
+            break
+        rows.append(_course_pair(findings, p, k + 1, k < o.shown, locator))
+    return rows
+
+
+def _course_pair(findings, p: CoursePair, rank: int, side_by_side: bool, locator: Locator) -> dict:
+    o = findings.options
+    notebooks = []
+    short_identical = []
+    for notebook in EXERCISES:
+        if notebook not in p.notebooks:
+            continue
+        x, y = p.docs[notebook]
+        owner_a = next(w for w in findings.owners[(notebook, WHOLE)][x] if w.name == p.a and not w.is_reference)
+        owner_b = next(w for w in findings.owners[(notebook, WHOLE)][y]
+                       if (w.is_reference if p.with_reference else w.name == p.b and not w.is_reference))
+        functions = []
+        for task in (t.name for t in EXERCISES[notebook].tasks):
+            f = _function_figure(findings, notebook, task, owner_a, owner_b)
+            if f is None:
+                continue
+            functions.append(f)
+            if f["identical"] and f["short"]:
+                short_identical.append(dict(f, notebook=notebook))
+        view = None
+        if side_by_side and p.notebooks[notebook] >= o.threshold:
+            plain = released_lines(notebook)
+            ra, rb = _ranges(findings, locator, notebook, WHOLE, x, y)
+            view = {"code_a": marked(findings.texts[x], ra, plain=plain), "code_b": marked(findings.texts[y], rb, plain=plain)}
+        ov = findings.overlap(notebook, WHOLE, x, y)
+        notebooks.append({"notebook": notebook, "score": p.notebooks[notebook], "a": owner_a, "b": owner_b,
+                          "a_in_b": ov.a_in_b, "b_in_a": ov.b_in_a, "same": x == y, "functions": functions,
+                          "view": view})
+    return {"rank": rank, "a": p.a, "b": p.b, "with_reference": p.with_reference, "course": p.course,
+            "figures": p.notebooks, "notebooks": notebooks, "short_identical": short_identical,
+            "anchor": f"pair-{rank}"}
+
+
+def _ranges(findings, locator: Locator, notebook: str, function: str, a: str, b: str) -> tuple[list, list]:
+    """Where documents ``a`` and ``b`` match: as the comparison located it from its fingerprints,
+    or else (a pair it did not locate) by ``locator``, kept in the result for the gradebook."""
+    found = findings.ranges(notebook, function, a, b)
+    if found is None:
+        result = findings.results[(notebook, function)]
+        found = locator.matches(boilerplate(notebook), (a, findings.texts[a]), (b, findings.texts[b]), result.common)
+        result.ranges[(a, b) if a <= b else (b, a)] = found if a <= b else (found[1], found[0])
+        result.located_late.add((a, b) if a <= b else (b, a))
+    return found
+
+
+def _function_figure(findings, notebook: str, task: str, owner_a: Owner, owner_b: Owner) -> dict | None:
+    """One function's figure for a pair (``None`` when one of the two has no such code): the
+    larger share, whether the two are identical once names, strings, comments and layout are
+    taken out, and whether it is shorter than ``min_chars`` (listed nowhere else)."""
+    key = (notebook, task)
+    result = findings.results.get(key)
+    if result is None:
+        return None
+    mine = [d for d, ws in findings.owners[key].items() if owner_a in ws]
+    theirs = [d for d, ws in findings.owners[key].items()
+              if (any(w.is_reference for w in ws) if owner_b.is_reference else owner_b in ws)]
+    best = None
+    for x in mine:
+        for y in theirs:
+            o = findings.overlap(notebook, task, x, y)
+            if o is not None and (best is None or o.score > best[0].score):
+                best = (o, x, y)
+    if best is None:
+        return None
+    o, x, y = best
+    size = min(result.sizes.get(x, 0), result.sizes.get(y, 0))
+    identical = size > 0 and (x == y or (o.a_in_b >= 1.0 and o.b_in_a >= 1.0))
+    plain = released_lines(notebook)
+    return {"function": task, "score": o.score, "identical": identical, "short": size < findings.options.min_chars,
+            "size": size, "code_a": own_lines(findings.texts[x], plain), "code_b": own_lines(findings.texts[y], plain)}
+
+
+def own_lines(text: str, plain: frozenset[str]) -> Markup:
+    """``text`` escaped, its runs of the released notebook's lines (a stub's docstring) folded.
+
+    Examples
+    --------
+    >>> print(own_lines("def f(x):\\n    'Doc.'\\n    return x\\n", frozenset(["'Doc.'"])))
+    def f(x):
+    <span class="fold">⋯ 1 line(s)</span>
+        return x
+    """
+    html, folded = [], 0
+    for line in text.rstrip("\n").split("\n"):
+        if line.strip() in plain and not line.lstrip().startswith("def "):
+            folded += 1
+            continue
+        if folded:
+            html.append(Markup('<span class="fold">⋯ {} line(s)</span>').format(folded))
+            folded = 0
+        html.append(escape(line))
+    if folded:
+        html.append(Markup('<span class="fold">⋯ {} line(s)</span>').format(folded))
+    return Markup("\n").join(html)
+
+
+def groups(findings, locator: Locator | None = None, linked: dict | None = None) -> list[dict]:
+    """What the page shows, per notebook: its whole code's pairs and each function's; a pair of
+    ``linked`` (``{frozenset of two names: anchor}``, the leading table's) links to its row
+    there instead of being shown side by side again."""
     shown = []
     o = findings.options
-    locator = Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars)
+    linked = linked or {}
+    locator = locator or Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars)
     for notebook, exercise in EXERCISES.items():
         if not any(c.notebook == notebook for c in findings.codes):
             continue
@@ -60,7 +256,7 @@ def groups(findings) -> list[dict]:
             pairs = findings.listed(notebook, function)
             sections.append({
                 "function": function, "documents": len(result.sizes) if result else 0, "above": len(pairs),
-                "pairs": [_pair(findings, p, k < findings.options.shown, locator)
+                "pairs": [dict(_pair(findings, p, k < findings.options.shown, locator, linked), index=k + 1)
                           for k, p in enumerate(pairs[:findings.options.listed])],
                 "anchor": f"{notebook}-{function or 'whole'}",
             })
@@ -69,15 +265,16 @@ def groups(findings) -> list[dict]:
     return shown
 
 
-def _pair(findings, pair, side_by_side: bool, locator: Locator) -> dict:
+def _pair(findings, pair, side_by_side: bool, locator: Locator, linked: dict) -> dict:
     plain = released_lines(pair.notebook)
     ranges = ([], [])
+    link = linked.get(frozenset((pair.a.name, REFERENCE if pair.b.is_reference else pair.b.name)))
+    side_by_side = side_by_side and link is None
     if side_by_side:
-        ranges = locator.matches(boilerplate(pair.notebook), (pair.doc_a, findings.texts[pair.doc_a]),
-                                 (pair.doc_b, findings.texts[pair.doc_b]))
+        ranges = _ranges(findings, locator, pair.notebook, pair.function, pair.doc_a, pair.doc_b)
     return {
         "a": pair.a, "b": pair.b, "score": pair.score, "a_in_b": pair.overlap.a_in_b, "b_in_a": pair.overlap.b_in_a,
-        "same": pair.doc_a == pair.doc_b,
+        "same": pair.doc_a == pair.doc_b, "link": link,
         "code_a": marked(findings.texts[pair.doc_a], ranges[0], plain=plain) if side_by_side else None,
         "code_b": marked(findings.texts[pair.doc_b], ranges[1], plain=plain) if side_by_side else None,
     }
@@ -143,8 +340,14 @@ def released_lines(notebook: str) -> frozenset[str]:
 
 def render(findings, *, made_at: str, source: str, csv_files: list[str]) -> str:
     o = findings.options
+    locator = Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars)
+    lead = leading(findings, locator)
+    linked = {frozenset((r["a"], r["b"])): r["anchor"] for r in lead}
+    notebooks = [nb for nb in EXERCISES if any(c.notebook == nb for c in findings.codes)]
     return templates.render(
-        "similarity.html.j2", groups=groups(findings), options=o, made_at=made_at, source=source,
+        "similarity.html.j2", pairs=lead, course_notebooks=notebooks,
+        above=sum(p.course >= o.threshold for p in course_pairs(findings)),
+        groups=groups(findings, locator, linked), options=o, made_at=made_at, source=source,
         csv_files=csv_files, not_compared=findings.not_compared, computed=findings.computed, reused=findings.reused,
         notebooks=len(findings.codes), students=len({c.owner.name for c in findings.codes}),
         left_out=[c for c in findings.codes if c.left_out],

@@ -9,6 +9,15 @@ the grades:
 * ``similarity_pairs``: the overlap of every pair of documents compared, both shares packed in
   one integer (4 decimal places each), so a document changed or added is compared again and
   every other pair is read back, without fingerprinting anything;
+* ``similarity_groups``: per group (a notebook's whole code, or one function) the documents it
+  was last compared with and the pieces most of the class shares, left out of every document
+  (:func:`~grader.similarity.compare.common_pieces`): a rerun on the same documents knows them
+  without fingerprinting anything;
+* ``similarity_matches``: where two documents' shared code is, for the pairs the page shows side
+  by side, so that a rerun reads them back instead of fingerprinting those documents again;
+* ``similarity_codes``: each submission's own code as it was read (by the hash of the file's bytes,
+  the released notebooks' and how a document is read), so that a rerun on unchanged files
+  parses no notebook again;
 * ``similarity_latest``: what the last run found, in short, for the class report's section.
 """
 
@@ -18,6 +27,8 @@ import json
 import sqlite3
 import time
 from pathlib import Path
+
+import numpy as np
 
 from grader.similarity.compare import Overlap
 
@@ -38,6 +49,24 @@ CREATE TABLE IF NOT EXISTS similarity_pairs (
     b      BLOB NOT NULL,
     shares INTEGER NOT NULL,
     PRIMARY KEY (basis, a, b)
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS similarity_groups (
+    basis    INTEGER NOT NULL,
+    function TEXT NOT NULL,
+    docs     TEXT NOT NULL,
+    common   BLOB NOT NULL,
+    PRIMARY KEY (basis, function)
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS similarity_matches (
+    basis  INTEGER NOT NULL,
+    a      BLOB NOT NULL,
+    b      BLOB NOT NULL,
+    ranges TEXT NOT NULL,
+    PRIMARY KEY (basis, a, b)
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS similarity_codes (
+    key  TEXT PRIMARY KEY,
+    code TEXT NOT NULL
 ) WITHOUT ROWID;
 CREATE TABLE IF NOT EXISTS similarity_latest (
     id      INTEGER PRIMARY KEY CHECK (id = 1),
@@ -104,6 +133,58 @@ class SimilarityStore:
                                 [(b, bytes.fromhex(d), s) for d, s in sizes.items()])
             self.db.executemany("INSERT OR REPLACE INTO similarity_pairs VALUES (?, ?, ?, ?)",
                                 [(b, bytes.fromhex(x), bytes.fromhex(y), pack(o)) for x, y, o in overlaps])
+
+    def matches(self, basis: str, docs: set[str]) -> dict[tuple[str, str], tuple[list, list]]:
+        """Where the pairs of ``docs`` kept under ``basis`` match (:meth:`store_matches`)."""
+        b = self._basis(basis)
+        wanted = {bytes.fromhex(d): d for d in docs}
+        found = {}
+        for a, c, ranges in self.db.execute("SELECT a, b, ranges FROM similarity_matches WHERE basis = ?", (b,)):
+            if a in wanted and c in wanted:
+                ra, rb = json.loads(ranges)
+                found[(wanted[a], wanted[c])] = ([tuple(r) for r in ra], [tuple(r) for r in rb])
+        return found
+
+    def store_matches(self, basis: str, ranges: dict[tuple[str, str], tuple[list, list]]) -> None:
+        """Keep where each pair ``(a, b)`` of ``ranges`` matches: ``(ranges in a, ranges in b)``."""
+        if not ranges:
+            return
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
+            b = self._basis(basis)
+            self.db.executemany("INSERT OR REPLACE INTO similarity_matches VALUES (?, ?, ?, ?)",
+                                [(b, bytes.fromhex(x), bytes.fromhex(y), json.dumps([list(map(list, ra)), list(map(list, rb))]))
+                                 for (x, y), (ra, rb) in ranges.items()])
+
+    def codes(self, keys: set[str]) -> dict[str, dict]:
+        """The codes kept under ``keys`` (:meth:`set_codes`): ``{key: {"notebook", "functions",
+        "whole", "left_out"}}``."""
+        found = {}
+        for key, code in self.db.execute("SELECT key, code FROM similarity_codes"):
+            if key in keys:
+                found[key] = json.loads(code)
+        return found
+
+    def set_codes(self, codes: dict[str, dict]) -> None:
+        if not codes:
+            return
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.executemany("INSERT OR REPLACE INTO similarity_codes VALUES (?, ?)",
+                                [(k, json.dumps(c)) for k, c in codes.items()])
+
+    def group(self, basis: str, function: str) -> tuple[str, np.ndarray] | None:
+        """``(docs, common)`` kept for a group under ``basis`` (:meth:`set_group`), or ``None``."""
+        row = self.db.execute("SELECT docs, common FROM similarity_groups WHERE basis = ? AND function = ?",
+                              (self._basis(basis), function)).fetchone()
+        return (row[0], np.frombuffer(row[1], dtype="<i8").astype(np.int64)) if row else None
+
+    def set_group(self, basis: str, function: str, docs: str, common: np.ndarray) -> None:
+        """Keep the digest of a group's documents and the pieces left out of them."""
+        with self.db:
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.execute("INSERT OR REPLACE INTO similarity_groups VALUES (?, ?, ?, ?)",
+                            (self._basis(basis), function, docs, np.asarray(common, dtype="<i8").tobytes()))
 
     def set_latest(self, summary: dict) -> None:
         with self.db:

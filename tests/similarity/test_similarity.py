@@ -55,19 +55,7 @@ def write_class(folder):
     return folder
 
 
-@pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    """The class compared once by the command (two workers), then read back from the gradebook."""
-    root = tmp_path_factory.mktemp("similarity")
-    subs = write_class(root / "submissions")
-    out = root / "out"
-    assert cli.main(["similarity", str(subs), "--out", str(out), "--workers", "2"]) == 0
-    store = SimilarityStore(out / "gradebook.sqlite")
-    try:
-        findings = command.find(submissions.discover([subs])[0], OPTIONS.with_(workers=1), store)
-    finally:
-        store.close()
-    return subs, out, findings
+# ``run``, the class compared once by the command and read back from the gradebook: conftest.py
 
 
 def shown(findings, notebook: str, function: str) -> set[frozenset]:

@@ -125,7 +125,7 @@ def test_the_page_in_a_real_browser(hostile, tmp_path):
     dom = chromium(profile, "--dump-dom", page.as_uri())
     assert 'id="method"' in dom and 'id="not-compared"' in dom and f'id="{NB}-whole"' in dom
     assert "<script" not in dom.lower() and "<img" not in dom.lower()  # text, never an element
-    assert dom.count('class="pair"') >= 2 and dom.count('<pre class="code-a">') == dom.count('<pre class="code-b">')
+    assert dom.count('class="pair"') >= 1 and dom.count('<pre class="code-a">') == dom.count('<pre class="code-b">')
     assert "<mark>" in dom.split('<pre class="code-a">', 1)[1] and "<mark>" in dom.split('<pre class="code-b">', 1)[1]
     shot = tmp_path / "shot.png"
     chromium(profile, "--window-size=1280,2400", f"--screenshot={shot}", page.as_uri())
