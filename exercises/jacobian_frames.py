@@ -34,8 +34,8 @@ def _public_change():
 
 def _public_skew_in_frame():
     return [Case("skew([1, 0, 0]) turned 90 degrees about z", (R_Z90, ref.skew([1, 0, 0]).tolist())),
-            Case("skew([0.3, -1.2, 0.8]), R_ab = Rz(0.5) Ry(-0.7) Rx(0.3)",
-                 (R_GENERAL.tolist(), ref.skew([0.3, -1.2, 0.8])))]
+            Case("skew([0.3, -1.2, 0.8]), R_ab = Rz(0.5) Ry(-0.7) Rx(0.3), both as ndarrays",
+                 (np.array(R_GENERAL, dtype=float), ref.skew([0.3, -1.2, 0.8])))]
 
 
 def _public_end_effector():
@@ -48,8 +48,9 @@ def _public_end_effector():
 def _public_tool():
     return [Case("planar 2R at q = [0.3, 0.5], tool 0.8 m along x2", (PLANAR_2R, "RR", [0.3, 0.5], [0.8, 0.0, 0.0])),
             Case("one revolute joint, tool 1 m along x1", ([[0.0, 0.0, 0.0, 0.0]], "R", [0.0], [1.0, 0.0, 0.0])),
-            Case("a 3-D RPRR arm with twisted links and offsets, tool at [0.1, 0.05, 0.2] in frame 4",
-                 (ARM_RPRR, "RPRR", Q_RPRR, [0.1, 0.05, 0.2]))]
+            Case("a 3-D RPRR arm with twisted links and offsets, tool at [0.1, 0.05, 0.2] in frame 4, "
+                 "dh, q and p_tool as ndarrays",
+                 (np.array(ARM_RPRR), "RPRR", np.array(Q_RPRR), np.array([0.1, 0.05, 0.2])))]
 
 
 def _jacobians(rng, k):

@@ -118,9 +118,13 @@ def _report(name, func):
     named = _name(spec, func, runs)
     if named:
         lines.append("    " + named)
-    elif first["status"] == "raised":  # no name for every case; this one's exception may still say why
-        said = explain_raised(first["message"], first["args"], _parameters(func))
-        if said:
+    else:  # no name for every case; the first case that raised may still say why it did
+        j = next((j for j in failed if runs[j]["status"] == "raised"), None)
+        said = explain_raised(runs[j]["message"], runs[j]["args"], _parameters(func)) if j is not None else None
+        if said and j == failed[0]:
+            lines.append(f"    Why it raised: {said[1]}.")
+        elif said:
+            lines.append(f"    Case {j + 1} ({runs[j]['case']['label']}) raised {runs[j]['message']}")
             lines.append(f"    Why it raised: {said[1]}.")
     return "\n".join(lines)
 
@@ -158,9 +162,10 @@ def _run(name, func, spec, run):
         who = _raiser(exc, func)
         if who is None or who == name or who == getattr(func, "__name__", None):
             return f"✗ {name}: not implemented yet (it raises NotImplementedError)"
-        if who is not False:
-            return (f"✗ {name}: not implemented yet: {who}, which {name} calls, raises NotImplementedError "
-                    f"(write {who} first)")
+        if who is not False:  # one of this notebook's graded functions, or one pasted from another notebook
+            todo = (f"write {who} first" if who in _PUBLIC else
+                    f"paste your {who}, and the functions of yours it calls, into its cell")
+            return f"✗ {name}: not implemented yet: {who}, which {name} calls, raises NotImplementedError ({todo})"
         run.update(status="raised", message=f"NotImplementedError: {_one_line(exc, 300)}")
         return None
     except Exception as exc:  # noqa: BLE001 - the student's exception is a result
@@ -283,7 +288,13 @@ def _show(value, digits=6):
         arr = np.asarray(value, dtype=float)
         text = _nested(arr.tolist(), digits)
     except (TypeError, ValueError):
-        text = _one_line(repr(value), 300)
+        if type(value).__module__.startswith("sympy"):  # one line, its floats as the numbers they are
+            text = _short(value, 300)
+        elif isinstance(value, (tuple, list)) and 0 < len(value) <= 10:  # arrays of different shapes, one by one
+            text = ", ".join(_show(v, digits) for v in value)
+            text = f"({text})" if isinstance(value, tuple) else f"[{text}]"
+        else:
+            text = _one_line(repr(value), 300)
     return text if len(text) < 300 else text[:297] + "..."
 
 

@@ -175,13 +175,13 @@ def _public_position():
 def _public_rotation():
     axis = np.array([2.0, -1.0, 2.0]) / 3.0
     return [Case("ZYX at (0.3, 0.2, 0.1)", ("euler_zyx", [0.3, 0.2, 0.1])),
-            Case("ZYZ at (0.3, 1.0, -0.4)", ("euler_zyz", [0.3, 1.0, -0.4])),
+            Case("ZYZ at (0.3, 1.0, -0.4), as an ndarray", ("euler_zyz", np.array([0.3, 1.0, -0.4]))),
             Case("quaternion of 1.2 rad about (2, -1, 2)/3",
                  ("quaternion", np.concatenate([[np.cos(0.6)], np.sin(0.6) * axis]))),
             Case("quaternion with eta = 0: a half turn about (1, 2, -2)/3",
                  ("quaternion", [0.0, 1.0 / 3.0, 2.0 / 3.0, -2.0 / 3.0])),
-            Case("direction cosines of R = Rz(0.5) Ry(-0.7) Rx(0.3), its columns stacked",
-                 ("direction_cosines", R_GENERAL.ravel(order="F").tolist()))]
+            Case("direction cosines of R = Rz(0.5) Ry(-0.7) Rx(0.3), its columns stacked, as an ndarray",
+                 ("direction_cosines", np.array(R_GENERAL, dtype=float).ravel(order="F")))]
 
 
 def _public_analytic():
@@ -197,8 +197,8 @@ def _public_analytic():
 
 
 def _public_singular():
-    return [Case("ZYZ at beta = pi", ("euler_zyz", [0.3, np.pi, -0.8])),
-            Case("ZYX at beta = -pi/2", ("euler_zyx", [0.3, -np.pi / 2, 0.5])),
+    return [Case("ZYZ at beta = pi, as an ndarray", ("euler_zyz", np.array([0.3, np.pi, -0.8]))),
+            Case("ZYX at beta = -pi/2, as an ndarray", ("euler_zyx", np.array([0.3, -np.pi / 2, 0.5]))),
             Case("ZYX at beta = 3 pi/2 (cos beta = 0 there too)", ("euler_zyx", [0.2, 3 * np.pi / 2, -0.4])),
             Case("ZYX with beta 5e-9 from pi/2: |cos beta| = 5e-9, not below 1e-9, so not singular",
                  ("euler_zyx", [-0.6, np.pi / 2 + 5e-9, 0.2])),

@@ -349,6 +349,18 @@ def _elbow_wrist_on_axis(q1: float, q3: float, branch: int) -> list[float]:
     return [q1, q2, q3]
 
 
+#: The determinant's public link lengths: products of them (10/9, 50/27, 20/27) are no short
+#: binary or decimal fractions, so a determinant rounded to a few digits (``sp.N(d, 3)``,
+#: ``sp.N(d, 6)``) fails, as the notebook says; not tenths either (see ``L1, L2``).
+DET_L1, DET_L2 = sp.Rational(5, 3), sp.Rational(2, 3)
+
+
+def _public_determinant():
+    return [Case("planar 2R (l1 = 5/3, l2 = 2/3)", (_planar_2r_symbolic(DET_L1, DET_L2)[0],)),
+            Case("elbow 3R arm (vx, vy, vz) with l2 = 5/3, l3 = 2/3: a 3x3 determinant",
+                 (_elbow_symbolic(l2=DET_L1, l3=DET_L2)[0],))]
+
+
 def _fixed_conditions_case(label, J, q, singular, regular, tags=()) -> Case:
     return Case(label, (J, list(q)), shown={"J": str(J.tolist())}, tags=tags,
                 extra={"symbols": [s.name for s in q], "singular_points": singular, "regular_points": regular})
@@ -405,6 +417,8 @@ def _public_is_singular():
              (STRETCHED.tolist(),)),
         Case("the same arm nearly stretched, q2 = 1e-5: the smallest singular value is about 3e-6, not below 1e-9",
              (_two_link(0.8, 0.6, [0.5, 1e-5]).tolist(),)),
+        Case("the same arm closer still, q2 = 1e-8, tol not passed: the smallest singular value is about 3.2e-9, "
+             "above the default tol = 1e-9, so not singular", (_two_link(0.8, 0.6, [0.5, 1e-8]).tolist(),)),
         Case("a planar 3R's (vx, vy) rows: a 2x3 Jacobian of full rank", (_planar_3r_xy([0.4, -0.9, 1.3]),)),
         Case("a tiny arm's 6x6 Jacobian, diag(1e-4, 1e-4, 1e-4, 1, 1, 1): det J is 1e-12, yet its smallest singular "
              "value, 1e-4, is far above 1e-9", (np.diag([1e-4, 1e-4, 1e-4, 1.0, 1.0, 1.0]).tolist(),)),
@@ -433,7 +447,8 @@ def _public_lost_direction():
 def _public_manipulability():
     return [
         Case("planar 2R (l1 = 0.8, l2 = 0.6) stretched out at q = (0.5, 0): manipulability 0", (STRETCHED.tolist(),)),
-        Case("the same arm bent the other way, q2 = -1.2 (det J < 0)", (_two_link(0.8, 0.6, [0.5, -1.2]).tolist(),)),
+        Case("the same arm bent the other way, q2 = -1.2 (det J < 0), as an ndarray",
+             (np.array(_two_link(0.8, 0.6, [0.5, -1.2]), dtype=float),)),
         Case("a planar 3R's (vx, vy) rows: a 2x3 Jacobian of full rank", (_planar_3r_xy([0.4, -0.9, 1.3]).tolist(),)),
         Case("a large planar 2R (links of 3 m and 2 m) stretched out at q = (2.3, 0): manipulability 0, though "
              "det(J J^T) comes out near 3e-14", (_two_link(3.0, 2.0, [2.3, 0.0]).tolist(),)),
@@ -593,8 +608,7 @@ EXERCISE = Exercise(
     title="Singularities",
     tasks=(
         Task(reference=ref.jacobian_determinant, points=1, hidden=_determinant_hidden,
-             public=lambda: [Case("planar 2R (l1 = 5/4, l2 = 3/4)", (_planar_2r_symbolic()[0],)),
-                      Case("elbow 3R arm (vx, vy, vz) with l2 = 5/4, l3 = 3/4: a 3x3 determinant", (_elbow_symbolic()[0],))],
+             public=_public_determinant,
              compare="sympy_equal", k=10, mistakes=(
             Mistake("product of the diagonal", "the determinant of a full matrix is not the product of its diagonal",
                     _diag_product),
@@ -610,8 +624,11 @@ EXERCISE = Exercise(
         )),
         Task(reference=ref.is_singular, points=1, hidden=_is_singular_hidden, public=_public_is_singular,
              compare="bool", k=22, mistakes=(
-            Mistake("determinant judged exactly", "det(J J^T) of a singular J comes out near 1e-17, not 0: judge by "
-                    "the smallest singular value against tol", _det_exact, _det_exact_as_written),
+            Mistake("singular only when exactly singular", "your function calls J singular only where it is "
+                    "singular to rounding (a zero row, or a smallest singular value at the level of rounding), as an "
+                    "exact test does: det(J) == 0, det(J J^T) == 0 or np.linalg.matrix_rank(J) with NumPy's default "
+                    "tolerance, say. A J whose smallest singular value is below tol but far above rounding is "
+                    "singular too: compare the smallest singular value with tol", _det_exact, _det_exact_as_written),
         )),
         Task(reference=ref.lost_direction, points=1,
              hidden=lambda rng, k: _numeric_hidden(rng, k, singular_only=True), public=_public_lost_direction,

@@ -66,8 +66,8 @@ def _public_tip():
     return [
         Case("planar 2R at q = 0, qd = [1, 0]", (PLANAR_2R, "RR", [0.0, 0.0], [1.0, 0.0])),
         Case("RPR arm", (RPR, "RPR", [0.4, 0.25, -0.7], [0.5, 0.3, 1.0])),
-        Case("a 3-D RPRR arm with twisted links and offsets",
-             (ARM_RPRR, "RPRR", [0.5, 0.2, -0.7, 1.1], [0.4, -0.3, 0.8, 0.6])),
+        Case("a 3-D RPRR arm with twisted links and offsets, dh, q and qd as ndarrays",
+             (np.array(ARM_RPRR), "RPRR", np.array([0.5, 0.2, -0.7, 1.1]), np.array([0.4, -0.3, 0.8, 0.6]))),
     ]
 
 

@@ -26,13 +26,22 @@ def compare(kind, expected, got, *, seed=SEED, reveal=True, **knobs):
 
 
 def allclose(expected, got, rtol=1e-6, atol=1e-8, *, seed=SEED, reveal=True):
-    if isinstance(expected, (tuple, list)) and not _is_numeric_array_like(expected):
-        if not isinstance(got, (tuple, list)) or len(got) != len(expected):
-            return False, f"expected a tuple of {len(expected)} arrays, got {_describe(got)}"
-        for k, (e, g) in enumerate(zip(expected, got)):
-            ok, message = allclose(e, g, rtol=rtol, atol=atol, reveal=reveal)
+    if _several_arrays(expected):  # each returned array judged, and spoken of, on its own
+        n = len(expected)
+        items = got if isinstance(got, (tuple, list)) else \
+            list(got) if isinstance(got, np.ndarray) and got.ndim >= 1 else None  # a stack of them is fine too
+        if items is None or len(items) != n:
+            return False, f"expected a tuple of {n} arrays, got {_describe(got)}"
+        for k, (e, g) in enumerate(zip(expected, items)):
+            which = f"the {_ordinal(k)} of the {_count_word(n)} arrays you return"
+            want, (arr, problem) = np.asarray(e, dtype=float), _as_float_array(g)
+            if problem:
+                return False, f"{which}: {problem}"
+            if _squeeze(want).shape != _squeeze(arr).shape:
+                return False, f"{which} has shape {arr.shape}, expected {want.shape}"
+            ok, message = allclose(want, arr, rtol=rtol, atol=atol, reveal=reveal)
             if not ok:
-                return False, f"item {k} of the tuple: {message}"
+                return False, f"{which}: {message}"
         return True, "ok"
     want = np.asarray(expected, dtype=float)
     arr, problem = _as_float_array(got)
@@ -297,6 +306,27 @@ def _as_float_array(got):
     except (TypeError, ValueError):
         return None, f"expected an array of numbers, got {_describe(got)}"
     return arr, None
+
+
+def _several_arrays(expected):
+    """Whether ``expected`` is several results, each an array: a tuple (the arrays a function
+    returns, even of one shape) holding arrays, or a list whose items do not make one array."""
+    if isinstance(expected, tuple):
+        return any(np.ndim(v) > 0 for v in expected)
+    return isinstance(expected, list) and not _is_numeric_array_like(expected)
+
+
+_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth")
+_COUNTS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+
+
+def _ordinal(k):
+    """``first`` for 0, ``second`` for 1, ...; ``number 12`` past ten."""
+    return _ORDINALS[k] if k < len(_ORDINALS) else f"number {k + 1}"
+
+
+def _count_word(n):
+    return _COUNTS[n] if n < len(_COUNTS) else str(n)
 
 
 def _is_numeric_array_like(x):

@@ -10,14 +10,16 @@ passed case rules out (``ruled_out``); one case's record of them (``case_record`
 that fits every case, never a wrong one (``name_mistake``, where ``PLAIN`` names win).
 """
 
+import itertools
 import math
 
 import numpy as np
 
-from .comparisons import _as_float_array, _is_numeric_array_like, _squeeze, allclose, compare, sympy_equal
+from .comparisons import (_as_float_array, _is_numeric_array_like, _squeeze, allclose, compare, sympy_equal,
+                          unit_left_null)
 from .symbolic import SEED
 from .wording import TINY, _one_line
-from .wrong_values import UnitVectors
+from .wrong_values import AnyOf, UnitVectors
 
 
 # --- naming what is wrong: known mistakes and generic diagnoses ------------------------------
@@ -187,16 +189,39 @@ def _symbolic_hypotheses(expected, knobs):
 
 def _direction_hypotheses(expected):
     """For a lost direction (``unit_left_null``): the direction ``J`` produces most, the first
-    left singular vector, when it is one line (the largest singular value alone)."""
+    left singular vector, when it is one line (the largest singular value alone); the last row of
+    U for its last column, where every column of U is one line (``_last_rows_of_U``)."""
     J = np.asarray(expected["J"], dtype=float)
     if J.ndim != 2 or min(J.shape) < 1 or not np.all(np.isfinite(J)):
         return []
     U, s, _ = np.linalg.svd(J)
-    if s.size > 1 and s[0] - s[1] <= 1e-6 * max(1.0, s[0]):
-        return []  # no one first direction: which one an SVD returns is the machine's
-    return [("the largest singular value's direction", "your direction is the one J produces most (the first "
-             "column of U, for the largest singular value), not the one it cannot produce (the last column, "
-             "for the smallest)", UnitVectors.spanned_by(U[:, 0]))]
+    out = []
+    if not (s.size > 1 and s[0] - s[1] <= 1e-6 * max(1.0, s[0])):  # else which first direction is the machine's
+        out.append(("the largest singular value's direction", "your direction is the one J produces most (the first "
+                    "column of U, for the largest singular value), not the one it cannot produce (the last column, "
+                    "for the smallest)", UnitVectors.spanned_by(U[:, 0])))
+    row = _last_rows_of_U(J, U, s)
+    if row is not None:
+        out.append(("a row of U for a column", "your direction is the last row of U, U[-1], not its last column, "
+                    "U[:, -1]: the singular vectors are the columns of U", row))
+    return out
+
+
+def _last_rows_of_U(J, U, s):
+    """``U[-1]`` of J's SVD as the set of what any machine's SVD gives, when that is a few values:
+    every column of U is one line (J's singular values, a tall J's missing ones counted as 0,
+    all apart), its sign the machine's, so the row is known up to the sign of each entry.
+    ``None`` where the columns are not lines, or where one of those values would pass."""
+    m = J.shape[0]
+    padded = np.concatenate([s, np.zeros(max(m - s.size, 0))])
+    if m < 2 or m > 6 or np.min(np.abs(np.diff(padded))) <= 1e-6 * max(1.0, float(padded[0])):
+        return None
+    values = []
+    for signs in itertools.product((1.0, -1.0), repeat=m - 1):  # the row's own sign: matched up to sign anyway
+        values.append(U[-1] * np.array((1.0, *signs)))
+    if any(unit_left_null({"J": J}, v)[0] for v in values):
+        return None
+    return AnyOf(values)
 
 
 def _rotation(a):
@@ -218,8 +243,11 @@ def findings(kind, expected, got, args=(), **knobs):
     """What a wrong numeric answer shows on one case, beyond a changed whole: ``[(name, hint)]``.
 
     Only the top or bottom half of a ``(6, ...)`` answer right; only the first or the second of
-    two returned arrays right; only the columns of one kind of joint wrong (when a string of
-    joint types is among ``args``); the right answer scaled by a constant; all zeros.
+    two returned arrays right, or both of a wrong shape in the same way (a row too many at the
+    start); only the columns of one kind of joint wrong (when a string of joint types is among
+    ``args``); the right answer scaled by a constant; all zeros; rows or columns missing or extra.
+    A SymPy answer: its rows or columns missing or extra; its floats rounded (it holds floats
+    and is within ``ROUNDED_RTOL`` of the right answer).
 
     Examples
     --------
@@ -230,7 +258,8 @@ def findings(kind, expected, got, args=(), **knobs):
     """
     try:
         if kind == "sympy_equal":
-            return _symbolic_shape_findings(expected, got, knobs.get("seed", SEED), knobs)
+            seed = knobs.get("seed", SEED)
+            return _symbolic_shape_findings(expected, got, seed, knobs) + _rounded_findings(expected, got, seed, knobs)
         if kind == "allclose":
             return _findings(expected, got, args, {k: knobs[k] for k in ("rtol", "atol") if k in knobs})
     except (TypeError, ValueError, IndexError, ArithmeticError):
@@ -252,7 +281,7 @@ def _findings(expected, got, args, tol):
             return [("second result wrong", "the first array you return is right; the second is wrong")]
         if second and not first:
             return [("first result wrong", "the second array you return is right; the first is wrong")]
-        return []
+        return _items_shape_findings(expected, got, tol) if not (first or second) else []
     e = _squeeze(np.asarray(expected, dtype=float))
     g, problem = _as_float_array(got)
     if problem:
@@ -397,6 +426,19 @@ def _shape_findings(e, g, same, add_columns):
     return out
 
 
+def _items_shape_findings(expected, got, tol):
+    """What two returned arrays of the wrong shape both show (their rows one too many at the
+    start, say), from :func:`_numeric_shape_findings` of each: only what both show."""
+    each = []
+    for e, g in zip(expected, got):
+        e, (g, problem) = _squeeze(np.asarray(e, dtype=float)), _as_float_array(g)
+        if problem or (g := _squeeze(g)).shape == e.shape or not (np.all(np.isfinite(e)) and np.all(np.isfinite(g))):
+            return []
+        each.append(dict(_numeric_shape_findings(e, g, tol)))
+    return [(f"both arrays: {name}", f"in both arrays you return, {hint}") for name, hint in each[0].items()
+            if name in each[1] and each[1][name] == hint]
+
+
 def _numeric_shape_findings(e, g, tol):
     """:func:`_shape_findings` of two finite NumPy arrays of different shapes (1-D read as columns)."""
     if e.ndim == 1:
@@ -419,6 +461,31 @@ def _symbolic_shape_findings(expected, got, seed, knobs):
     return _shape_findings(expected, got,
                            lambda a, b: a.shape == b.shape and sympy_equal(a, b, seed=seed, **kept)[0],
                            lambda a: a * sp.ones(a.shape[1], 1))
+
+
+#: How near the right answer a SymPy answer with rounded floats must be, at every test point,
+#: for ``findings`` to say its numbers were rounded (the check asks ``RTOL``, about 1e-9).
+ROUNDED_RTOL = 1e-6
+
+
+def _rounded_findings(expected, got, seed, knobs):
+    """A SymPy answer that holds floats (of fewer bits than a double's, or any where the right
+    answer has none) and is within ``ROUNDED_RTOL`` of the right one at the test points, though
+    not within what the check asks: its numbers were rounded."""
+    import sympy as sp
+
+    if not isinstance(got, (sp.Basic, sp.MatrixBase)) or not isinstance(expected, (sp.Basic, sp.MatrixBase)):
+        return []
+    kept = {k: knobs[k] for k in ("points", "max_nodes", "max_exponent") if k in knobs}
+    if not sympy_equal(expected, got, seed=seed, rtol=ROUNDED_RTOL, atol=ROUNDED_RTOL, **kept)[0]:
+        return []  # not near it, or refused before anything else touched it (too large)
+    floats = got.atoms(sp.Float)
+    if not any(f._prec < 53 for f in floats) and not (floats and not expected.atoms(sp.Float)):
+        return []
+    return [("rounded numbers", "your answer holds floating-point numbers and is within about 1e-6 of the right "
+             "one at every test point, but not within the check's tolerance (about nine significant digits): were "
+             "its numbers rounded (sp.N(..., k), or decimals typed with few digits)? Keep exact numbers "
+             "(sp.Rational(4, 5), sp.pi) or floats at full precision")]
 
 
 def _joint_types(args):

@@ -71,7 +71,39 @@ def _short(expr, limit=120, nodes=300):
         for count, _ in enumerate(sp.preorder_traversal(expr)):
             if count >= nodes:
                 return f"(an expression of more than {nodes} nodes)"
+        expr = _full_floats(expr)
+    elif _is_small_matrix(expr, nodes):
+        expr = _full_floats(expr)
     return _one_line(str(expr), limit)
+
+
+def _is_small_matrix(expr, nodes):
+    import sympy as sp
+
+    if not isinstance(expr, sp.MatrixBase):
+        return False
+    total = 0
+    for entry in expr:
+        for _ in sp.preorder_traversal(entry):
+            total += 1
+            if total >= nodes:
+                return False
+    return True
+
+
+def _full_floats(expr):
+    """``expr`` with each float of fewer bits than a double's (``sp.N(x, 8)``) printed as the
+    number it is (``0.799999999813735``, not ``0.80000000`` or ``0.8``): its value is exact in a
+    double, and SymPy prints a float only to its own precision, which hides the rounding."""
+    import sympy as sp
+
+    low = {}
+    for f in expr.atoms(sp.Float):
+        if f._prec < 53:
+            full = sp.Float(float(f))
+            if getattr(full, "_mpf_", None) == f._mpf_:  # the same number (not one a double rounds to 0 or inf)
+                low[f] = full
+    return expr.xreplace(low) if low else expr
 
 
 def _describe(x):

@@ -162,7 +162,7 @@ def test_a_set_travels_through_the_wire_and_json_as_its_plain_parts_and_comes_ba
 def test_the_notebook_06_mistakes_the_machine_decides_are_declared_with_their_literal_code():
     assert {(t, m) for _, t, m in WRITTEN} >= {("lost_direction", "right singular vector"),
                                               ("manipulability", "literal square root of det(J J^T)"),
-                                              ("is_singular", "determinant judged exactly")}
+                                              ("is_singular", "singular only when exactly singular")}
 
 
 @functools.lru_cache(maxsize=None)

@@ -285,6 +285,27 @@ def is_singular_default_tol(J, tol=1e-9):
     return bool(np.linalg.svd(_a(J), compute_uv=False).min() < 1e-9)
 
 
+def is_singular_rank_default(J, tol=1e-9):
+    """An exact test, with no determinant: NumPy's default rank tolerance is at the level of rounding."""
+    J = _a(J)
+    return bool(np.linalg.matrix_rank(J) < min(J.shape))
+
+
+def is_singular_det_exactly(J, tol=1e-9):
+    """The notebook's "mistake the checks are built to catch": it also raises on a wide J."""
+    return bool(np.linalg.det(_a(J)) == 0)
+
+
+def differentiation_rounded(*args):
+    """The right Jacobian with its numbers rounded to 8 significant digits."""
+    return sp.N(ref.jacobian_by_differentiation(*args), 8)
+
+
+def lost_row_of_U(J):
+    U, _, _ = np.linalg.svd(_a(J))
+    return U[-1]
+
+
 def lost_first_column(J):
     U, _, _ = np.linalg.svd(_a(J))
     return U[:, 0]
@@ -321,6 +342,7 @@ BANK = [
     ("tip_twist", tip_in_frame_n, "twist left in frame n"),
     ("jacobian_by_differentiation", differentiation_transposed, "transposed"),
     ("jacobian_by_differentiation", differentiation_negated, "negated"),
+    ("jacobian_by_differentiation", differentiation_rounded, "rounded numbers"),
     ("p_in_vectors", p_in_transposed, "transposed"),
     ("basic_jacobian", jacobian_deg2rad, "q converted to radians"),
     ("basic_jacobian", jacobian_transposed, "transposed"),
@@ -343,6 +365,7 @@ BANK = [
     ("singular_conditions", conditions_last_joint, None),
     ("is_singular", is_singular_sigma_max, "always False"),
     ("is_singular", is_singular_default_tol, None),
+    ("is_singular", is_singular_rank_default, "singular only when exactly singular"),
     ("lost_direction", lost_first_column, "the largest singular value's direction"),
     ("manipulability", manipulability_doubled, "scaled by 2"),
     ("manipulability", manipulability_det, "squared"),
@@ -407,6 +430,31 @@ def _count(counts, caught, name, want):
     counts[1] += want is not None
     counts[2] += want is not None and name == want
     counts[3] += name is not None and name != want
+
+
+def test_an_exact_determinant_test_is_told_why_it_raises_on_a_wide_jacobian_and_named_nothing_else():
+    """``det(J) == 0`` raises on a wide J (no name fits every case, as the rule wants); the cases
+    that raised say why, in hidden grading and in the public check, and no other name is given."""
+    for student in SEEDS:
+        bad = [r for r in hidden_results("is_singular", student, is_singular_det_exactly) if r.status != "passed"]
+        assert bad and {r.mistake for r in bad if r.status == "wrong"} <= {None}, student
+        assert {r.mistake for r in bad if r.status == "raised"} == {"a square-only operation on a non-square matrix"}
+    caught, name, report = public_name("is_singular", is_singular_det_exactly)
+    assert caught and name is None, report
+    assert "raised LinAlgError" in report and "Why it raised: det, inv, eig and solve need a square matrix" in report
+    assert "known mistake" not in report and "What it looks like" not in report, report
+
+
+def test_a_row_of_U_is_named_where_each_column_of_U_is_one_line_and_never_otherwise():
+    """``U[-1]`` for ``U[:, -1]``: named by the public cases (each column of U a line there, up to
+    its sign); hidden cases with a null space of two dimensions, or a 2-row J (where a row of U
+    may be its last column), cannot be told, so hidden grading names nothing."""
+    caught, name, report = public_name("lost_direction", lost_row_of_U)
+    assert caught and name == "a row of U for a column", report
+    assert "What it looks like: your direction is the last row of U, U[-1], not its last column" in report
+    for student in SEEDS:
+        caught, name = hidden_name("lost_direction", student, lost_row_of_U)
+        assert caught and name in (None, "a row of U for a column"), (student, name)
 
 
 def test_declared_mistakes_do_not_collide():

@@ -113,7 +113,14 @@ def test_not_implemented_names_the_function_that_raised(capsys):
         "def tool_jacobian(dh, joint_types, q, p_tool):\n    return basic_jacobian(dh, joint_types, q)\n", namespace)
     out = report(module, "tool_jacobian", namespace["tool_jacobian"], capsys)
     assert out.startswith("✗ tool_jacobian: not implemented yet: basic_jacobian, which tool_jacobian calls, raises "
-                          "NotImplementedError"), out
+                          "NotImplementedError (paste your basic_jacobian, and the functions of yours it calls, into "
+                          "its cell)"), out  # basic_jacobian is graded in 03: here it is pasted, not written
+    exec(  # noqa: S102 - one of this notebook's own graded functions, not written yet
+        "def change_jacobian_frame(J, R):\n    raise NotImplementedError\n\n"
+        "def end_effector_jacobian(*a):\n    return change_jacobian_frame(*a)\n", namespace)
+    out = report(module, "end_effector_jacobian", namespace["end_effector_jacobian"], capsys)
+    assert "change_jacobian_frame, which end_effector_jacobian calls, raises NotImplementedError (write " \
+           "change_jacobian_frame first)" in out.splitlines()[0], out
     exec("def tool_jacobian(dh, joint_types, q, p_tool):\n    raise NotImplementedError\n", namespace)  # noqa: S102
     out = report(module, "tool_jacobian", namespace["tool_jacobian"], capsys)
     assert out.startswith("✗ tool_jacobian: not implemented yet (it raises NotImplementedError)"), out
@@ -193,3 +200,40 @@ def test_a_passing_check_starts_with_a_tick_and_a_known_mistake_is_named(capsys)
     assert out.startswith("✗ skew: case 1") and "skew transposed" in out and "expected:" in out and "got:" in out
     out = report(module, "unskew", lambda S: ref.unskew(S)[::-1], capsys)
     assert "What it looks like: your entries are in reverse order." in out, out
+
+
+def test_a_tuple_of_arrays_is_judged_and_spoken_of_array_by_array(capsys):
+    expected = (np.zeros((2, 3)), np.ones((2, 3)))
+    assert compare("allclose", expected, (np.zeros((3, 3)), np.ones((3, 3)))) == (
+        False, "the first of the two arrays you return has shape (3, 3), expected (2, 3)")
+    ok, message = compare("allclose", expected, (np.zeros((2, 3)), np.ones((2, 3)) + [[0, 0, 0], [1, 0, 0]]),
+                          reveal=False)
+    assert message == "the second of the two arrays you return: 1 of 6 entries differ: row 1, column 0: yours 2"
+    assert compare("allclose", expected, np.stack(expected))[0]  # a stack of the two arrays is fine too
+    assert compare("allclose", (1.0, 2.0), [1.0, 2.5])[1] == "1 of 2 entries differ: entry 1: expected 2, got 2.5"
+    module = checks_module(one_case(expected))
+    out = report(module, "t", lambda *a: (np.vstack([np.zeros(3), expected[0]]), expected[1]), capsys)
+    assert "the first of the two arrays you return has shape (3, 3), expected (2, 3)" in out, out
+    assert "got:      ([[0, 0, 0], [0, 0, 0], [0, 0, 0]], [[1, 1, 1], [1, 1, 1]])" in out, out  # one by one
+    out = report(module, "t", lambda *a: tuple(np.vstack([np.full(3, 7.0), e]) for e in expected), capsys)
+    assert "What it looks like: in both arrays you return, the right rows are all in your answer, with 1 more at " \
+           "the start." in out, out
+
+
+def test_rounded_floats_in_a_sympy_answer_are_shown_as_the_numbers_they_are_and_said_to_be_rounded(capsys):
+    q1, q2 = sp.symbols("q1 q2")
+    expected = sp.Matrix([[-sp.sin(q1) - sp.Rational(4, 5) * sp.sin(q1 + q2)], [sp.Rational(4, 5) * sp.cos(q2)]])
+    rounded = sp.N(expected, 8)
+    ok, message = compare("sympy_equal", expected, rounded)
+    assert not ok and "got -sin(q1) - 0.799999999813735*sin(q1 + q2)" in message, message  # not "0.8"
+    module = checks_module(one_case(expected, args=((),), compare_kind="sympy_equal"))
+    out = report(module, "t", lambda *a: rounded, capsys)
+    assert "got:      Matrix([[-sin(q1) - 0.799999999813735*sin(q1 + q2)], [0.799999999813735*cos(q2)]])" in out
+    assert "What it looks like: your answer holds floating-point numbers and is within about 1e-6 of the right " \
+           "one at every test point" in out and "sp.N(..., k)" in out, out
+    # double precision passes; floats that are not close, or an exact answer that is wrong, are not "rounded"
+    assert compare("sympy_equal", expected, sp.N(expected))[0]
+    out = report(module, "t", lambda *a: sp.N(expected * 1.001, 8), capsys)
+    assert "rounded" not in out and "floating-point" not in out, out
+    out = report(module, "t", lambda *a: expected + sp.Matrix([[sp.Rational(1, 10**8)], [0]]), capsys)
+    assert "floating-point" not in out, out

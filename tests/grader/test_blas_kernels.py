@@ -31,7 +31,7 @@ SECRET, STUDENT = b"b" * 32, "ben"
 FEWER = {"jacobian_determinant": 3, "singular_conditions": 3}
 #: The answers with a mistake whose value the machine decides, and the name each must get.
 MISTAKES = {"lost_direction": "right singular vector", "manipulability": "literal square root of det(J J^T)",
-            "is_singular": "determinant judged exactly"}
+            "is_singular": "singular only when exactly singular"}
 DET_EXACTLY = '''
 def is_singular(J, tol=1e-9):
     J = np.asarray(J, dtype=float)
