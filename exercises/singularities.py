@@ -639,8 +639,9 @@ EXERCISE = Exercise(
         )),
         Task(reference=ref.manipulability, points=1, hidden=_numeric_hidden, public=_public_manipulability,
              mistakes=(
-            Mistake("literal square root of det(J J^T)", "at a singularity det(J J^T) can come out slightly negative "
-                    "and its square root NaN: multiply the singular values instead", _literal_manipulability,
+            Mistake("literal square root of det(J J^T)", "at a singularity det(J J^T) comes out as rounding error, "
+                    "near 1e-16 or slightly negative, and its square root turns that into about 1e-8 (or NaN): multiply "
+                    "the singular values instead", _literal_manipulability,
                     _sqrt_det_as_written),
         )),
     ),
