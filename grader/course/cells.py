@@ -10,6 +10,7 @@ import json
 import math
 import re
 import textwrap
+import time
 from pathlib import Path
 
 import nbformat
@@ -71,10 +72,10 @@ def public_checks_source() -> str:
     public = (EXERCISES_DIR / "public_checks.py").read_text(encoding="utf-8")
     texts = {p.stem: p.read_text(encoding="utf-8") for p in sorted((EXERCISES_DIR / "checks").glob("*.py"))
              if p.stem != "__init__"}
-    trees = {name: ast.parse(text) for name, text in texts.items()}
+    trees = {name: _parse(text) for name, text in texts.items()}
     defined = {name: _defined_names(tree) for name, tree in trees.items()}
     siblings = {name: _sibling_imports(name, tree) for name, tree in trees.items()}
-    wanted = {n.id for n in ast.walk(ast.parse(public)) if isinstance(n, ast.Name)} - set(dir(builtins))
+    wanted = {n.id for n in ast.walk(_parse(public)) if isinstance(n, ast.Name)} - set(dir(builtins))
     order: list[str] = []
 
     def add(name: str, path: tuple[str, ...] = ()) -> None:
@@ -96,6 +97,21 @@ def public_checks_source() -> str:
                                  "one namespace")
     parts = [_without_sibling_imports(texts[name], trees[name]) for name in order]
     return "\n".join([*parts, public])
+
+
+def _parse(text: str, tries: int = 20) -> ast.Module:
+    """``ast.parse(text)``, tried again when CPython 3.11 fails with "AST constructor recursion
+    depth mismatch": it keeps that depth per interpreter, not per thread, so another thread
+    building an AST at the same moment (SymPy parsing in a grading's planning thread, say) makes
+    a correct parse fail; the source is ours and parses, so a retry is enough."""
+    for attempt in range(tries):
+        try:
+            return ast.parse(text)
+        except SystemError:
+            if attempt == tries - 1:
+                raise
+            time.sleep(0.01 * (attempt + 1))
+    raise AssertionError("unreachable")
 
 
 def _defined_names(tree: ast.Module) -> set[str]:

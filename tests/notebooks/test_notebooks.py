@@ -77,3 +77,22 @@ def test_bundle_reveals_no_reference_source_and_no_hidden_data(bundle):
 
 
 # Running the notebooks: tests/notebooks/test_nbgrader_course.py (nbgrader runs each once there).
+
+
+def test_the_checks_bundle_is_built_even_while_another_thread_parses(monkeypatch):
+    """CPython 3.11 keeps the AST constructor's depth per interpreter: a parse in another thread at
+    the same moment fails a correct one with SystemError (seen in CI, a batch's fixture releasing
+    the notebooks). The bundle's parse tries again."""
+    import ast
+
+    real, failures = ast.parse, []
+
+    def flaky(text, *args, **kwargs):
+        if len(failures) < 3:
+            failures.append(1)
+            raise SystemError("AST constructor recursion depth mismatch (before=171, after=222)")
+        return real(text, *args, **kwargs)
+
+    expected = cells.public_checks_source()
+    monkeypatch.setattr(ast, "parse", flaky)
+    assert cells.public_checks_source() == expected and len(failures) == 3
