@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
+import signal
 from pathlib import Path
 
 import pytest
@@ -141,6 +142,9 @@ def test_a_worker_refused_its_core_starts_free(monkeypatch):
 
     monkeypatch.setattr(os, "sched_setaffinity", refuse)
     monkeypatch.setattr(local.warm, "prepare", lambda options: calls.append("warm parent"))
+    # a worker ignores the terminal's SIGINT, and every process started after inherits that: here the
+    # test process is the worker, so its SIGINT is given back (else a later test's grader cannot be interrupted)
+    monkeypatch.setattr(local.signal, "signal", lambda signum, handler: calls.append(("signal", signum, handler)))
     taken = multiprocessing.Value("i", 0)
     local.start_worker(Options(), [CORES[0]], taken)
-    assert calls == [{CORES[0]}, "warm parent"] and taken.value == 1
+    assert calls == [("signal", signal.SIGINT, signal.SIG_IGN), {CORES[0]}, "warm parent"] and taken.value == 1
