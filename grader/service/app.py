@@ -34,7 +34,7 @@ from starlette.datastructures import UploadFile
 from starlette.exceptions import HTTPException
 from starlette.requests import Request
 from starlette.responses import HTMLResponse, RedirectResponse, Response
-from starlette.routing import Route
+from starlette.routing import Mount, Route
 
 from exercises.catalog import EXERCISES
 
@@ -65,17 +65,24 @@ SMALL_FORM_BYTES = 4096
 FORM_SLACK_BYTES = 64 * 1024
 
 
-def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure_cookies: bool = False) -> Starlette:
+def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure_cookies: bool = False,
+               prefix: str = "") -> Starlette:
     """The service's ASGI app for ``course``, on the database of ``factory``.
+
+    ``prefix`` is the path the service is served under (``/services/jgrade`` as a JupyterHub
+    service, whose proxy passes the whole path on): every route, link, redirect and cookie is
+    under it. By default the service is at ``/``.
 
     ``clock`` gives the time (seconds since the epoch): tests pass their own. The session cookie
     is Secure when the request came over HTTPS (uvicorn takes the scheme from an HTTPS proxy on
     this machine: ``X-Forwarded-Proto`` from 127.0.0.1 only), or always with ``secure_cookies``.
     """
     busy: set[int] = set()  # students whose hand-in is being received: one at a time each
+    prefix = _prefix(prefix)
+    home_url = prefix + "/"
 
     def page(template: str, status: int = 200, who: auth.SignedIn | None = None, **context) -> HTMLResponse:
-        text = TEMPLATES.get_template(template).render(who=who, when=_when, **context)
+        text = TEMPLATES.get_template(template).render(who=who, when=_when, base=prefix, **context)
         return HTMLResponse(text, status_code=status, headers=HEADERS)
 
     def signed_in(request: Request) -> auth.SignedIn | None:
@@ -128,9 +135,9 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
         if cookie is None:
             return page("message.html.j2", 404, title="This sign-in link does not work",
                         text="It has expired or was never issued. Ask your instructor for a new one.")
-        response = RedirectResponse("/", status_code=303, headers=HEADERS)
+        response = RedirectResponse(home_url, status_code=303, headers=HEADERS)
         response.set_cookie(auth.COOKIE, cookie, max_age=int(course.settings.session_seconds), httponly=True,
-                            samesite="lax", secure=secure_cookies or request.url.scheme == "https", path="/")
+                            samesite="lax", secure=secure_cookies or request.url.scheme == "https", path=home_url)
         return response
 
     async def signout(request: Request) -> Response:
@@ -141,8 +148,8 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
         if form is None or not auth.csrf_ok(who, form.get("csrf")):
             return _csrf_refused(page)
         await run_in_threadpool(lambda: _end(factory, who, clock()))
-        response = RedirectResponse("/", status_code=303, headers=HEADERS)
-        response.delete_cookie(auth.COOKIE, path="/", httponly=True, samesite="lax", secure=secure_cookies)
+        response = RedirectResponse(home_url, status_code=303, headers=HEADERS)
+        response.delete_cookie(auth.COOKIE, path=home_url, httponly=True, samesite="lax", secure=secure_cookies)
         return response
 
     def teaches(who: auth.SignedIn) -> bool:
@@ -226,9 +233,21 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
         Route("/submit", submit, methods=["POST"]),
         Route("/attempts/{id:int}", attempt, methods=["GET"]),
         Route("/attempts/{id:int}/feedback", feedback, methods=["GET"]),
-        *instructor.routes(course, factory, clock=clock, secure_cookies=secure_cookies),  # /instructor/...
+        *instructor.routes(course, factory, clock=clock, secure_cookies=secure_cookies, prefix=prefix),
     ]
-    return Starlette(routes=routes)
+    return Starlette(routes=[Mount(prefix, routes=routes)] if prefix else routes)
+
+
+def _prefix(prefix: str) -> str:
+    """``prefix`` as a path with no slash at its end (``""`` for the root), or ``ValueError``.
+
+    >>> _prefix("/services/jgrade/"), _prefix("/"), _prefix("")
+    ('/services/jgrade', '', '')
+    """
+    prefix = prefix.rstrip("/")
+    if prefix and (not prefix.startswith("/") or any(c in prefix for c in '?#"<>\\ ')):
+        raise ValueError(f"the service's path must start with / and be a plain path, got {prefix!r}")
+    return prefix
 
 
 def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: list[UploadFile],

@@ -64,12 +64,12 @@ DOWNLOADS = {"canvas": ("export-canvas.csv", "text/csv; charset=utf-8"),
              "jsonl": ("export-jsonl.jsonl", "application/x-ndjson; charset=utf-8")}
 
 
-def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool = False) -> list[Route]:
+def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool = False, prefix: str = "") -> list[Route]:
     """The instructor's routes, for ``app.create_app`` to serve beside the students'."""
     from grader.service.app import HEADERS, TEMPLATES, _when  # app imports this module: at call time
 
     def page(template: str, status: int = 200, who: auth.SignedIn | None = None, **context) -> HTMLResponse:
-        text = TEMPLATES.get_template(template).render(who=who, when=_when, **context)
+        text = TEMPLATES.get_template(template).render(who=who, when=_when, base=prefix, **context)
         return HTMLResponse(text, status_code=status, headers=HEADERS)
 
     def instructor(request: Request) -> auth.SignedIn:
@@ -131,9 +131,9 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
         cookie = await run_in_threadpool(start)
         if cookie is None:
             return no_link()
-        response = RedirectResponse("/instructor/", status_code=303, headers=HEADERS)
+        response = RedirectResponse(f"{prefix}/instructor/", status_code=303, headers=HEADERS)
         response.set_cookie(auth.COOKIE, cookie, max_age=int(course.settings.session_seconds), httponly=True,
-                            samesite="lax", secure=secure_cookies or request.url.scheme == "https", path="/")
+                            samesite="lax", secure=secure_cookies or request.url.scheme == "https", path=prefix + "/")
         return response
 
     def class_page(request: Request) -> Response:
@@ -223,7 +223,7 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
         sid = await run_in_threadpool(give)
         if sid is None:
             return page("message.html.j2", 400, who, title="Nothing granted", text="There is no such student.")
-        return RedirectResponse(f"/instructor/students/{sid}", status_code=303, headers=HEADERS)
+        return RedirectResponse(f"{prefix}/instructor/students/{sid}", status_code=303, headers=HEADERS)
 
     async def regrade(request: Request) -> Response:
         who = await run_in_threadpool(instructor, request)
@@ -248,7 +248,7 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
         if not await run_in_threadpool(requeue):
             return page("message.html.j2", 400, who, title="Nothing regraded", text="There is no such student.")
         # back to the page the form was on, which shows them queued (the audit log names each)
-        back = f"/instructor/students/{student_id}" if student_id is not None else "/instructor/"
+        back = f"{prefix}/instructor/students/{student_id}" if student_id is not None else f"{prefix}/instructor/"
         return RedirectResponse(back, status_code=303, headers=HEADERS)
 
     def audit(request: Request) -> Response:
