@@ -157,6 +157,29 @@ class RunLog:
 
 
 @dataclass(frozen=True)
+class Late:
+    """A hand-in after its deadline, taken in the late window: how late, and what it cost.
+
+    The result's ``score`` is what the attempt earns now, ``score_before`` times one less the
+    ``penalty``; the tasks keep the scores the grading gave them.
+    """
+
+    #: How long after the student's deadline it was handed in.
+    seconds: float
+    #: The share of the score taken off (0 to 1).
+    penalty: float
+    #: The score the grading gave, before the penalty.
+    score_before: float
+
+    def to_json(self) -> dict:
+        return {"seconds": self.seconds, "penalty": self.penalty, "score_before": self.score_before}
+
+    @classmethod
+    def from_json(cls, d: dict) -> Late:
+        return cls(float(d["seconds"]), float(d["penalty"]), float(d["score_before"]))
+
+
+@dataclass(frozen=True)
 class SubmissionResult:
     """One submitted notebook, graded or not (``error`` says why not).
 
@@ -179,6 +202,8 @@ class SubmissionResult:
     attempt: str = ""
     run: RunLog | None = None
     infrastructure: bool = False
+    #: Set when the hand-in came after its deadline (``jgrade serve``'s late window): ``score`` is after the penalty.
+    late: Late | None = None
 
     @property
     def graded(self) -> bool:
@@ -203,14 +228,17 @@ class SubmissionResult:
             out["attempt"] = self.attempt
         if self.run is not None:
             out["run"] = self.run.to_json()
+        if self.late is not None:
+            out["late"] = self.late.to_json()
         return out
 
     @classmethod
     def from_json(cls, d: dict) -> SubmissionResult:
-        run = d.get("run")
+        run, late = d.get("run"), d.get("late")
         return cls(d["student"], d["notebook"], d.get("score", 0.0), d.get("max_score", 0.0),
                    [TaskResult.from_json(t) for t in d.get("tasks", [])], d.get("error"), d.get("seed"),
-                   d.get("grader_version", ""), d.get("attempt", ""), RunLog.from_json(run) if run else None)
+                   d.get("grader_version", ""), d.get("attempt", ""), RunLog.from_json(run) if run else None,
+                   late=Late.from_json(late) if late else None)
 
 
 def kernel_versions_changed(old: SubmissionResult | None, new: SubmissionResult) -> str | None:

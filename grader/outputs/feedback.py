@@ -69,6 +69,10 @@ def markdown(student: str, results: list[SubmissionResult], set_aside: list = ()
                       f"Score: 0 / {_num(r.max_score)}", ""]
             continue
         lines += [f"Score: **{_num(r.score)} / {_num(r.max_score)}**", ""]
+        if r.late is not None:
+            lines += [f"**Handed in {late_text(r.late.seconds)} after the deadline**, in the late window: "
+                      f"{_num(100 * r.late.penalty)} % of the score is taken off "
+                      f"({_num(r.late.score_before)} before, {_num(r.score)} now).", ""]
         skipped = r.run.cells_skipped_over_budget if r.run is not None else None
         if skipped:
             seconds = (r.run.limits or {}).get("notebook_s")
@@ -124,6 +128,19 @@ def task_markdown(t: TaskResult) -> list[str]:
             lines.append(f"{k} = {json.dumps(v) if not isinstance(v, str) else repr(v)}")
         lines += ["```"]
     return lines
+
+
+def late_text(seconds: float) -> str:
+    """How late, in words.
+
+    >>> late_text(90), late_text(5400), late_text(7200), late_text(3.5 * 86400)
+    ('2 min', '1.5 h', '2 h', '3.5 days')
+    """
+    if seconds < 3600:
+        return f"{max(1, round(seconds / 60))} min"
+    if seconds < 2 * 86400:
+        return f"{round(seconds / 3600, 1):g} h"
+    return f"{round(seconds / 86400, 1):g} days"
 
 
 def to_html(student: str, results: list[SubmissionResult], set_aside: list = (), *, whole_course: bool = False) -> str:

@@ -41,7 +41,7 @@ from exercises.catalog import EXERCISES
 from grader.outputs.feedback import to_html
 from grader.outputs.numbers import score_text
 from grader.results import SubmissionResult
-from grader.service import auth, instructor, queue, uploads
+from grader.service import auth, deadlines, instructor, queue, uploads
 from grader.service.course import Course
 from grader.service.models import Submission
 from grader.service.publish import counted
@@ -198,7 +198,8 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
         finally:
             busy.discard(who.student_id)
         taken = [o for o in outcomes if o["queued"]]
-        status = 200 if taken else 429 if any(o.get("no_attempts") for o in outcomes) else 400
+        status = 200 if taken else 429 if any(o.get("no_attempts") for o in outcomes) else \
+            403 if any(o.get("closed") for o in outcomes) else 400
         return page("handed_in.html.j2", status, who, outcomes=outcomes)
 
     def attempt(request: Request) -> Response:
@@ -210,7 +211,7 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
             if sub is None:
                 return _not_found(page, who)
             place = queue.position(db, sub)
-            result = _result(sub)
+            result = _earned(db, course, sub)
         return page("attempt.html.j2", who=who, sub=sub, place=place, result=result,
                     title=EXERCISES[sub.notebook].title if sub.notebook in EXERCISES else sub.notebook)
 
@@ -222,7 +223,7 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
             sub = _own_attempt(db, who, request.path_params["id"])
             if sub is None or sub.state not in ("graded", "failed") or sub.result is None:
                 return _not_found(page, who)
-            result = _result(sub)
+            result = _earned(db, course, sub)
         return HTMLResponse(to_html(who.login, [result]), headers=HEADERS)
 
     routes = [
@@ -259,6 +260,16 @@ def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: l
         if isinstance(got, uploads.Rejected):
             outcomes.append({"name": got.original_name, "queued": False, "why": got.why})
             continue
+        with factory() as db:
+            win = deadlines.window_of(db, who.student_id, got.notebook, course.settings.policy(got.notebook))
+        if win.standing(now) == "closed":  # the same ``now`` the hand-in would be received at
+            uploads.discard(course.uploads, got.folder)
+            outcomes.append({"name": got.original_name, "queued": False, "notebook": got.notebook, "closed": True,
+                             "why": f"{got.notebook} is closed: its deadline was {_when(win.deadline)}" +
+                                    (f" and its late window ended {_when(win.late_until)}"
+                                     if win.late_until != win.deadline else "") +
+                                    ". Ask your instructor if you need more time."})
+            continue
         queued = queue.enqueue(factory, student_id=who.student_id, login=who.login, notebook=got.notebook,
                                policy=course.settings.policy(got.notebook), now=now, folder=got.folder,
                                original_name=got.original_name, content_hash=got.content_hash, size=got.size)
@@ -270,7 +281,7 @@ def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: l
                                     (f"; the next comes {_when(nxt, now)}" if nxt is not None else "")})
             continue
         outcomes.append({"name": got.original_name, "queued": True, "notebook": got.notebook, "id": queued.id,
-                         "attempt": queued.attempt})
+                         "attempt": queued.attempt, "late": win.standing(now) == "late", "penalty": win.penalty})
     return outcomes
 
 
@@ -282,10 +293,13 @@ def _notebooks(factory: sessionmaker, course: Course, who: auth.SignedIn, now: f
         rows = []
         for name, exercise in EXERCISES.items():
             policy = course.settings.policy(name)
+            win = deadlines.window_of(db, who.student_id, name, policy)
             mine = [s for s in subs if s.notebook == name]
-            pick = counted(mine, policy.counts)
+            pick = counted(mine, policy.counts, win)
             rows.append({"name": name, "title": exercise.title, "max_score": exercise.max_score,
                          "allowance": queue.allowance(db, who.student_id, name, policy, now), "policy": policy,
+                         "window": win, "standing": win.standing(now),
+                         "earned": {s.id: deadlines.earned_score(s.score, s.received_at, win) for s in mine},
                          "counted": pick, "attempts": [(s, queue.position(db, s)) for s in mine], "now": now})
         return rows
 
@@ -301,6 +315,15 @@ def _own_attempt(db, who: auth.SignedIn, raw_id) -> Submission | None:
 
 def _result(sub: Submission) -> SubmissionResult | None:
     return SubmissionResult.from_json(json.loads(sub.result)) if sub.result else None
+
+
+def _earned(db, course: Course, sub: Submission) -> SubmissionResult | None:
+    """The attempt's result as it counts now: its late penalty, if any, taken off."""
+    result = _result(sub)
+    if result is None:
+        return None
+    win = deadlines.window_of(db, sub.student_id, sub.notebook, course.settings.policy(sub.notebook))
+    return deadlines.earned(result, sub.received_at, win)
 
 
 def _end(factory: sessionmaker, who: auth.SignedIn, now: float) -> None:

@@ -61,7 +61,8 @@ def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: in
         back = queue.requeue_abandoned(factory)
         if back:
             print(f"{back} hand-in(s) left being graded by a stopped service are queued again", file=stream)
-        publish.publish_pending(factory, served.folder, served.secret, served.settings)
+        # what a killed service left unpublished, and, when course.toml's deadlines or counting changed, everything
+        publish.republish_if_policies_changed(factory, served.folder, served.secret, served.settings)
         from grader.batch.command import describe_kernels
 
         describe_kernels(options, command="serve", stream=stream)

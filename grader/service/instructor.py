@@ -31,7 +31,7 @@ import math
 from collections import Counter
 from datetime import datetime, timezone
 
-from sqlalchemy import func, select
+from sqlalchemy import func, select, update
 from sqlalchemy.orm import sessionmaker
 from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException
@@ -46,7 +46,7 @@ from grader.outputs.feedback import to_html
 from grader.outputs.gradebook import latest_results
 from grader.outputs.report import class_report
 from grader.results import SubmissionResult
-from grader.service import auth, queue
+from grader.service import auth, deadlines, publish, queue
 from grader.service.course import Course
 from grader.service.models import AuditEvent, Grant, Instructor, Student, Submission
 from grader.service.publish import counted
@@ -56,6 +56,8 @@ from grader.untrusted import one_line
 AUDIT_PAGE = 50
 #: The most attempts one grant may give (a typo of 100 is refused, not granted).
 MAX_GRANT = 20
+#: The most time one grant gives after a deadline (hours).
+MAX_GRANT_HOURS = 24 * 60
 #: The most common mistakes shown on the class page.
 MISTAKES_SHOWN = 10
 #: Each export's file name and media type.
@@ -165,13 +167,16 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
             for name, exercise in EXERCISES.items():
                 policy = course.settings.policy(name)
                 mine = [s for s in subs if s.notebook == name]
-                rows.append({"name": name, "title": exercise.title, "policy": policy,
-                             "counted": counted(mine, policy.counts),
+                win = deadlines.window_of(db, person.id, name, policy)
+                rows.append({"name": name, "title": exercise.title, "policy": policy, "window": win,
+                             "standing": win.standing(now),
+                             "earned": {s.id: deadlines.earned_score(s.score, s.received_at, win) for s in mine},
+                             "counted": counted(mine, policy.counts, win),
                              "allowance": queue.allowance(db, person.id, name, policy, now),
                              "attempts": [(s, queue.position(db, s)) for s in mine],
                              "grants": [g for g in grants if g.notebook == name]})
         return page("instructor_student.html.j2", who=who, person=person, notebooks=rows, now=now,
-                    max_grant=MAX_GRANT)
+                    max_grant=MAX_GRANT, max_grant_hours=MAX_GRANT_HOURS)
 
     def feedback(request: Request) -> Response:
         instructor(request)
@@ -180,7 +185,8 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
             if sub is None or sub.state not in ("graded", "failed") or sub.result is None:
                 raise HTTPException(status_code=404)
             login = sub.student.login
-            result = SubmissionResult.from_json(json.loads(sub.result))
+            win = deadlines.window_of(db, sub.student_id, sub.notebook, course.settings.policy(sub.notebook))
+            result = deadlines.earned(SubmissionResult.from_json(json.loads(sub.result)), sub.received_at, win)
         return HTMLResponse(to_html(login, [result]), headers=HEADERS)
 
     def grants_page(request: Request) -> Response:
@@ -199,12 +205,16 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
         form = await form_of(request, who)
         if form is None:
             return refused()
-        notebook, raw_student, raw_n = form.get("notebook"), form.get("student"), form.get("attempts")
+        notebook, raw_student = form.get("notebook"), form.get("student")
+        raw_n, raw_hours = form.get("attempts") or "0", form.get("hours") or "0"
         reason = one_line(str(form.get("reason") or "").strip(), 500)
-        if notebook not in EXERCISES or not _whole(raw_student) or not _whole(raw_n) or \
-                not 1 <= int(raw_n) <= MAX_GRANT:
+        if notebook not in EXERCISES or not _whole(raw_student) or not _whole(raw_n) or not _whole(raw_hours) or \
+                not 0 <= int(raw_n) <= MAX_GRANT or not 0 <= int(raw_hours) <= MAX_GRANT_HOURS or \
+                int(raw_n) + int(raw_hours) == 0:
             return page("message.html.j2", 400, who, title="Nothing granted",
-                        text=f"A grant is one student, one of the course's notebooks, and 1 to {MAX_GRANT} attempts.")
+                        text=f"A grant is one student, one of the course's notebooks, and 1 to {MAX_GRANT} attempts "
+                             f"or 1 to {MAX_GRANT_HOURS} hours after the deadline, or both.")
+        hours = int(raw_hours)
 
         def give() -> int | None:
             now = clock()
@@ -212,17 +222,25 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
                 person = db.get(Student, int(raw_student))
                 if person is None or db.get(Instructor, person.id) is not None:
                     return None
-                row = Grant(student_id=person.id, notebook=notebook, attempts=int(raw_n), reason=reason,
-                            created_at=now)
+                row = Grant(student_id=person.id, notebook=notebook, attempts=int(raw_n), seconds=3600.0 * hours,
+                            reason=reason, created_at=now)
                 db.add(row)
                 db.flush()
                 db.add(AuditEvent(at=now, actor=who.login, action="grant", student_id=person.id, detail=json.dumps(
-                    {"grant": row.id, "notebook": notebook, "attempts": int(raw_n), "reason": reason})))
+                    {"grant": row.id, "notebook": notebook, "attempts": int(raw_n), "hours": hours,
+                     "reason": reason})))
+                if hours:  # a late attempt may be on time now: written again, at the next start if not now
+                    db.execute(update(Submission).where(Submission.student_id == person.id,
+                                                        Submission.notebook == notebook,
+                                                        Submission.state == "graded").values(published=False))
                 return person.id
 
         sid = await run_in_threadpool(give)
         if sid is None:
             return page("message.html.j2", 400, who, title="Nothing granted", text="There is no such student.")
+        if hours:
+            await run_in_threadpool(publish.publish, factory, course.folder, course.secret, course.settings, sid,
+                                    notebook)
         return RedirectResponse(f"{prefix}/instructor/students/{sid}", status_code=303, headers=HEADERS)
 
     async def regrade(request: Request) -> Response:

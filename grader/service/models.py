@@ -104,7 +104,8 @@ class Submission(Base):
 
 
 class Grant(Base):
-    """Attempts an instructor gave one student on top of a notebook's bucket."""
+    """Attempts an instructor gave one student on top of a notebook's bucket, or time after its
+    deadline (``seconds``: the student's deadline and late window move that much later), or both."""
 
     __tablename__ = "grants"
 
@@ -112,6 +113,7 @@ class Grant(Base):
     student_id: Mapped[int] = mapped_column(ForeignKey("students.id"), nullable=False, index=True)
     notebook: Mapped[str] = mapped_column(String(100), nullable=False)
     attempts: Mapped[int] = mapped_column(Integer, nullable=False)
+    seconds: Mapped[float] = mapped_column(Float, nullable=False, default=0.0, server_default="0")
     reason: Mapped[str] = mapped_column(String(500), nullable=False, default="")
     created_at: Mapped[float] = mapped_column(Float, nullable=False)
 

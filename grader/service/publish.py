@@ -23,12 +23,15 @@ from pathlib import Path
 from sqlalchemy import select, update
 from sqlalchemy.orm import sessionmaker
 
+from exercises.catalog import EXERCISES
+
 from grader.batch.run import gradebook_path
 from grader.options import Options
 from grader.outputs.feedback import write_feedback
-from grader.outputs.gradebook import Gradebook, write_grades_csv, write_result
+from grader.outputs.gradebook import Gradebook, write_atomic, write_grades_csv, write_result
 from grader.results import SubmissionResult
 from grader.seeds import fingerprint
+from grader.service.deadlines import NO_DEADLINE, Window, earned, earned_score, window_of
 from grader.service.models import Student, Submission
 from grader.service.settings import Settings
 
@@ -38,14 +41,15 @@ def results_dir(course: Path) -> Path:
     return Path(course) / "results"
 
 
-def counted(subs: list[Submission], counts: str) -> Submission | None:
-    """The hand-in that is the grade, of one student's graded hand-ins of one notebook."""
+def counted(subs: list[Submission], counts: str, win: Window = NO_DEADLINE) -> Submission | None:
+    """The hand-in that is the grade, of one student's graded hand-ins of one notebook: the last,
+    or the one that earns most (its late penalty taken off; of equal ones, the later)."""
     graded = [s for s in subs if s.state == "graded" and s.result is not None]
     if not graded:
         return None
     if counts == "last":
         return max(graded, key=lambda s: s.attempt)
-    return max(graded, key=lambda s: (s.score or 0.0, s.attempt))
+    return max(graded, key=lambda s: (earned_score(s.score or 0.0, s.received_at, win), s.attempt))
 
 
 def publish(factory: sessionmaker, course: Path, secret: bytes, settings: Settings, student_id: int,
@@ -57,14 +61,16 @@ def publish(factory: sessionmaker, course: Path, secret: bytes, settings: Settin
             login = db.get(Student, student_id).login
             subs = db.scalars(select(Submission).where(Submission.student_id == student_id,
                                                        Submission.notebook == notebook)).all()
-            pick = counted(list(subs), settings.policy(notebook).counts)
+            policy = settings.policy(notebook)
+            win = window_of(db, student_id, notebook, policy)
+            pick = counted(list(subs), policy.counts, win)
         book = Gradebook(gradebook_path(out, Options()))
         try:
             book.hold_secret(fingerprint(secret), matches_results=lambda r: True)
             book.note_students([login])
             result = None
             if pick is not None:
-                result = SubmissionResult.from_json(json.loads(pick.result))
+                result = earned(SubmissionResult.from_json(json.loads(pick.result)), pick.received_at, win)
                 book.store(result, pick.content_hash)
                 write_result(out, result)
             latest = book.latest()
@@ -86,6 +92,38 @@ def publish_pending(factory: sessionmaker, course: Path, secret: bytes, settings
     for student_id, notebook in pending:
         publish(factory, course, secret, settings, student_id, notebook)
     return len(pending)
+
+
+def policies_published(course: Path) -> Path:
+    """``DIR/.jgrade-published-policies.json``: the policies the results folder was last written under."""
+    return Path(course) / ".jgrade-published-policies.json"
+
+
+def republish_if_policies_changed(factory: sessionmaker, course: Path, secret: bytes, settings: Settings) -> int:
+    """Write every graded notebook again when a policy that decides its grade (which attempt
+    counts, the deadline, the late window or penalty) changed in ``course.toml`` since the
+    results folder was written; returns how many were written (0 when nothing changed).
+
+    The notebooks are marked unpublished first, so a service killed meanwhile does the rest at
+    its next start; the policies are recorded only once every one is written.
+    """
+    now = {name: [p.counts, p.deadline, p.late_seconds, p.late_penalty]
+           for name in EXERCISES for p in [settings.policy(name)]}
+    record = policies_published(course)
+    try:
+        before = json.loads(record.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        before = None
+    if before == now:
+        return 0
+    if before is not None:  # a first start has nothing written under other policies
+        changed = [name for name in EXERCISES if before.get(name) != now[name]]
+        with factory() as db, db.begin():
+            db.execute(update(Submission).where(Submission.notebook.in_(changed), Submission.state == "graded")
+                       .values(published=False))
+    written = publish_pending(factory, course, secret, settings)
+    write_atomic(record, json.dumps(now, sort_keys=True))
+    return written
 
 
 @contextlib.contextmanager

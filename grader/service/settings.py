@@ -15,6 +15,12 @@ The file is optional; what it leaves out keeps the default of :data:`DEFAULT`. A
 
     [attempts.03_explicit_jacobian]
     capacity = 3
+    deadline = 2027-02-01T23:59:00+01:00   # no hand-in after (with its zone: Z or +HH:MM)
+    late_hours = 48                        # ...but for a late window this long after the deadline
+    late_penalty = 0.2                     # a late attempt earns its score less a fifth
+
+Without a ``deadline`` a notebook may be handed in all term. An instructor's grant of time
+moves one student's deadline (and late window) later.
 
 A key the service does not know, or a value of the wrong kind, is a :class:`SettingsError` that
 names the key, so a typo never silently keeps a default.
@@ -22,6 +28,7 @@ names the key, so a typo never silently keeps a default.
 
 from __future__ import annotations
 
+import datetime
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -47,6 +54,12 @@ class Policy:
     capacity: int = 5
     refill_seconds: float = 3600.0
     counts: Counts = "best"
+    #: No hand-in after this (seconds since the epoch) but in the late window; ``None``: no deadline.
+    deadline: float | None = None
+    #: How long after the deadline a late hand-in is still taken.
+    late_seconds: float = 0.0
+    #: The share of a late attempt's score taken off (0 to 1).
+    late_penalty: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -78,7 +91,7 @@ _SERVICE = {
     "session_hours": ("session_seconds", 3600.0, "number"),
     "link_days": ("link_seconds", 86400.0, "number"),
 }
-_POLICY = {"capacity", "refill_minutes", "counts"}
+_POLICY = {"capacity", "refill_minutes", "counts", "deadline", "late_hours", "late_penalty"}
 
 
 def load(path: Path) -> Settings:
@@ -95,8 +108,11 @@ def load(path: Path) -> Settings:
     >>> p = Path(tempfile.mkdtemp()) / "course.toml"
     >>> _ = p.write_text('[attempts]\\ncapacity = 2\\n[attempts.03_explicit_jacobian]\\ncounts = "last"\\n')
     >>> s = load(p)
-    >>> s.policy("01_rigid_motion").capacity, s.policy("03_explicit_jacobian")
-    (2, Policy(capacity=2, refill_seconds=3600.0, counts='last'))
+    >>> s.policy("01_rigid_motion").capacity, s.policy("03_explicit_jacobian").counts
+    (2, 'last')
+    >>> _ = p.write_text('[attempts.06_singularities]\\ndeadline = 2027-02-01T12:00:00Z\\nlate_hours = 24\\n')
+    >>> load(p).policy("06_singularities").deadline, load(p).policy("06_singularities").late_seconds
+    (1801483200.0, 86400.0)
     >>> _ = p.write_text('[attempts]\\ncapacty = 2\\n')
     >>> load(p)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
@@ -155,11 +171,34 @@ def _policy(base: Policy, table: dict, prefix: str, fail) -> Policy:
             changes["capacity"] = _positive(value, "int", lambda why: fail(f"{prefix}.{key}", why))
         elif key == "refill_minutes":
             changes["refill_seconds"] = 60.0 * _positive(value, "number", lambda why: fail(f"{prefix}.{key}", why))
+        elif key == "deadline":
+            changes["deadline"] = _moment(value, lambda why: fail(f"{prefix}.{key}", why))
+        elif key == "late_hours":
+            changes["late_seconds"] = 3600.0 * _at_least_0(value, None, lambda why: fail(f"{prefix}.{key}", why))
+        elif key == "late_penalty":
+            changes["late_penalty"] = float(_at_least_0(value, 1, lambda why: fail(f"{prefix}.{key}", why)))
         elif value not in ("last", "best"):
             fail(f"{prefix}.{key}", f'expected "last" or "best", got {value!r}')
         else:
             changes["counts"] = value
     return replace(base, **changes)
+
+
+def _moment(value, fail) -> float:
+    """A TOML date-time with its zone, as seconds since the epoch."""
+    if not isinstance(value, datetime.datetime):
+        fail(f"expected a date and time such as 2027-02-01T23:59:00+01:00, got {value!r}")
+    if value.tzinfo is None:
+        fail(f"say the time zone: {value.isoformat()}Z for UTC, or {value.isoformat()}+01:00 and so on")
+    return value.timestamp()
+
+
+def _at_least_0(value, most, fail):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        fail(f"expected a number, got {value!r}")
+    if not 0 <= value < float("inf") or (most is not None and value > most):
+        fail(f"must be from 0 to {most}, got {value!r}" if most is not None else f"must be 0 or more, got {value!r}")
+    return value
 
 
 def _positive(value, kind: str, fail):
