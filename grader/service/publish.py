@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import json
+import time
 from pathlib import Path
 
 from sqlalchemy import select, update
@@ -32,7 +33,7 @@ from grader.outputs.gradebook import Gradebook, write_atomic, write_grades_csv, 
 from grader.results import SubmissionResult
 from grader.seeds import fingerprint
 from grader.service.deadlines import NO_DEADLINE, Window, earned, earned_score, window_of
-from grader.service.models import Student, Submission
+from grader.service.models import AuditEvent, Student, Submission
 from grader.service.settings import Settings
 
 
@@ -121,6 +122,10 @@ def republish_if_policies_changed(factory: sessionmaker, course: Path, secret: b
         with factory() as db, db.begin():
             db.execute(update(Submission).where(Submission.notebook.in_(changed), Submission.state == "graded")
                        .values(published=False))
+            keys = ("counts", "deadline", "late_seconds", "late_penalty")
+            db.add(AuditEvent(at=time.time(), actor="course.toml", action="policy", detail=json.dumps(
+                {name: {"before": dict(zip(keys, before.get(name) or [None] * 4)), "now": dict(zip(keys, now[name]))}
+                 for name in changed})))
     written = publish_pending(factory, course, secret, settings)
     write_atomic(record, json.dumps(now, sort_keys=True))
     return written

@@ -9,7 +9,7 @@ import json
 import pytest
 
 from grader.service import publish
-from grader.service.models import Grant, Student, Submission
+from grader.service.models import AuditEvent, Grant, Student, Submission
 from grader.service.settings import Policy, Settings, SettingsError, parse
 
 from servicebench import notebook_bytes, results_json, with_settings
@@ -154,6 +154,10 @@ def test_a_changed_deadline_rewrites_the_results_at_the_next_start(bench):
     moved = Settings(notebooks={NB: Policy(**{**later.__dict__, "deadline": later.deadline + 10 * HOUR})})
     assert publish.republish_if_policies_changed(b.factory, course.folder, course.secret, moved) == 1
     assert results_json(b, "ada", NB)["score"] == 4.0 and "late" not in results_json(b, "ada", NB)
+    with b.factory() as db:  # the change is in the audit log, with what it was and is
+        (event,) = db.query(AuditEvent).filter_by(action="policy").all()
+    change = json.loads(event.detail)[NB]
+    assert change["now"]["deadline"] - change["before"]["deadline"] == 10 * HOUR and list(json.loads(event.detail)) == [NB]
 
 
 @pytest.mark.parametrize("text, why", [
