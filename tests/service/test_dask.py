@@ -1,0 +1,119 @@
+"""``jgrade serve --scheduler``: the service's queue graded on a (local) Dask cluster, exactly once."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from grader.batch import cluster, jobs  # noqa: E402
+from grader.options import Options  # noqa: E402
+from grader.service import dispatch, queue, uploads  # noqa: E402
+from grader.service.models import Submission  # noqa: E402
+from grader.submissions import Submission as File  # noqa: E402
+
+from servicebench import notebook_bytes  # noqa: E402
+
+
+def wait_for(predicate, seconds: float = 60.0):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.1)
+    raise AssertionError("timed out")
+
+
+def states(bench) -> list[str]:
+    with bench.factory() as db:
+        return [s.state for s in db.query(Submission).order_by(Submission.id)]
+
+
+@pytest.mark.kernel
+def test_hand_ins_are_graded_on_the_cluster_as_a_local_worker_grades_them(bench):
+    ada = bench.sign_in("ada")
+    assert ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes())).status_code == 200
+    assert ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes())).status_code == 200  # attempt 2: its own cases
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as local:
+        d = dispatch.Dispatcher(bench.course, bench.factory, Options(scheduler=local.scheduler_address))
+        try:
+            wait_for(lambda: states(bench) == ["graded"] * 2, 120)
+        finally:
+            d.stop()
+    with bench.factory() as db:
+        subs = db.query(Submission).order_by(Submission.id).all()
+    assert [s.tries for s in subs] == [1, 1] and d.graded == 2
+    for s in subs:  # the same result a local worker gives the same file and attempt (its own seed)
+        path = uploads.path_of(bench.course.uploads, s.folder, s.notebook)
+        here = jobs.grade_job(File("ada", path), s.notebook, bench.course.secret, Options(attempt=str(s.attempt)))
+        there = json.loads(s.result)
+        assert there["seed"] == here.seed and there["score"] == here.score
+        assert [t["passed"] for t in there["tasks"]] == [t.passed for t in here.tasks]
+    assert len({json.loads(s.result)["seed"] for s in subs}) == 2
+
+
+@pytest.fixture()
+def threads_cluster():
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None,
+                                  scheduler_kwargs={"allowed_failures": 0}) as local:
+        with distributed.Client(local, set_as_default=False) as client:
+            yield client
+
+
+CALLS: list[str] = []
+RELEASE = threading.Event()
+
+
+def broken(*args, **kwargs):
+    """A task whose worker fails (run in a thread of this process: the cluster's workers are threads)."""
+    CALLS.append(args[0])
+    raise RuntimeError("the worker lost its disk")
+
+
+def slow(student, filename, data, name, secret, options):
+    CALLS.append(name)
+    RELEASE.wait(30)
+    return jobs.failed(File(student, Path(filename)), name, "never stored")  # what a task that ends late returns
+
+
+def test_a_task_that_fails_is_a_grader_failure_tried_again_then_given_up(bench, threads_cluster, monkeypatch):
+    CALLS.clear()
+    calls = CALLS
+    monkeypatch.setattr(cluster, "grade_bytes", broken)
+    ada = bench.sign_in("ada")
+    ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes()))
+    d = dispatch.Dispatcher(bench.course, bench.factory, Options(scheduler="unused"), client=threads_cluster)
+    try:
+        wait_for(lambda: states(bench) == ["failed"], 30)
+    finally:
+        d._stopping.set()
+        d._thread.join(timeout=30)
+    assert len(calls) == queue.MAX_TRIES
+    with bench.factory() as db:
+        (sub,) = db.query(Submission).all()
+    assert "the worker lost its disk" in json.loads(sub.result)["error"]
+
+
+def test_tasks_out_when_the_service_stops_are_queued_again_and_graded_once_later(bench, threads_cluster, monkeypatch):
+    CALLS.clear()
+    RELEASE.clear()
+    started, release = CALLS, RELEASE
+    monkeypatch.setattr(cluster, "grade_bytes", slow)
+    ada = bench.sign_in("ada")
+    ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes()), ("02.ipynb", notebook_bytes("02_velocity_propagation")))
+    d = dispatch.Dispatcher(bench.course, bench.factory, Options(scheduler="unused"), client=threads_cluster)
+    wait_for(lambda: len(started) == 2, 30)
+    assert states(bench) == ["grading", "grading"]
+    d._stopping.set()
+    d._thread.join(timeout=30)
+    assert states(bench) == ["queued", "queued"]  # at once, not when the leases run out
+    release.set()  # the cluster's tasks finish after the service stopped: their results reach no one
+    time.sleep(0.5)
+    assert states(bench) == ["queued", "queued"]
+    with bench.factory() as db:
+        assert all(s.result is None for s in db.query(Submission))
