@@ -7,6 +7,7 @@ KVENV  := .venv-kernel
 KSTAMP := $(KVENV)/.installed
 RSTAMP := $(VENV)/.report-browser
 PSTAMP := $(VENV)/.postgres
+HSTAMP := $(VENV)/.hub-proxy
 # The locks every install uses (`make lock` writes them; see requirements/ and tools/lock.sh).
 LOCK   := requirements/grader.lock
 KLOCK  := requirements/kernel.lock
@@ -40,6 +41,7 @@ help:
 	@echo "make demo   grade the bundled sample submissions and show the results"
 	@echo "make test   run every test"
 	@echo "make validate  prove the course: solutions full marks, mistakes caught, data current"
+	@echo "make bench-serve  jgrade serve under 300 students' hand-ins, against jgrade grade, and killed -9 three times"
 	@echo "make lab    open the student notebooks in JupyterLab"
 	@echo "make notebooks  refresh the notebooks' given and check cells after changing exercises/"
 	@echo "make lock   pin both environments anew to the newest releases (KEEP=1: keep the pins still allowed)"
@@ -68,14 +70,19 @@ $(PSTAMP): tools/install-postgres.sh $(STAMP)
 	bash tools/install-postgres.sh
 	touch $(PSTAMP)
 
+# JupyterHub's proxy (npm's configurable-http-proxy, pinned), which the Hub test starts a real Hub with (skipped without it).
+$(HSTAMP): tools/install-hub-proxy.sh tools/hub-proxy/package.json tools/hub-proxy/package-lock.json $(STAMP)
+	bash tools/install-hub-proxy.sh
+	touch $(HSTAMP)
+
 kernel-env: $(KSTAMP)
 
 setup: $(STAMP) $(KSTAMP)
 
-test: $(STAMP) $(KSTAMP) $(RSTAMP) $(PSTAMP)
+test: $(STAMP) $(KSTAMP) $(RSTAMP) $(PSTAMP) $(HSTAMP)
 	$(BIN)/python -m pytest
 
-test-fast: $(STAMP) $(KSTAMP) $(RSTAMP) $(PSTAMP)
+test-fast: $(STAMP) $(KSTAMP) $(RSTAMP) $(PSTAMP) $(HSTAMP)
 	$(BIN)/python -m pytest -m "not kernel"
 
 validate: $(STAMP) $(KSTAMP)
@@ -83,6 +90,12 @@ validate: $(STAMP) $(KSTAMP)
 
 bench: $(STAMP) $(KSTAMP)
 	$(BIN)/jgrade bench
+
+# jgrade serve under a class's load over loopback, against jgrade grade on the same class, then
+# killed with SIGKILL three times during such a load (~30 min on 2 cores; see grader/service/loadbench.py).
+.PHONY: bench-serve
+bench-serve: $(STAMP) $(KSTAMP)
+	$(BIN)/python -m grader.service.loadbench --students 300 --out build/bench-serve.json
 
 demo: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m grader demo

@@ -90,6 +90,14 @@ def _add_similarity(p: argparse.ArgumentParser) -> None:
                    help=f"share of code in common from which a pair is shown (default: {default.threshold})")
     p.add_argument("--workers", type=int, default=default.workers, help="notebooks compared in parallel "
                                                                           "(default: one per core)")
+    p.add_argument("--common-share", type=float, default=default.common_share, metavar="SHARE",
+                   help="code most of the class shares is not evidence: a piece of code found in more than this "
+                        f"share of the students is left out of every comparison, as the released code is (default: "
+                        f"{default.common_share}; 1 keeps every piece)")
+    p.add_argument("--common-min", type=int, default=default.common_min, metavar="STUDENTS",
+                   help="a piece is left out for being common only when at least this many students have it, so "
+                        f"that in a small class two students' pieces are not 'most of the class' (default: "
+                        f"{default.common_min})")
     p.set_defaults(func=_similarity)
 
 
@@ -150,12 +158,19 @@ def _add_grading_options(p: argparse.ArgumentParser) -> None:
 def _add_serve(p: argparse.ArgumentParser) -> None:
     p.add_argument("--course", type=Path, metavar="DIR",
                    help="the course folder: its settings (course.toml), secret, database and results")
-    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1)")
-    p.add_argument("--port", type=_at_least_one, default=8000, help="port to listen on (default: 8000)")
+    p.add_argument("--host", help="address to listen on (default: 127.0.0.1)")
+    p.add_argument("--port", type=_at_least_one, help="port to listen on (default: 8000)")
     p.add_argument("--workers", type=_at_least_one, default=1, metavar="N",
                    help="hand-ins graded at once, at least 1 (default: 1)")
     p.add_argument("--database", metavar="URL",
                    help="the service's database, e.g. postgresql://user@host/db (default: DIR/service.sqlite)")
+    p.add_argument("--hub", action="store_true",
+                   help="run as a JupyterHub service (started by the Hub, or given its JUPYTERHUB_* variables): "
+                        "serve under JUPYTERHUB_SERVICE_PREFIX at JUPYTERHUB_SERVICE_URL, students sign in "
+                        "through the Hub; sign-in links still work")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="grade on the workers of this Dask scheduler, e.g. tcp://host:8786, instead of --workers "
+                        "processes of this machine (the queue stays in the service's database)")
     p.set_defaults(func=_serve)
     sub = p.add_subparsers(dest="serve_command")
     students = sub.add_parser("students", help="the course's students").add_subparsers(dest="students_command",
@@ -277,7 +292,12 @@ def _similarity(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
         parser.error("--threshold must be a share of code, above 0 and at most 1")
     if args.workers < 0:
         parser.error("--workers must be 0 (one per core) or more")
-    options = SimilarityOptions().with_(threshold=args.threshold, workers=args.workers)
+    if not 0.0 < args.common_share <= 1.0:
+        parser.error("--common-share must be a share of the students, above 0 and at most 1 (1 keeps every piece)")
+    if args.common_min < 1:
+        parser.error("--common-min must be a number of students, 1 or more")
+    options = SimilarityOptions().with_(threshold=args.threshold, workers=args.workers,
+                                        common_share=args.common_share, common_min=args.common_min)
     return similarity.main(paths=args.paths, out=args.out, gradebook=args.gradebook, options=options)
 
 
@@ -314,10 +334,12 @@ def _gradescope(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
 def _serve(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     if args.course is None:
         parser.error("jgrade serve: --course DIR is required")
+    if args.hub and (args.host is not None or args.port is not None):
+        parser.error("jgrade serve --hub: the address is the Hub's JUPYTERHUB_SERVICE_URL; leave out --host and --port")
     from grader.service import command as serve
 
-    return serve.main(course=args.course, host=args.host, port=args.port, workers=args.workers,
-                      database=args.database)
+    return serve.main(course=args.course, host=args.host or "127.0.0.1", port=args.port or 8000,
+                      workers=args.workers, database=args.database, hub=args.hub, scheduler=args.scheduler)
 
 
 def _serve_students_import(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

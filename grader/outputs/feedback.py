@@ -68,7 +68,8 @@ def markdown(student: str, results: list[SubmissionResult], set_aside: list = ()
             lines += [f"**This notebook could not be graded:** {code_span(r.error)}", "",
                       f"Score: 0 / {_num(r.max_score)}", ""]
             continue
-        lines += [f"Score: **{_num(r.score)} / {_num(r.max_score)}**", ""]
+        lines += [f"Score: **{_num(r.score)} / {_num(r.max_score)}**" +
+                  (f" (attempt {code_span(r.attempt, 40)})" if r.attempt else ""), ""]
         if r.late is not None:
             lines += [f"**Handed in {late_text(r.late.seconds)} after the deadline**, in the late window: "
                       f"{_num(100 * r.late.penalty)} % of the score is taken off "
@@ -143,12 +144,14 @@ def late_text(seconds: float) -> str:
     return f"{round(seconds / 86400, 1):g} days"
 
 
-def to_html(student: str, results: list[SubmissionResult], set_aside: list = (), *, whole_course: bool = False) -> str:
+def to_html(student: str, results: list[SubmissionResult], set_aside: list = (), *, whole_course: bool = False,
+            links: list[tuple[str, str]] = ()) -> str:
     """The same feedback as a standalone HTML page (no scripts, no outside resources).
 
     :func:`markdown`'s text rendered by mistune (CommonMark, with tables) with raw HTML escaped,
     in the page of ``templates/feedback.html.j2``: what a student wrote (an exception message, a
-    file name) shows as text, never as markup.
+    file name) shows as text, never as markup. ``links`` (address, text) are put above and below
+    the feedback: where the page is served (``jgrade serve``), the way back.
 
     Examples
     --------
@@ -158,7 +161,7 @@ def to_html(student: str, results: list[SubmissionResult], set_aside: list = (),
     (True, False, True)
     """
     body = Markup(_MARKDOWN(markdown(student, results, set_aside, whole_course=whole_course)))  # safe: mistune escaped every raw HTML and text
-    return templates.render("feedback.html.j2", student=student, body=body)
+    return templates.render("feedback.html.j2", student=student, body=body, links=list(links))
 
 
 def write_feedback(out: Path, student: str, results: list[SubmissionResult], set_aside: list = ()) -> None:

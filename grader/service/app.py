@@ -21,9 +21,13 @@ referrer, so a sign-in link's token never leaves in a header.
 from __future__ import annotations
 
 import json
+import re
+import secrets
 import time
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Literal
 
 import jinja2
 from sqlalchemy import select
@@ -42,6 +46,7 @@ from grader.outputs.feedback import to_html
 from grader.outputs.numbers import score_text
 from grader.results import SubmissionResult
 from grader.service import auth, deadlines, instructor, queue, uploads
+from grader.service import hub as hubsignin
 from grader.service.course import Course
 from grader.service.models import Submission
 from grader.service.publish import counted
@@ -49,7 +54,8 @@ from grader.service.publish import counted
 TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).resolve().parent / "templates"),
                                autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True,
                                lstrip_blocks=True)
-TEMPLATES.filters.update(score=lambda x: "–" if x is None else score_text(x), minutes=lambda s: _duration(s))
+TEMPLATES.filters.update(score=lambda x: "–" if x is None else score_text(x), minutes=lambda s: _duration(s),
+                         ordinal=lambda n: _ordinal(n))
 
 HEADERS = {
     "Content-Security-Policy": "default-src 'none'; style-src 'unsafe-inline'; form-action 'self'; "
@@ -59,6 +65,8 @@ HEADERS = {
     "Cache-Control": "no-store",
     "X-Frame-Options": "DENY",
 }
+#: A hand-in form's key, as ``secrets.token_urlsafe(24)`` makes it; anything else is no key.
+FORM_KEY = re.compile(r"[A-Za-z0-9_-]{16,64}")
 #: The largest sign-in or sign-out form (a token or two).
 SMALL_FORM_BYTES = 4096
 #: Room for a form's fields and the multipart framing, on top of the notebooks themselves.
@@ -66,12 +74,13 @@ FORM_SLACK_BYTES = 64 * 1024
 
 
 def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure_cookies: bool = False,
-               prefix: str = "") -> Starlette:
+               prefix: str = "", hub: "hubsignin.HubService | None" = None) -> Starlette:
     """The service's ASGI app for ``course``, on the database of ``factory``.
 
     ``prefix`` is the path the service is served under (``/services/jgrade`` as a JupyterHub
     service, whose proxy passes the whole path on): every route, link, redirect and cookie is
-    under it. By default the service is at ``/``.
+    under it. By default the service is at ``/``. With ``hub`` (``jgrade serve --hub``), a signed-out
+    visitor of ``/`` is sent to sign in through JupyterHub (``hub.py``); sign-in links work beside it.
 
     ``clock`` gives the time (seconds since the epoch): tests pass their own. The session cookie
     is Secure when the request came over HTTPS (uvicorn takes the scheme from an HTTPS proxy on
@@ -82,7 +91,7 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
     home_url = prefix + "/"
 
     def page(template: str, status: int = 200, who: auth.SignedIn | None = None, **context) -> HTMLResponse:
-        text = TEMPLATES.get_template(template).render(who=who, when=_when, base=prefix, **context)
+        text = TEMPLATES.get_template(template).render(who=who, when=_when, base=prefix, hub=hub is not None, **context)
         return HTMLResponse(text, status_code=status, headers=HEADERS)
 
     def signed_in(request: Request) -> auth.SignedIn | None:
@@ -92,10 +101,12 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
     def home(request: Request) -> Response:
         who = signed_in(request)
         if who is None:
+            if hub is not None:  # a Hub service: sign in through the Hub
+                return RedirectResponse(prefix + hubsignin.SIGNIN_PATH, status_code=303, headers=HEADERS)
             return page("signed_out.html.j2")
         notebooks = _notebooks(factory, course, who, clock())
         waiting = any(s.state in ("queued", "grading") for nb in notebooks for s, _ in nb["attempts"])
-        return page("home.html.j2", who=who, notebooks=notebooks, waiting=waiting)
+        return page("home.html.j2", who=who, notebooks=notebooks, waiting=waiting, form_key=secrets.token_urlsafe(24))
 
     def signin_page(request: Request) -> Response:
         token = request.path_params["token"]
@@ -192,14 +203,16 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
                 if not files:
                     return page("message.html.j2", 400, who, title="Nothing handed in",
                                 text="Choose a notebook file first.")
-                outcomes = await run_in_threadpool(_hand_in, factory, course, who, files, clock())
+                key = form.get("form_key")
+                key = key if isinstance(key, str) and FORM_KEY.fullmatch(key) else None
+                outcomes = await run_in_threadpool(_hand_in, factory, course, who, files, clock(), key)
             finally:
                 await form.close()  # the parser's temporary files
         finally:
             busy.discard(who.student_id)
-        taken = [o for o in outcomes if o["queued"]]
-        status = 200 if taken else 429 if any(o.get("no_attempts") for o in outcomes) else \
-            403 if any(o.get("closed") for o in outcomes) else 400
+        kinds = {o.kind for o in outcomes}
+        status = 200 if kinds & {"queued", "sent_again"} else 429 if "no_attempts" in kinds else \
+            403 if "closed" in kinds else 400
         return page("handed_in.html.j2", status, who, outcomes=outcomes)
 
     def attempt(request: Request) -> Response:
@@ -224,7 +237,9 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
             if sub is None or sub.state not in ("graded", "failed") or sub.result is None:
                 return _not_found(page, who)
             result = _earned(db, course, sub)
-        return HTMLResponse(to_html(who.login, [result]), headers=HEADERS)
+            links = [(f"{prefix}/attempts/{sub.id}", f"{sub.notebook}, attempt {sub.attempt}"),
+                     (f"{prefix}/", "Back to your page")]
+        return HTMLResponse(to_html(who.login, [result], links=links), headers=HEADERS)
 
     routes = [
         Route("/", home, methods=["GET"]),
@@ -235,6 +250,8 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
         Route("/attempts/{id:int}", attempt, methods=["GET"]),
         Route("/attempts/{id:int}/feedback", feedback, methods=["GET"]),
         *instructor.routes(course, factory, clock=clock, secure_cookies=secure_cookies, prefix=prefix),
+        *(hubsignin.routes(hub, course, factory, clock=clock, secure_cookies=secure_cookies, prefix=prefix)
+          if hub is not None else []),
     ]
     return Starlette(routes=[Mount(prefix, routes=routes)] if prefix else routes)
 
@@ -251,37 +268,70 @@ def _prefix(prefix: str) -> str:
     return prefix
 
 
+@dataclass(frozen=True)
+class Outcome:
+    """What became of one file of a hand-in."""
+
+    #: The file's name as the browser sent it (shown back, escaped; never a path).
+    name: str
+    #: ``queued``; ``sent_again`` (the form was sent before: nothing new was handed in); or why it
+    #: was not handed in: ``refused`` (not one of the course's notebooks), ``closed`` (past its
+    #: deadline and late window), ``no_attempts``.
+    kind: Literal["queued", "sent_again", "refused", "closed", "no_attempts"]
+    notebook: str | None = None
+    #: The attempt's id and number, when it is one.
+    id: int | None = None
+    attempt: int | None = None
+    #: Why not, in a sentence for the student.
+    why: str = ""
+    #: The share its score loses, when it was handed in late.
+    late_penalty: float | None = None
+
+
 def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: list[UploadFile],
-             now: float) -> list[dict]:
-    """Receive each file, then queue it if an attempt of its notebook is left: one outcome a file."""
+             now: float, form_key: str | None = None) -> list[dict]:
+    """Receive each file, then queue it if an attempt of its notebook is left: one outcome a file.
+
+    A form sent again (its ``form_key`` already on hand-ins of this student: a reload of the
+    answer page, Back then Forward) hands nothing in: its outcomes are the hand-ins it made.
+    """
+    if form_key is not None:
+        with factory() as db:
+            before = db.scalars(select(Submission).where(Submission.student_id == who.student_id,
+                                                         Submission.form_key == form_key)
+                                .order_by(Submission.id)).all()
+        if before:
+            return [Outcome(s.original_name, "sent_again", notebook=s.notebook, id=s.id, attempt=s.attempt)
+                    for s in before]
     outcomes = []
     for f in files:
         got = uploads.receive(course.uploads, f.filename, f.file, max_bytes=course.settings.max_upload_bytes)
         if isinstance(got, uploads.Rejected):
-            outcomes.append({"name": got.original_name, "queued": False, "why": got.why})
+            outcomes.append(Outcome(got.original_name, "refused", why=got.why))
             continue
         with factory() as db:
             win = deadlines.window_of(db, who.student_id, got.notebook, course.settings.policy(got.notebook))
         if win.standing(now) == "closed":  # the same ``now`` the hand-in would be received at
             uploads.discard(course.uploads, got.folder)
-            outcomes.append({"name": got.original_name, "queued": False, "notebook": got.notebook, "closed": True,
-                             "why": f"{got.notebook} is closed: its deadline was {_when(win.deadline)}" +
-                                    (f" and its late window ended {_when(win.late_until)}"
-                                     if win.late_until != win.deadline else "") +
-                                    ". Ask your instructor if you need more time."})
+            outcomes.append(Outcome(got.original_name, "closed", notebook=got.notebook,
+                                    why=f"{got.notebook} is closed: its deadline was {_when(win.deadline)}" +
+                                        (f" and its late window ended {_when(win.late_until)}"
+                                         if win.late_until != win.deadline else "") +
+                                        ". Ask your instructor if you need more time."))
             continue
         queued = queue.enqueue(factory, student_id=who.student_id, login=who.login, notebook=got.notebook,
                                policy=course.settings.policy(got.notebook), now=now, folder=got.folder,
-                               original_name=got.original_name, content_hash=got.content_hash, size=got.size)
+                               original_name=got.original_name, content_hash=got.content_hash, size=got.size,
+                               form_key=form_key)
         if isinstance(queued, queue.NoAttemptsLeft):
             uploads.discard(course.uploads, got.folder)
             nxt = queued.allowance.next_at
-            outcomes.append({"name": got.original_name, "queued": False, "no_attempts": True, "notebook": got.notebook,
-                             "why": f"no attempt of {got.notebook} is left" +
-                                    (f"; the next comes {_when(nxt, now)}" if nxt is not None else "")})
+            outcomes.append(Outcome(got.original_name, "no_attempts", notebook=got.notebook,
+                                    why=f"no attempt of {got.notebook} is left" +
+                                        (f"; the next comes {_when(nxt, now)}" if nxt is not None else "")))
             continue
-        outcomes.append({"name": got.original_name, "queued": True, "notebook": got.notebook, "id": queued.id,
-                         "attempt": queued.attempt, "late": win.standing(now) == "late", "penalty": win.penalty})
+        outcomes.append(Outcome(got.original_name, "queued", notebook=got.notebook, id=queued.id, attempt=queued.attempt,
+                                late_penalty=win.penalty if win.standing(now) == "late" else None))
     return outcomes
 
 
@@ -355,6 +405,16 @@ def _when(at: float | None, now: float | None = None) -> str:
     minutes = max(0, round((at - now) / 60))
     away = f"in {minutes} min" if minutes < 120 else f"in {minutes / 60:.1f} h"
     return f"{text} ({away})"
+
+
+def _ordinal(n: int) -> str:
+    """A place in the queue in words.
+
+    >>> [_ordinal(n) for n in (1, 2, 3, 4, 11, 12, 13, 21, 22, 23, 101, 111)]
+    ['1st', '2nd', '3rd', '4th', '11th', '12th', '13th', '21st', '22nd', '23rd', '101st', '111th']
+    """
+    suffix = "th" if n % 100 in (11, 12, 13) else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
 
 
 def _duration(seconds: float) -> str:

@@ -3,14 +3,22 @@
 ``main`` prepares the course folder (its secret made on the first start, the database
 upgraded to the newest revision), holds it against a second service, puts back in the queue
 whatever a killed service left being graded, publishes what it left unpublished, and only then
-starts the grading workers and the web server (uvicorn). The workers end with it, however it
-ends.
+starts the grading workers, the publisher and the web server (uvicorn). The workers end with it,
+however it ends.
+
+The workers only grade and store; the publisher (a thread of the service) writes what they
+graded into ``DIR/results`` in rounds (:func:`publish_graded`), where ``jgrade report`` and the
+instructor's pages read it: publishing rewrites the class's ``grades.csv`` from the whole
+gradebook, which done once per hand-in cost the workers a share of their time that grew with
+the class. Students' pages read their results from the database, as soon as they are stored.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
+import json
 import multiprocessing
 import os
 import sys
@@ -19,28 +27,47 @@ import time
 import uuid
 from pathlib import Path
 
-from sqlalchemy import select
+from sqlalchemy import select, update
 from sqlalchemy.exc import SQLAlchemyError
 
 from grader.options import Options
 from grader.service import auth, models, publish, queue, worker
+from grader.service import hub as hubsignin
 from grader.service.course import prepare
-from grader.service.models import AuditEvent, Student
+from grader.service.models import AuditEvent, Student, Submission
 from grader.service.settings import SettingsError
 from grader.submissions import UsageError
 from grader.untrusted import clashing_id, csv_cell, one_line
 
 
 def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: int = 1,
-         database: str | None = None, options: Options = Options(), stream=None) -> int:
+         database: str | None = None, options: Options = Options(), stream=None, hub: bool = False,
+         environ=None, scheduler: str | None = None) -> int:
     """Serve ``course`` on ``host:port`` with ``workers`` grading processes until stopped.
 
     ``database`` is a SQLAlchemy URL (``postgresql://user@host/db``); by default the course's
     own ``DIR/service.sqlite``. Exit status 2 when the course folder or the database cannot be
     served (bad settings, another secret's results, another service on it, a database that does
     not answer); 0 after a stop (Ctrl-C, SIGTERM).
+
+    With ``hub`` the service is a JupyterHub service (``hub.py``): it serves under
+    ``JUPYTERHUB_SERVICE_PREFIX`` on the address of ``JUPYTERHUB_SERVICE_URL`` (not ``host:port``),
+    and a Hub user signs in through the Hub; ``environ`` (default: this process's) must hold the
+    Hub's variables, else exit status 2 naming the one missing.
+
+    With ``scheduler`` (a Dask scheduler's address) the hand-ins are graded on that cluster's
+    workers (``dispatch.py``) instead of ``workers`` processes here; exit status 2 when no usable
+    cluster answers there.
     """
     stream = stream or sys.stdout
+    service = None
+    if hub:
+        try:
+            service = hubsignin.from_env(environ)
+        except hubsignin.HubSetupError as exc:
+            print(f"jgrade serve --hub: {exc}", file=sys.stderr)
+            return 2
+        host, port = service.host, service.port
     try:
         served, created = prepare(course)
         url = models.database_for(served.folder, database)
@@ -48,6 +75,8 @@ def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: in
     except (SettingsError, UsageError, queue.CourseBusy, OSError, ValueError) as exc:
         print(f"jgrade serve: {exc}", file=sys.stderr)
         return 2
+    if service is not None and served.settings.hub_roster_only:
+        service = dataclasses.replace(service, roster_only=True)
     try:
         if created:
             print(f"created a new instructor secret in {served.folder / 'secret.key'} — keep it; the same secret "
@@ -66,13 +95,27 @@ def main(*, course: Path, host: str = "127.0.0.1", port: int = 8000, workers: in
         from grader.batch.command import describe_kernels
 
         describe_kernels(options, command="serve", stream=stream)
-        pool = _Workers(served.folder, url, workers, options, factory)
-        print(f"serving {served.folder} on http://{host}:{port}/ with {workers} grading worker(s); "
-              f"results in {served.results}; database {models.shown(url)}", file=stream, flush=True)
+        if scheduler is not None:
+            from grader.service.dispatch import Dispatcher
+
+            try:
+                pool = Dispatcher(served, factory, options.with_(scheduler=scheduler))
+            except UsageError as exc:
+                print(f"jgrade serve: {exc}", file=sys.stderr)
+                return 2
+            graders = f"the Dask cluster at {scheduler} grading"
+        else:
+            pool = _Workers(served.folder, url, workers, options, factory)
+            graders = f"{workers} grading worker(s)"
+        publisher = _Publisher(served, factory)
+        print(f"serving {served.folder} on http://{host}:{port}{service.prefix if service else ''}/ with {graders}; "
+              f"results in {served.results}; database {models.shown(url)}"
+              f"{'; students sign in through JupyterHub' if service else ''}", file=stream, flush=True)
         try:
-            _serve(served, factory, host, port)
+            _serve(served, factory, host, port, hub=service)
         finally:
             pool.stop()
+            publisher.stop()
     finally:
         lock.close()
     return 0
@@ -87,7 +130,11 @@ class _Workers:
     """
 
     def __init__(self, folder: Path, url: str, count: int, options: Options, factory, check_seconds: float = 2.0):
+        from grader.batch import local
+
         self._args = (str(folder), url, options)
+        # one core each, as jgrade grade's workers (and a replacement takes the core of the one it replaces)
+        self._cores = local._cores_for(count, options)
         self._factory = factory
         self._context = multiprocessing.get_context("spawn")  # nothing of this process (database, lock) inherited
         self._run = uuid.uuid4().hex[:8]
@@ -100,16 +147,17 @@ class _Workers:
         self._thread.start()
         self._ready.wait(timeout=60)
 
-    def _start(self):
+    def _start(self, k: int):
         folder, url, options = self._args
         name = f"{self._run}-{self._started}"
         self._started += 1
-        p = self._context.Process(target=worker.run, name=name, args=(folder, url, name, os.getpid(), options))
+        core = None if self._cores is None else self._cores[k]
+        p = self._context.Process(target=worker.run, name=name, args=(folder, url, name, os.getpid(), options, core))
         p.start()
         return p
 
     def _keep(self, count: int, check_seconds: float) -> None:
-        self.processes = [self._start() for _ in range(count)]
+        self.processes = [self._start(k) for k in range(count)]
         self._ready.set()
         while not self._stopping.wait(check_seconds):
             for k, p in enumerate(self.processes):
@@ -121,7 +169,7 @@ class _Workers:
                     queue.requeue_abandoned(self._factory, worker=p.name)  # what it held is graded again
                 except Exception as exc:  # noqa: BLE001 - the next start queues it again all the same
                     print(f"jgrade serve: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-                self.processes[k] = self._start()
+                self.processes[k] = self._start(k)
         for p in self.processes:
             p.kill()  # its warm parent and kernels follow it (their tethers)
         for p in self.processes:
@@ -132,13 +180,105 @@ class _Workers:
         self._thread.join(timeout=30)
 
 
-def _serve(course, factory, host: str, port: int) -> None:
+#: Seconds between the publisher's rounds: how long a result may wait before ``DIR/results`` has it
+#: (the instructor's class page refreshes itself every 30 s). A round costs about one hand-in's
+#: publishing plus a little for each more, so the more it gathers the less each costs: with 300
+#: students x 6 in the gradebook, 171 ms of CPU per hand-in published by itself, 18 ms in rounds of 10.
+PUBLISH_SECONDS = 3.0
+
+
+class _Publisher:
+    """Publishes what the workers graded into ``DIR/results``, a round every ``every`` seconds, in
+    a thread of the service; a last round when it stops. A round that fails is said, and its
+    hand-ins stay unpublished for the next (and, the service stopped, for the next start)."""
+
+    def __init__(self, course, factory, every: float = PUBLISH_SECONDS):
+        self._course, self._factory = course, factory
+        self._stopping = threading.Event()
+        self._thread = threading.Thread(target=self._loop, args=(every,), name="jgrade-serve-publisher", daemon=True)
+        self._thread.start()
+
+    def _round(self) -> None:
+        try:
+            publish_graded(self._factory, self._course.folder, self._course.secret, self._course.settings)
+        except Exception as exc:  # noqa: BLE001 - the results folder or the database failed: the next round tries
+            print(f"jgrade serve: publishing into {self._course.results} failed: {type(exc).__name__}: {exc}",
+                  file=sys.stderr, flush=True)
+
+    def _loop(self, every: float) -> None:
+        while not self._stopping.wait(every):
+            self._round()
+        self._round()
+
+    def stop(self) -> None:
+        self._stopping.set()
+        self._thread.join(timeout=60)
+
+
+def publish_graded(factory, course: Path, secret: bytes, settings) -> int:
+    """Publish, in one round, every student's notebook with a graded hand-in not yet published
+    (what ``publish.publish`` does for one, for all of them, with its choice of the counted
+    attempt): the gradebook is opened once, ``grades.csv`` written once, and each student's
+    feedback once. Returns how many notebooks.
+
+    Its hand-ins are marked published only after their files are written, and only those seen
+    graded when the round began (one graded meanwhile waits for the next round), so a service
+    killed in the middle publishes them again at its next start, to the same effect.
+    """
+    from grader.batch.run import gradebook_path
+    from grader.outputs.feedback import write_feedback
+    from grader.outputs.gradebook import Gradebook, write_grades_csv, write_result
+    from grader.results import SubmissionResult
+    from grader.seeds import fingerprint
+    from grader.service.deadlines import earned, window_of
+
+    out = publish.results_dir(course)
+    with publish._one_publisher(course):
+        with factory() as db:  # read, and let go of the database before the files are written
+            pending = set(db.execute(select(Submission.student_id, Submission.notebook).where(
+                Submission.state == "graded", Submission.published.is_(False)).distinct()).all())
+            if not pending:
+                return 0
+            students = {sid for sid, _ in pending}
+            logins = dict(db.execute(select(Student.id, Student.login).where(Student.id.in_(students))).all())
+            subs = [s for s in db.scalars(select(Submission).where(Submission.student_id.in_(students))).all()
+                    if (s.student_id, s.notebook) in pending]
+            picks = []  # as publish.publish picks each: the counted attempt, its late penalty taken off
+            for student_id, notebook in sorted(pending):
+                policy = settings.policy(notebook)
+                win = window_of(db, student_id, notebook, policy)
+                pick = publish.counted([s for s in subs if (s.student_id, s.notebook) == (student_id, notebook)],
+                                       policy.counts, win)
+                if pick is not None:
+                    picks.append((pick, win))
+        book = Gradebook(gradebook_path(out, Options()))
+        try:
+            book.hold_secret(fingerprint(secret), matches_results=lambda r: True)
+            book.note_students(sorted(logins.values()))
+            for pick, win in picks:
+                result = earned(SubmissionResult.from_json(json.loads(pick.result)), pick.received_at, win)
+                book.store(result, pick.content_hash)
+                write_result(out, result)
+            latest = book.latest()
+            write_grades_csv(out, book.students(), latest)
+            for login in sorted(logins.values()):
+                write_feedback(out, login, [r for r in latest if r.student == login])
+        finally:
+            book.close()
+        with factory() as db, db.begin():
+            seen = [s.id for s in subs if s.state == "graded"]
+            db.execute(update(Submission).where(Submission.id.in_(seen)).values(published=True))
+    return len(pending)
+
+
+def _serve(course, factory, host: str, port: int, hub=None) -> None:
     import uvicorn
 
     from grader.service.app import create_app
 
+    app = create_app(course, factory, prefix=hub.prefix if hub else "", hub=hub)
     # proxy headers are believed only from 127.0.0.1 (uvicorn's default): an HTTPS proxy on this machine
-    config = uvicorn.Config(create_app(course, factory), host=host, port=port, log_level="warning",
+    config = uvicorn.Config(app, host=host, port=port, log_level="warning",
                             proxy_headers=True, forwarded_allow_ips="127.0.0.1", server_header=False,
                             date_header=False)
     uvicorn.Server(config).run()

@@ -187,7 +187,9 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
             login = sub.student.login
             win = deadlines.window_of(db, sub.student_id, sub.notebook, course.settings.policy(sub.notebook))
             result = deadlines.earned(SubmissionResult.from_json(json.loads(sub.result)), sub.received_at, win)
-        return HTMLResponse(to_html(login, [result]), headers=HEADERS)
+            links = [(f"{prefix}/instructor/students/{sub.student_id}", f"{login}'s attempts"),
+                     (f"{prefix}/instructor/", "The class")]
+        return HTMLResponse(to_html(login, [result], links=links), headers=HEADERS)
 
     def grants_page(request: Request) -> Response:
         who = instructor(request)

@@ -99,6 +99,9 @@ class Submission(Base):
     result: Mapped[str | None] = mapped_column(Text, nullable=True)
     #: Whether ``DIR/results`` shows what this hand-in now means (``publish``); redone at start when not.
     published: Mapped[bool] = mapped_column(Boolean, nullable=False, default=False)
+    #: The random key of the form it came with (a fresh one each time the page is drawn): the same form
+    #: sent again (a reload of the answer, Back then Forward) finds its hand-ins and hands nothing in again.
+    form_key: Mapped[str | None] = mapped_column(String(64), nullable=True, index=True)
 
     student: Mapped[Student] = relationship(back_populates="submissions")
 

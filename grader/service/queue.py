@@ -93,7 +93,8 @@ def allowance(db: Session, student_id: int, notebook: str, policy: Policy, now: 
 
 
 def enqueue(factory: sessionmaker, *, student_id: int, login: str, notebook: str, policy: Policy, now: float,
-            folder: str, original_name: str, content_hash: str, size: int) -> Queued | NoAttemptsLeft:
+            folder: str, original_name: str, content_hash: str, size: int,
+            form_key: str | None = None) -> Queued | NoAttemptsLeft:
     """Queue a hand-in whose file is already on disk, if an attempt is left; committed on return."""
     with _ENQUEUE, factory() as db, db.begin():
         left = allowance(db, student_id, notebook, policy, now)
@@ -103,7 +104,7 @@ def enqueue(factory: sessionmaker, *, student_id: int, login: str, notebook: str
             Submission.student_id == student_id, Submission.notebook == notebook)) or 0)
         sub = Submission(student_id=student_id, notebook=notebook, attempt=attempt, state="queued", folder=folder,
                          original_name=original_name, content_hash=content_hash, size=size, received_at=now,
-                         tries=0, published=False)
+                         tries=0, published=False, form_key=form_key)
         db.add(sub)
         db.flush()
         db.add(AuditEvent(at=now, actor=login, action="hand_in", student_id=student_id, submission_id=sub.id,

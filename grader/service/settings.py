@@ -8,6 +8,9 @@ The file is optional; what it leaves out keeps the default of :data:`DEFAULT`. A
     session_hours = 12        # a signed-in browser stays signed in this long
     link_days = 14            # a sign-in link works this long after it is issued
 
+    [hub]                     # jgrade serve --hub only
+    roster_only = false       # true: only students on the roster (and instructors) sign in through the Hub
+
     [attempts]                # every notebook, unless its own table says otherwise
     capacity = 5              # attempts a student can have saved up
     refill_minutes = 60       # one more attempt every hour, up to the capacity
@@ -73,6 +76,9 @@ class Settings:
     max_files: int = 6
     session_seconds: float = 12 * 3600.0
     link_seconds: float = 14 * 86400.0
+    #: Under ``jgrade serve --hub``: only Hub users already on the roster (or instructors) may sign in;
+    #: by default any Hub user the Hub lets use the service becomes a student on their first visit.
+    hub_roster_only: bool = False
 
     def policy(self, notebook: str) -> Policy:
         """The attempts policy of ``notebook``."""
@@ -135,9 +141,18 @@ def parse(raw: dict, *, where: str = "course.toml") -> Settings:
         raise SettingsError(f"{where}: {key}: {why}")
 
     for key in raw:
-        if key not in ("service", "attempts"):
-            fail(key, "not a section of the settings (known: [service], [attempts])")
+        if key not in ("service", "attempts", "hub"):
+            fail(key, "not a section of the settings (known: [service], [attempts], [hub])")
     changes: dict = {}
+    hub = raw.get("hub", {})
+    if not isinstance(hub, dict):
+        fail("hub", "expected a table")
+    for key, value in hub.items():
+        if key != "roster_only":
+            fail(f"hub.{key}", "not a setting (known: roster_only)")
+        if not isinstance(value, bool):
+            fail(f"hub.{key}", f"expected true or false, got {value!r}")
+        changes["hub_roster_only"] = value
     service = raw.get("service", {})
     if not isinstance(service, dict):
         fail("service", "expected a table")

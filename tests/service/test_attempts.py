@@ -130,3 +130,34 @@ def test_the_bucket_never_exceeds_its_capacity_and_refills_at_its_rate(capacity,
     for i, start in enumerate(taken):
         inside = [t for t in taken[i:] if t <= start + 3000]
         assert len(inside) <= capacity + 3000 / 600 + 1
+
+
+def form_key_of(html: str) -> str:
+    import re
+
+    return re.search(r'name="form_key" value="([^"]+)"', html).group(1)
+
+
+def test_the_same_form_sent_again_hands_nothing_in_again(bench):
+    """A reload of the answer page (or Back then Forward) sends the form again: it costs no attempt."""
+    ada = bench.sign_in("ada")
+    page = ada.client.get("/").text
+    key = form_key_of(page)
+    send = lambda who, k: who.client.post("/submit", data={"csrf": who.csrf, "form_key": k}, files=[
+        ("notebooks", ("01_rigid_motion.ipynb", notebook_bytes(), "application/x-ipynb+json")),
+        ("notebooks", ("02.ipynb", notebook_bytes("02_velocity_propagation"), "application/x-ipynb+json"))])
+    first = send(ada, key)
+    assert first.status_code == 200 and first.text.count("and queued") == 2
+    again = send(ada, key)
+    assert again.status_code == 200 and again.text.count("already sent, so nothing was handed in again") == 2
+    assert "attempt 1" in again.text and "attempt 2" not in again.text
+    with bench.factory() as db:
+        assert db.query(Submission).count() == 2
+    assert "Attempts left: <strong>4</strong>" in ada.client.get("/").text
+    fresh = form_key_of(ada.client.get("/").text)  # each drawing of the page has a key of its own
+    assert fresh != key and send(ada, fresh).text.count("and queued") == 2
+    bob = bench.sign_in("bob")  # another student's key is no key of theirs
+    assert send(bob, key).text.count("and queued") == 2
+    assert send(bob, "not a key!").text.count("and queued") == 2  # a malformed key is no key
+    with bench.factory() as db:
+        assert db.query(Submission).count() == 8

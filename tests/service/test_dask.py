@@ -117,3 +117,90 @@ def test_tasks_out_when_the_service_stops_are_queued_again_and_graded_once_later
     assert states(bench) == ["queued", "queued"]
     with bench.factory() as db:
         assert all(s.result is None for s in db.query(Submission))
+
+
+class ServiceOnCluster:
+    """``jgrade serve --scheduler ADDRESS`` as an instructor starts it, on loopback; always stopped."""
+
+    def __init__(self, course: Path, port: int, log: Path, scheduler: str):
+        import subprocess
+        import sys
+
+        self.url = f"http://127.0.0.1:{port}"
+        self.log = log
+        with log.open("ab") as out:
+            self.process = subprocess.Popen([sys.executable, "-m", "grader", "serve", "--course", str(course),
+                                             "--port", str(port), "--scheduler", scheduler], stdout=out,
+                                            stderr=subprocess.STDOUT, start_new_session=True)
+
+    def stop(self) -> None:
+        import os
+        import signal
+
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+            try:
+                self.process.wait(timeout=20)
+            except Exception:  # noqa: BLE001 - killed below whatever it does
+                pass
+        try:
+            os.killpg(self.process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        self.process.wait(timeout=10)
+
+
+@pytest.mark.kernel
+def test_jgrade_serve_with_a_scheduler_grades_a_hand_in_on_the_cluster(tmp_path):
+    import io
+    import re
+
+    import httpx
+
+    from grader.course import solve
+    from grader.service import command
+    from test_serve_end_to_end import free_port, wait_for as waiting
+
+    course, port = tmp_path / "course", free_port()
+    solve.main(out=tmp_path / "solved")
+    roster = tmp_path / "roster.csv"
+    roster.write_text("login,name\nada,Ada\n")
+    out = io.StringIO()
+    assert command.import_students(course=course, roster=roster, base_url=f"http://127.0.0.1:{port}", stream=out) == 0
+    link = out.getvalue().splitlines()[1].rsplit(",", 1)[1]
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as local:
+        served = ServiceOnCluster(course, port, tmp_path / "serve.log", local.scheduler_address)
+        try:
+            def up():
+                assert served.process.poll() is None, (tmp_path / "serve.log").read_text()
+                try:
+                    return httpx.get(served.url + "/", timeout=2, trust_env=False).status_code == 200 or None
+                except httpx.TransportError:
+                    return None
+            waiting(up, 60, step=0.2)
+            with httpx.Client(base_url=served.url, timeout=30, trust_env=False) as browser:
+                page = browser.get(link.removeprefix(served.url))
+                token = re.search(r'name="token" value="([^"]+)"', page.text).group(1)
+                assert browser.post("/signin", data={"token": token}).status_code == 303
+                csrf = re.search(r'name="csrf" value="([^"]+)"', browser.get("/").text).group(1)
+                data = (tmp_path / "solved" / "01_rigid_motion.ipynb").read_bytes()
+                handed = browser.post("/submit", data={"csrf": csrf}, files=[
+                    ("notebooks", ("01_rigid_motion.ipynb", data, "application/x-ipynb+json"))])
+                assert handed.status_code == 200 and "and queued" in handed.text
+            shown = course / "results" / "ada" / "01_rigid_motion.json"
+            waiting(lambda: shown.exists() or None, 120, step=0.2)  # graded on the cluster, published here
+        finally:
+            served.stop()
+    result = json.loads(shown.read_text())
+    assert result["score"] == result["max_score"] == 4.0
+    assert f"the Dask cluster at {local.scheduler_address}" in (tmp_path / "serve.log").read_text()
+
+
+def test_jgrade_serve_with_a_scheduler_that_does_not_answer_stops_naming_it(tmp_path, monkeypatch, capsys):
+    from grader.service import command
+    from test_serve_end_to_end import free_port
+
+    monkeypatch.setattr(cluster, "CONNECT_TIMEOUT", 1.0)
+    address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
+    assert command.main(course=tmp_path / "course", port=free_port(), scheduler=address) == 2
+    assert address in capsys.readouterr().err

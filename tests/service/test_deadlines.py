@@ -184,3 +184,14 @@ def test_a_deadline_in_the_settings_is_the_moment_it_says():
     p = s.policy("06_singularities")  # the course-wide deadline reaches every notebook
     assert p.deadline == 1801522740.0  # date -u -d 2027-02-01T22:59:00Z +%s and p.late_seconds == 7200.0 and p.late_penalty == 0.1
     assert json.dumps(p.deadline)  # a float, the same on every database
+
+
+@pytest.mark.parametrize("text, why", [("[hub]\nroster_only = 1\n", "expected true or false"),
+                                       ("[hub]\nroster = true\n", "hub.roster: not a setting"),
+                                       ("hub = 3\n", "hub: expected a table")])
+def test_the_hub_setting_is_checked_as_every_other(text, why):
+    import tomllib
+
+    with pytest.raises(SettingsError, match=why):
+        parse(tomllib.loads(text))
+    assert parse(tomllib.loads("[hub]\nroster_only = true\n")).hub_roster_only is True

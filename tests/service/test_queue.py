@@ -73,10 +73,10 @@ def test_the_queue_position_is_shown_and_moves(bench):
         first, second = db.query(Submission).order_by(Submission.id).all()
         assert (queue.position(db, first), queue.position(db, second)) == (1, 2)
     assert "2nd in line" in ada.client.get("/").text
-    assert "<strong>2</strong> in line" in ada.client.get(f"/attempts/{second.id}").text
+    assert "<strong>2nd</strong> in line" in ada.client.get(f"/attempts/{second.id}").text
     queue.claim(bench.factory, "w")
     assert "Being graded now" in ada.client.get(f"/attempts/{first.id}").text
-    assert "<strong>1</strong> in line" in ada.client.get(f"/attempts/{second.id}").text
+    assert "<strong>1st</strong> in line" in ada.client.get(f"/attempts/{second.id}").text
 
 
 def test_what_a_killed_service_left_grading_is_queued_again_and_graded_once(bench):

@@ -163,7 +163,10 @@ def test_the_command_line_translates_serve_and_the_import(monkeypatch):
     monkeypatch.setattr(command, "main", lambda **kw: seen.update(serve=kw) or 7)
     monkeypatch.setattr(command, "import_students", lambda **kw: seen.update(students=kw) or 8)
     assert cli.main(["serve", "--course", "c", "--host", "0.0.0.0", "--port", "9000", "--workers", "2"]) == 7
-    assert seen["serve"] == {"course": Path("c"), "host": "0.0.0.0", "port": 9000, "workers": 2, "database": None}
+    assert seen["serve"] == {"course": Path("c"), "host": "0.0.0.0", "port": 9000, "workers": 2, "database": None,
+                             "hub": False, "scheduler": None}
+    assert cli.main(["serve", "--course", "c", "--hub", "--scheduler", "tcp://h:8786"]) == 7
+    assert seen["serve"]["hub"] is True and seen["serve"]["scheduler"] == "tcp://h:8786"
     assert cli.main(["serve", "students", "import", "r.csv", "--course", "c", "--base-url", "https://x"]) == 8
     assert seen["students"] == {"course": Path("c"), "roster": Path("r.csv"), "base_url": "https://x",
                                 "database": None}
