@@ -127,3 +127,24 @@ def with_settings(bench: Bench, settings: Settings) -> Bench:
 
 def results_json(bench: Bench, login: str, notebook: str) -> dict:
     return json.loads((bench.course.results / login / f"{notebook}.json").read_text())
+
+
+def free_port() -> int:
+    """A TCP port of loopback that nothing listens on now."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for(what, seconds: float, step: float = 0.05):
+    """The first value of ``what()`` that is not ``None``, within ``seconds``; else an AssertionError."""
+    import time
+
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if (value := what()) is not None:
+            return value
+        time.sleep(step)
+    raise AssertionError(f"gave up waiting after {seconds} s")

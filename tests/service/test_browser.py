@@ -36,7 +36,8 @@ from exercises.catalog import EXERCISES
 from grader.course import cells, solve
 from grader.outputs.numbers import score_text
 from grader.service import command
-from test_serve_end_to_end import Service, free_port
+from servicebench import free_port
+from test_serve_end_to_end import Service
 
 pytestmark = [pytest.mark.kernel,
               pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (make test installs it: "

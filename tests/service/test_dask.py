@@ -17,16 +17,7 @@ from grader.service import dispatch, queue, uploads  # noqa: E402
 from grader.service.models import Submission  # noqa: E402
 from grader.submissions import Submission as File  # noqa: E402
 
-from servicebench import notebook_bytes  # noqa: E402
-
-
-def wait_for(predicate, seconds: float = 60.0):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if predicate():
-            return
-        time.sleep(0.1)
-    raise AssertionError("timed out")
+from servicebench import free_port, notebook_bytes, wait_for  # noqa: E402
 
 
 def states(bench) -> list[str]:
@@ -42,7 +33,7 @@ def test_hand_ins_are_graded_on_the_cluster_as_a_local_worker_grades_them(bench)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as local:
         d = dispatch.Dispatcher(bench.course, bench.factory, Options(scheduler=local.scheduler_address))
         try:
-            wait_for(lambda: states(bench) == ["graded"] * 2, 120)
+            wait_for(lambda: states(bench) == ["graded"] * 2 or None, 120, step=0.1)
         finally:
             d.stop()
     with bench.factory() as db:
@@ -89,7 +80,7 @@ def test_a_task_that_fails_is_a_grader_failure_tried_again_then_given_up(bench, 
     ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes()))
     d = dispatch.Dispatcher(bench.course, bench.factory, Options(scheduler="unused"), client=threads_cluster)
     try:
-        wait_for(lambda: states(bench) == ["failed"], 30)
+        wait_for(lambda: states(bench) == ["failed"] or None, 30, step=0.1)
     finally:
         d._stopping.set()
         d._thread.join(timeout=30)
@@ -107,7 +98,7 @@ def test_tasks_out_when_the_service_stops_are_queued_again_and_graded_once_later
     ada = bench.sign_in("ada")
     ada.hand_in(("01_rigid_motion.ipynb", notebook_bytes()), ("02.ipynb", notebook_bytes("02_velocity_propagation")))
     d = dispatch.Dispatcher(bench.course, bench.factory, Options(scheduler="unused"), client=threads_cluster)
-    wait_for(lambda: len(started) == 2, 30)
+    wait_for(lambda: len(started) == 2 or None, 30, step=0.1)
     assert states(bench) == ["grading", "grading"]
     d._stopping.set()
     d._thread.join(timeout=30)
@@ -159,7 +150,6 @@ def test_jgrade_serve_with_a_scheduler_grades_a_hand_in_on_the_cluster(tmp_path)
 
     from grader.course import solve
     from grader.service import command
-    from test_serve_end_to_end import free_port, wait_for as waiting
 
     course, port = tmp_path / "course", free_port()
     solve.main(out=tmp_path / "solved")
@@ -177,7 +167,7 @@ def test_jgrade_serve_with_a_scheduler_grades_a_hand_in_on_the_cluster(tmp_path)
                     return httpx.get(served.url + "/", timeout=2, trust_env=False).status_code == 200 or None
                 except httpx.TransportError:
                     return None
-            waiting(up, 60, step=0.2)
+            wait_for(up, 60, step=0.2)
             with httpx.Client(base_url=served.url, timeout=30, trust_env=False) as browser:
                 page = browser.get(link.removeprefix(served.url))
                 token = re.search(r'name="token" value="([^"]+)"', page.text).group(1)
@@ -188,7 +178,7 @@ def test_jgrade_serve_with_a_scheduler_grades_a_hand_in_on_the_cluster(tmp_path)
                     ("notebooks", ("01_rigid_motion.ipynb", data, "application/x-ipynb+json"))])
                 assert handed.status_code == 200 and "and queued" in handed.text
             shown = course / "results" / "ada" / "01_rigid_motion.json"
-            waiting(lambda: shown.exists() or None, 120, step=0.2)  # graded on the cluster, published here
+            wait_for(lambda: shown.exists() or None, 120, step=0.2)  # graded on the cluster, published here
         finally:
             served.stop()
     result = json.loads(shown.read_text())
@@ -198,7 +188,6 @@ def test_jgrade_serve_with_a_scheduler_grades_a_hand_in_on_the_cluster(tmp_path)
 
 def test_jgrade_serve_with_a_scheduler_that_does_not_answer_stops_naming_it(tmp_path, monkeypatch, capsys):
     from grader.service import command
-    from test_serve_end_to_end import free_port
 
     monkeypatch.setattr(cluster, "CONNECT_TIMEOUT", 1.0)
     address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there

@@ -18,11 +18,9 @@ from __future__ import annotations
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import textwrap
-import time
 from contextlib import closing
 from pathlib import Path
 from urllib.parse import parse_qs, urlencode, urlparse, urlunparse
@@ -32,6 +30,8 @@ import psutil
 import pytest
 
 from grader.service import command
+
+from servicebench import free_port, wait_for
 
 REPO = Path(__file__).resolve().parents[2]
 PROXY = REPO / ".venv" / "hub-proxy" / "node_modules" / ".bin" / "configurable-http-proxy"
@@ -44,20 +44,6 @@ COURSE_GROUP = ("ada", "bea", "prof", "grades.csv")
 START_SECONDS = 60
 STOP_SECONDS = 15
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def wait_for(what, seconds: float, step: float = 0.1):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if (value := what()) is not None:
-            return value
-        time.sleep(step)
-    raise AssertionError(f"gave up waiting after {seconds} s")
 
 
 class Hub:

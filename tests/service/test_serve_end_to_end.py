@@ -9,11 +9,9 @@ import json
 import os
 import re
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import httpx
@@ -24,23 +22,10 @@ from grader.course import solve
 from grader.outputs.gradebook import latest_results
 from grader.service import command
 
+from servicebench import free_port, wait_for
+
 pytestmark = pytest.mark.kernel
 NOTEBOOK = "01_rigid_motion"  # the quickest to grade: the kill must still find it grading
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def wait_for(what, seconds: float, step: float = 0.05):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if (value := what()) is not None:
-            return value
-        time.sleep(step)
-    raise AssertionError(f"gave up waiting after {seconds} s")
 
 
 class Service:
