@@ -3,8 +3,10 @@
     .venv/bin/python tools/similarity_vs_dolos.py                 # 15 honest, 7 copied pairs, 3 copies of the reference
     .venv/bin/python tools/similarity_vs_dolos.py --honest 50     # a class of 60, for the time
     .venv/bin/python tools/similarity_vs_dolos.py --no-dolos      # jgrade alone
+    .venv/bin/python tools/similarity_vs_dolos.py --honest-from bench/similarity/honest   # honest students of their own
 
-The class (every answer right; built from ``samples/answer_styles/``):
+The class (every answer right; built from ``samples/answer_styles/``, or with ``--honest-from
+DIR`` its honest students are DIR's: see below):
 
 * ``h00`` ...: honest students, each writing each function in one of the sample styles, the
   styles chosen so that two students share as few as they can (four styles per task: two honest
@@ -15,6 +17,12 @@ The class (every answer right; built from ``samples/answer_styles/``):
   a dead statement after every statement, and one function in three written in a style of its own;
 * ``r_*``: the reference's functions, disguised as ``medium``.
 
+With ``--honest-from DIR``, the honest students are DIR's complete folders
+(``<student>/<notebook>.py``, each holding that notebook's graded functions as the student wrote
+them: :func:`honest_from`), their code as it is, not disguised (each is a writer's own already,
+and what a disguise changes, names and layout, neither tool compares); the copies are made from
+them as above (a heavy copy's function "in a style of its own" is a sample style).
+
 The copies, the pairs of reference copies and each reference copy with the reference are the
 positives; every other pair is honest. Dolos (``bench/dolos``: ``npm ci`` there once) reads each
 student's own code in a notebook as a Python file (the cells that differ from the released
@@ -24,7 +32,9 @@ for a pair of students across the course are the mean of their notebook figures.
 
 Printed for each tool, per notebook (a pair of students in one notebook) and per pair of
 students: recall at the threshold (0.5), false alarms per 100 honest pairs, ROC AUC, recall with
-at most 1 false alarm per 100 honest pairs, recall per disguise, and the time.
+at most 1 false alarm per 100 honest pairs, recall per disguise, and the time; for jgrade, the
+copy pairs missing from the page's first table and the honest pairs in it (read from
+``similarity.html`` itself).
 """
 
 from __future__ import annotations
@@ -91,22 +101,90 @@ def dead_statements(source: str, seed: int) -> str:
     return ast.unparse(tree) + "\n"
 
 
-def build(folder: Path, *, honest: int = 15, copies: int = 7, refcopies: int = 3, seed: int = 29) -> dict:
-    """Write the class into ``folder`` (``<student>/<notebook>.ipynb``); return its labels."""
+def honest_from(folder: Path, stream=sys.stderr) -> dict[str, dict[str, dict[str, str]]]:
+    """``{student: {notebook: {task: source}}}`` from ``folder/<student>/<notebook>.py``: each
+    file's top-level ``def`` of each of that notebook's graded functions, as written. A student
+    is left out (and said so on ``stream``) until every notebook's file holds every function."""
+    found = {}
+    for where in sorted(p for p in Path(folder).iterdir() if p.is_dir()):
+        mine, missing = {}, []
+        for notebook, exercise in EXERCISES.items():
+            path = where / f"{notebook}.py"
+            tasks = [t.name for t in exercise.tasks]
+            try:
+                text = path.read_text(encoding="utf-8")
+                tree = ast.parse(text)
+            except (OSError, SyntaxError, ValueError):
+                missing.append(path.name)
+                continue
+            lines = text.splitlines(keepends=True)
+            defs = {}
+            for node in tree.body:
+                if isinstance(node, ast.FunctionDef) and node.name in tasks:
+                    first = min([node.lineno, *(d.lineno for d in node.decorator_list)]) - 1
+                    defs[node.name] = "".join(lines[first:node.end_lineno])
+            missing += [f"{notebook}.py:{t}" for t in tasks if t not in defs]
+            mine[notebook] = defs
+        if missing:
+            print(f"{where.name}: left out, not complete yet ({', '.join(missing[:3])}"
+                  f"{', ...' if len(missing) > 3 else ''})", file=stream)
+        else:
+            found[where.name] = mine
+    return found
+
+
+def _answered(released, answers: dict[str, str]):
+    """The released notebook with ``answers`` (``{task: def}``) in its answer cells: written into
+    the stub (``styles.answer_cell``) when the ``def`` keeps the stub's parameters, else the
+    student's ``def`` as it is in place of the stub (a student may rename a parameter)."""
+    import copy
+
+    nb = copy.deepcopy(released)
+    for cell in nb.cells:
+        task = cells.function_of(cell)
+        if cells.role(cell) == "answer" and task in answers:
+            stub_args = _parameters(cell.source, task)
+            own_args = _parameters(answers[task], task)
+            cell.source = (styles.answer_cell(cell.source, answers[task]) if stub_args == own_args
+                           else answers[task].rstrip() + "\n")
+    return nb
+
+
+def _parameters(text: str, task: str) -> tuple | None:
+    try:
+        tree = ast.parse(text)
+    except SyntaxError:
+        return None
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name == task:
+            return tuple(a.arg for a in ast.walk(node.args) if isinstance(a, ast.arg))
+    return None
+
+
+def build(folder: Path, *, honest: int = 15, copies: int = 7, refcopies: int = 3, seed: int = 29,
+          honest_folder: Path | None = None) -> dict:
+    """Write the class into ``folder`` (``<student>/<notebook>.ipynb``); return its labels.
+
+    With ``honest_folder``, the honest students are its complete student folders
+    (:func:`honest_from`), their code as they wrote it (not disguised: each is already a
+    writer's own, and what a disguise changes, names and layout, neither tool compares);
+    otherwise ``honest`` students are made from the sample styles, each disguised afresh."""
     rng = random.Random(seed)
     own = styles.answer_styles()
-    names = [f"h{k:02d}" for k in range(honest)]
-    sources = rng.sample(names, copies)
+    given = honest_from(honest_folder) if honest_folder is not None else None
+    names = sorted(given) if given is not None else [f"h{k:02d}" for k in range(honest)]
+    sources = rng.sample(names, min(copies, len(names)))
     copiers = {f"c_{LEVELS[k % 3]}_{k}": (src, LEVELS[k % 3]) for k, src in enumerate(sources)}
     ref_copiers = [f"r_{k}" for k in range(refcopies)]
     answers: dict[str, dict[str, dict[str, str]]] = {s: {} for s in [*names, *copiers, *ref_copiers]}
     for n, (notebook, exercise) in enumerate(EXERCISES.items()):
         tasks = own[notebook]
-        picks = style_vectors(honest, [len(v) for v in tasks.values()], random.Random(seed + n))
+        picks = style_vectors(len(names), [len(v) for v in tasks.values()], random.Random(seed + n))
         for k, student in enumerate(names):
-            answers[student][notebook] = {
-                task: styles.disguised(versions[sorted(versions)[picks[k][j]]], seed=1000 * k + 7 * n + j)
-                for j, (task, versions) in enumerate(tasks.items())}
+            answers[student][notebook] = (
+                {t.name: given[student][notebook][t.name] for t in exercise.tasks} if given is not None else
+                {task: styles.disguised(versions[sorted(versions)[picks[k][j]]], seed=1000 * k + 7 * n + j)
+                 for j, (task, versions) in enumerate(tasks.items())})
         for k, (copier, (src, level)) in enumerate(copiers.items()):
             theirs = answers[src][notebook]
             mine = {}
@@ -115,7 +193,7 @@ def build(folder: Path, *, honest: int = 15, copies: int = 7, refcopies: int = 3
                     mine[task] = text.rstrip("\n") + "  # checked it twice\n"
                 elif level == "medium":
                     mine[task] = styles.disguised(text, seed=500 + k + j)
-                elif (j + k) % 3 == 2:  # heavy: this one written in a style of its own
+                elif (j + k) % 3 == 2:  # heavy: this one written in a style of its own (a sample style)
                     versions = tasks[task]
                     alt = sorted(versions)[(picks[names.index(src)][j] + 1) % len(versions)]
                     mine[task] = styles.disguised(versions[alt], seed=900 + k + j)
@@ -128,11 +206,12 @@ def build(folder: Path, *, honest: int = 15, copies: int = 7, refcopies: int = 3
                 for j, t in enumerate(exercise.tasks)}
         released = cells.read(NOTEBOOKS_DIR / f"{notebook}.ipynb")
         for student, by_notebook in answers.items():
-            cells.write(styles.student_notebook(released, by_notebook[notebook]), folder / student / f"{notebook}.ipynb")
+            cells.write(_answered(released, by_notebook[notebook]), folder / student / f"{notebook}.ipynb")
     positives = {frozenset((c, src)): level for c, (src, level) in copiers.items()}
     positives |= {frozenset((a, b)): "reference" for a, b in itertools.combinations(ref_copiers, 2)}
     positives |= {frozenset((r, REF)): "reference" for r in ref_copiers}
-    return {"students": [*names, *copiers, *ref_copiers], "positives": positives}
+    return {"students": [*names, *copiers, *ref_copiers], "positives": positives, "honest": names,
+            "copied": len(copiers)}
 
 
 # --- Dolos ----------------------------------------------------------------------------------
@@ -223,11 +302,29 @@ def run_jgrade(subs: Path, out: Path, options: list[str] = (), tree: Path | None
                 pair = frozenset((row["a"], row["b"]))
                 mine[pair] = max(mine.get(pair, 0.0), float(row["whole"]))
         figures[notebook] = mine
+    LEADING["jgrade"] = leading_pairs(out / "similarity.html")
     course = None
     if (out / "similarity" / "pairs.csv").exists():
         with open(out / "similarity" / "pairs.csv", newline="", encoding="utf-8") as f:
             course = {frozenset((r["a"], r["b"])): float(r["course"]) for r in csv.DictReader(f) if r["course"]}
     return figures, course, took
+
+
+LEADING: dict[str, set | None] = {}
+
+
+def leading_pairs(page: Path) -> set | None:
+    """The pairs in the page's first table (the pairs across the course), as ``frozenset`` of two
+    names (the reference as ``reference``); ``None`` for a page without that table."""
+    import html
+    import re
+
+    text = page.read_text(encoding="utf-8")
+    rows = re.findall(r'<details class="course-pair"[^>]*><summary><span class="n">\d+</span><span>(.*?)</span>'
+                      r'<span>(.*?)</span>', text)
+    if not rows and 'id="pairs"' not in text:
+        return None
+    return {frozenset((html.unescape(a), REF if b == "the reference" else html.unescape(b))) for a, b in rows}
 
 
 # --- the figures ----------------------------------------------------------------------------
@@ -287,16 +384,23 @@ def report(name: str, figures: dict, course: dict | None, took: float, labels: d
     pairs, per_nb, pair_labels, nb_labels = keys(labels, students)
     flat = {(nb, p): s for nb, mine in figures.items() for p, s in mine.items()}
     course = course if course is not None else course_wide(figures)
-    return {"tool": name, "seconds": round(took, 2), "cpu_seconds": round(CPU.get(name, float("nan")), 2),
-            "per_notebook": measure(flat, nb_labels, per_nb),
-            "per_pair": measure(course, pair_labels, pairs)}
+    found = {"tool": name, "seconds": round(took, 2), "cpu_seconds": round(CPU.get(name, float("nan")), 2),
+             "per_notebook": measure(flat, nb_labels, per_nb),
+             "per_pair": measure(course, pair_labels, pairs)}
+    lead = LEADING.get(name)
+    if lead is not None:
+        found["per_pair"]["missing_from_page"] = sum(p not in lead for p in pair_labels)
+        found["per_pair"]["honest_on_page"] = sum(p not in pair_labels for p in lead)
+    return found
 
 
 def show(rows: list[dict]) -> None:
     cols = [("recall at 0.5", "recall", "{:.2f}"), ("false alarms / 100 honest", "false_per_100", "{:.2f}"),
             ("false alarms", "false_alarms", "{}"), ("ROC AUC", "auc", "{:.3f}"),
             ("recall at 1 false alarm / 100", "recall_at_1_per_100", "{:.2f}"),
-            *((f"recall, {lv}", f"recall_{lv}", "{:.2f}") for lv in (*LEVELS, "reference"))]
+            *((f"recall, {lv}", f"recall_{lv}", "{:.2f}") for lv in (*LEVELS, "reference")),
+            ("copy pairs missing from the page's first table", "missing_from_page", "{}"),
+            ("honest pairs in the page's first table", "honest_on_page", "{}")]
     heads = [f"{r['tool']}, {level.replace('_', ' ')}" for r in rows for level in ("per_notebook", "per_pair")]
     print("| | " + " | ".join(heads) + " |")
     print("| --- |" + " --- |" * len(heads))
@@ -311,7 +415,10 @@ def show(rows: list[dict]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--honest", type=int, default=15)
+    p.add_argument("--honest", type=int, default=15, help="honest students made from the sample styles")
+    p.add_argument("--honest-from", type=Path, metavar="DIR",
+                   help="the honest students are DIR's complete <student>/<notebook>.py folders (each notebook's "
+                        "graded functions as that student wrote them), not the sample styles")
     p.add_argument("--copies", type=int, default=7)
     p.add_argument("--refcopies", type=int, default=3)
     p.add_argument("--seed", type=int, default=29)
@@ -329,9 +436,11 @@ def main(argv: list[str] | None = None) -> int:
     root = args.keep or Path(tempfile.mkdtemp(prefix="sim-vs-dolos-"))
     try:
         subs = root / "submissions"
-        labels = build(subs, honest=args.honest, copies=args.copies, refcopies=args.refcopies, seed=args.seed)
+        labels = build(subs, honest=args.honest, copies=args.copies, refcopies=args.refcopies, seed=args.seed,
+                       honest_folder=args.honest_from)
         students, positives = labels["students"], labels["positives"]
-        print(f"class: {len(students)} students ({args.honest} honest, {args.copies} copied pairs, "
+        print(f"class: {len(students)} students ({len(labels['honest'])} honest"
+              f"{' from ' + str(args.honest_from) if args.honest_from else ''}, {labels['copied']} copied pairs, "
               f"{args.refcopies} copies of the reference), {len(EXERCISES)} notebooks", file=sys.stderr)
         rows = []
         figures, course, took = run_jgrade(subs, root / "jgrade", args.option, args.tree)

@@ -40,13 +40,12 @@ from tqdm import tqdm
 from exercises.catalog import EXERCISES
 
 from grader import submissions
-from grader.batch.local import usable_cores
 from grader.layout import NOTEBOOKS_DIR
 from grader.options import Options, SimilarityOptions
 from grader.similarity import page
 from grader.similarity.code import (WHOLE, Owner, StudentCode, boilerplate, clean, digest, reference_code,
-                                    student_code)
-from grader.similarity.compare import READING, GroupJob, GroupResult, Overlap, compare_group
+                                    released_cells, student_code)
+from grader.similarity.compare import READING, GroupJob, GroupResult, Overlap, boilerplate_hashes, compare_group
 from grader.similarity.store import SimilarityStore
 
 
@@ -195,8 +194,32 @@ def find(subs: list[submissions.Submission], options: SimilarityOptions, store: 
     """Compare, reusing what ``store`` holds and keeping what is new there."""
     workers = options.workers or usable_cores()
     context = multiprocessing.get_context("fork")  # what is compared is here already: nothing to import
+    if workers > 1:
+        _warm(options)
     with (cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) if workers > 1 else _Here()) as pool:
         return _find(subs, options, store, pool, workers, stream)
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (as ``grader.batch.local.usable_cores`` says; that module
+    is not imported here: it brings the kernels' machinery, a third of this command's start-up)."""
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # no affinity on this system
+        return os.cpu_count() or 1
+
+
+def _warm(options: SimilarityOptions) -> None:
+    """Read, once in this process, what every worker would read for itself (each notebook's
+    released cells and code, their pieces, the reference's code): the workers are forked from
+    it and find it read."""
+    for notebook in EXERCISES:
+        released_cells(notebook)
+        reference_code(notebook)
+        boilerplate_hashes(boilerplate(notebook), options.k, max_line_chars=options.max_line_chars,
+                           max_code_chars=options.max_code_chars)
 
 
 def code_keys(subs: list[submissions.Submission], options: SimilarityOptions) -> dict[tuple[str, str], str]:

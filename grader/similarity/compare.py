@@ -4,46 +4,44 @@ What is compared is a document's code with everything that does not change it ta
 only what is left is measured. :func:`strip_ignored` takes out, in one pass over the text,
 comments, blank lines, indentation, line continuations and the contents of every string
 (docstrings and f-strings too), and makes each ``;`` a line break. :func:`normalise` reads what
-is left with Pygments' Python lexer, as copydetect does, writing every name ``V`` (a function
-being defined ``F``, a class ``O``; builtins keep theirs) and every string ``"S"``, without
-layout; then a document is read up to its first ``max_code_chars`` characters of that code,
-and a line with more than ``max_line_chars`` of it is left out (a data table pasted in: no one
-writes one by hand). So nothing a copy is padded with that the comparison
-ignores anyway (long comments, docstrings or names, blank lines, tabs, ``;``, line breaks)
-can push its code out of what is compared; and no document costs more than one pass over its
-text plus reading what the limits keep.
+is left as Pygments' Python lexer does (copydetect's reading, replayed in one pass of ``re`` by
+:mod:`grader.similarity.tokens`), writing every name ``V`` (a function being defined ``F``, a
+class ``O``; builtins keep theirs) and every string ``"S"``, without layout; then a document is
+read up to its first ``max_code_chars`` characters of that code, and a line with more than
+``max_line_chars`` of it is left out (a data table pasted in: no one writes one by hand). So
+nothing a copy is padded with that the comparison ignores anyway (long comments, docstrings or
+names, blank lines, tabs, ``;``, line breaks) can push its code out of what is compared; and no
+document costs more than one pass over its text plus reading what the limits keep. A statement
+that does nothing (``pass``, a constant stored in a name nothing reads: the padding of a
+disguised copy) is left out of what is compared.
 
-copydetect (``CodeFingerprint``, ``compare_files``) hashes every piece of ``k`` characters of the
-normalised code. Two documents share the code their common pieces cover: renaming variables,
-re-indenting or re-commenting a copy changes nothing, and reordering statements only loses the
-pieces that straddle a moved boundary. The pieces of the released notebook's code (stubs,
-docstrings, given helpers) are taken out of every document first, so code everyone was given
-is never counted as shared.
+Every piece of ``k`` characters of the normalised code is hashed (:func:`piece_hashes`: the same
+in every process, so that the gradebook can keep pieces by hash), and the figures are
+copydetect's (``CodeFingerprint`` with a window of 1, ``compare_files``) to the last digit.
+Two documents share the code their common pieces cover: renaming variables, re-indenting or
+re-commenting a copy changes nothing, and reordering statements only loses the pieces that
+straddle a moved boundary. The pieces of the released notebook's code (stubs, docstrings, given
+helpers) are taken out of every document first, so code everyone was given is never counted as
+shared.
 
-Every piece is kept (window 1), so the figures do not depend on the hash values and are the
-same in every process. One group (a notebook's documents, or one function's) is compared in one
-process: :func:`compare_group` is what a worker runs.
+One group (a notebook's documents, or one function's) is compared in one process:
+:func:`compare_group` is what a worker runs.
 """
 
 from __future__ import annotations
 
-import io
 import itertools
-import logging
 import re
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 
 import numpy as np
-from copydetect import CodeFingerprint, compare_files
-from pygments.lexers.python import PythonLexer
-from pygments.token import Comment, Name, String, Text
-
 from grader.options import SimilarityOptions
+from grader.similarity.tokens import tokens as read_tokens
 
 #: How a document is read (:func:`normalise`): the gradebook keeps figures under it, so figures
 #: read another way are never reused.
-READING = "ignored-out-then-limited-1"
+READING = "ignored-out-then-limited-2"
 _LINE = SimilarityOptions.max_line_chars
 _CODE = SimilarityOptions.max_code_chars
 
@@ -145,36 +143,21 @@ class Stripped:
         return first, last
 
 
-_LEXER = PythonLexer()
-#: Characters given to Pygments at a time (then on to the line's end), so that a line left out
-#: is not read to its end.
+#: Characters read at a time (then on to the line's end), so that a line left out is not read to
+#: its end.
 _BLOCK = 1 << 16
-#: Names no one chooses, kept as they are, as copydetect keeps them.
-_FIXED = (Name.Builtin, Name.Exception, Name.Variable.Magic)
-_KINDS: dict = {}
-
-
-def _kind(ttype) -> str:
-    """What a token becomes: ``""`` nothing (layout), ``"string"``, ``"text"`` its own text,
-    ``"fixed"`` its own text unless it follows a dot, or the letters that stand for a name."""
-    if ttype not in _KINDS:
-        _KINDS[ttype] = ("" if ttype in Text or ttype in Comment else "string" if ttype in String
-                         else "F" if ttype in Name.Function else "O" if ttype in Name.Class
-                         else "@V" if ttype in Name.Decorator else "fixed" if any(ttype in f for f in _FIXED)
-                         else "V" if ttype in Name else "text")
-    return _KINDS[ttype]
 
 
 def _tokens(source: str, skip: list[int]):
-    """Pygments' tokens of ``source`` as ``(position, type, text)``, read a block of lines at a
-    time (every line break of a stripped text ends a line of code); once ``skip`` holds a
-    position, reading goes on from the line after it."""
+    """The tokens of ``source`` as ``(position, kind, text)`` (:func:`grader.similarity.tokens.tokens`),
+    read a block of lines at a time (every line break of a stripped text ends a line of code);
+    once ``skip`` holds a position, reading goes on from the line after it."""
     pos = 0
     while pos < len(source):
         stop = source.find("\n", min(pos + _BLOCK, len(source)))
         stop = len(source) if stop < 0 else stop + 1
-        for i, ttype, value in _LEXER.get_tokens_unprocessed(source[pos:stop]):
-            yield pos + i, ttype, value
+        for token in read_tokens(source, pos, stop):
+            yield token
             if skip:
                 break
         if skip:
@@ -196,7 +179,7 @@ class Normalised:
     cut : bool
         Whether code past the document's first ``max_code_chars`` characters of it was left out.
     stripped : Stripped or None
-        What Pygments read, and where each piece of it was (``where=True`` only).
+        What the tokeniser read, and where each piece of it was (``where=True`` only).
     text : str
         The document's own text (``where=True`` only).
     """
@@ -208,6 +191,7 @@ class Normalised:
     text: str = ""
     _at: list | np.ndarray = field(default_factory=list, repr=False)  # where each token's code starts in `code`
     _spans: list | np.ndarray = field(default_factory=list, repr=False)  # that token, in `stripped`
+    _marks: np.ndarray | None = field(default=None, repr=False)  # see tokens()
 
     def original(self, start: int, end: int) -> tuple[int, int]:
         """Where ``code[start:end]`` (not empty) is in the document's own text (``where=True``)."""
@@ -221,67 +205,93 @@ class Normalised:
 
         Examples
         --------
-        >>> doc = normalise("x = 1  # one\\ny = 2\\n", where=True)
+        >>> doc = normalise("x = 1  # one\\ny = x\\n", where=True)
         >>> doc.code, [doc.text[a:b] for a, b in doc.tokens(0, len(doc.code))]
-        ('V=1V=2', ['x = 1', 'y = 2'])
+        ('V=1V=V', ['x = 1', 'y = x'])
         """
-        i, j = np.searchsorted(self._at, [start, end - 1], side="right") - 1
-        found: list[tuple[int, int]] = []
-        spans = self._spans[i:j + 1]
+        return self.ranges(np.array([start]), np.array([end]))
+
+    def ranges(self, starts: np.ndarray, ends: np.ndarray) -> list[tuple[int, int]]:
+        """:meth:`tokens` of many ranges of the code at once (each not empty), in their order."""
+        if starts.size == 0:
+            return []
+        i = np.searchsorted(self._at, starts, side="right") - 1
+        j = np.searchsorted(self._at, ends - 1, side="right") - 1
+        counts = j - i + 1
+        first_of = np.concatenate([[0], np.cumsum(counts)[:-1]])  # where each range's tokens start
+        which = np.arange(counts.sum()) - np.repeat(first_of - i, counts)  # every range's token indices
+        spans = self._spans[which]
         firsts, lasts = self.stripped.originals(spans[:, 0], spans[:, 1])
-        for a, b in zip(firsts.tolist(), lasts.tolist()):
-            if found and not self.text[found[-1][1]:a].strip():
-                found[-1] = (found[-1][0], b)
-            else:
-                found.append((a, b))
-        return found
+        if self._marks is None:  # characters of the text that are not whitespace, up to each position
+            chars = np.frombuffer(self.text.encode("utf-32-le", "surrogatepass"), dtype=np.uint32)
+            self._marks = np.concatenate([[0], np.cumsum(~np.isin(chars, _WHITESPACE))])
+        marks = self._marks
+        # a token starts a range of its own unless only whitespace (or nothing) is between it and the last
+        alone = np.ones(firsts.size, dtype=bool)
+        alone[1:] = marks[firsts[1:]] - marks[np.minimum(lasts[:-1], firsts[1:])] > 0
+        alone[first_of] = True
+        heads = np.flatnonzero(alone)
+        tails = np.concatenate([heads[1:] - 1, [firsts.size - 1]])
+        return list(zip(firsts[heads].tolist(), lasts[tails].tolist()))
 
 
 def normalise(text: str, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE,
               where: bool = False) -> Normalised:
-    """``text`` as it is compared: what :func:`strip_ignored` leaves, read with Pygments, names
-    and strings replaced, then the limits applied to that; ``where``: keep where each piece was.
+    """``text`` as it is compared: what :func:`strip_ignored` leaves, read as Pygments reads it,
+    names and strings replaced, then the limits applied to that, and the statements that do
+    nothing left out; ``where``: keep where each piece was.
 
     A document is read up to its first ``max_code_chars`` characters of code, and a line of it
     (of the stripped text: a line continued with a backslash is one, and a statement after a
     ``;`` one of its own) with more than ``max_line_chars`` is left out, read no further than that.
+    The limits count the statements that do nothing (:func:`_dead`), which are then left out.
 
     Examples
     --------
     >>> normalise("def f(x):  # twice\\n    '''Doc.'''\\n    return 2 * len(x); y = x\\n").code
     'defF(V):"S"return2*len(V)V=V'
-    >>> n = normalise("x = 1\\ny = [" + "1, " * 600 + "]  # data\\nz = 2\\n", max_line_chars=1000)
+    >>> n = normalise("x = 1\\ny = [" + "1, " * 600 + "]  # data\\nz = x\\n", max_line_chars=1000)
     >>> n.code, n.long_lines
-    ('V=1V=2', 1)
+    ('V=1V=V', 1)
+
+    A statement that does nothing is not compared: ``pass``, and a constant stored in a name
+    that nothing reads (a copy padded with them is its original):
+
+    >>> normalise("def f(x):\\n    _k = 0\\n    y = 2 * x\\n    pass\\n    return y\\n").code
+    'defF(V):V=2*VreturnV'
     """
     stripped = Stripped.of(text) if where else None
     source = stripped.text if where else strip_ignored(text)
     doc = Normalised("", stripped=stripped, text=text if where else "")
-    parts: list[str] = []
+    lines: list[tuple[list, str | None]] = []  # each line kept: its tokens, and the name it may only store to
+    used: set[str] = set()  # the names of the lines that are not dead
     kept = left = 0  # characters of code read: kept, and left out in long lines
     line: list[tuple[str, int, int]] = []  # the current line's tokens: (code, start, end)
+    names: list[str] = []  # the current line's names, as written
     width = 0  # the current line's characters of code
+    depth = 0  # brackets open
+    starts_open = False  # whether the current line starts inside brackets
     skip: list[int] = []
     rest = len(source)  # where reading stopped
     after_dot = False  # whether the last token read was a dot
 
     def end_line() -> None:
-        nonlocal kept, left, width
+        nonlocal kept, left, width, starts_open
         if width > max_line_chars:
             doc.long_lines += 1
             left += width
-        else:
-            for code, start, end in line:
-                parts.append(code)
-                if where:
-                    doc._at.append(kept)
-                    doc._spans.append((start, end))
-                kept += len(code)
+        elif line:
+            dead = None if starts_open or depth else _dead(line, names)
+            if dead is None:
+                used.update(names)
+            lines.append((line.copy(), dead))
+            kept += width
         line.clear()
+        names.clear()
         width = 0
+        starts_open = depth > 0
 
-    for i, ttype, value in _tokens(source, skip):
-        kind = _kind(ttype)
+    for i, kind, value in _tokens(source, skip):
         if not kind:
             if "\n" in value:
                 end_line()
@@ -296,6 +306,10 @@ def normalise(text: str, *, max_line_chars: int = _LINE, max_code_chars: int = _
             kind = "V" if after_dot else "text"
         after_dot = value == "." and kind == "text"
         code = '"S"' if kind == "string" else value if kind == "text" else kind
+        if kind == "V":
+            names.append(value)
+        elif kind == "text" and value in _BRACKETS:
+            depth = max(0, depth + _BRACKETS[value])
         line.append((code, i, i + len(value)))
         width += len(code)
         if width > max_line_chars:
@@ -306,6 +320,17 @@ def normalise(text: str, *, max_line_chars: int = _LINE, max_code_chars: int = _
                 break
     else:
         end_line()
+    parts: list[str] = []
+    at = 0
+    for tokens_, dead in lines:
+        if dead is not None and dead not in used:
+            continue  # a statement that does nothing: `pass`, or a constant stored in a name never read
+        for code, start, end in tokens_:
+            parts.append(code)
+            if where:
+                doc._at.append(at)
+                doc._spans.append((start, end))
+            at += len(code)
     code = "".join(parts)
     doc.code = code[:max_code_chars]
     if where:
@@ -314,25 +339,89 @@ def normalise(text: str, *, max_line_chars: int = _LINE, max_code_chars: int = _
     return doc
 
 
-def _winnowed(code: str, k: int, boilerplate: np.ndarray | None) -> CodeFingerprint:
-    """copydetect's fingerprint of normalised ``code`` (it is not read again)."""
-    with _quiet():
-        return CodeFingerprint("code.py", k, 1, boilerplate=boilerplate, filter=False, fp=io.StringIO(code))
+#: The characters ``str.strip`` takes for whitespace (none is above U+3000).
+_WHITESPACE = np.array([c for c in range(0x3001) if chr(c).isspace()], dtype=np.uint32)
+_BRACKETS = {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}
+#: What a constant is, read as code: a number, a string, None, True, False, an empty list, tuple or dict.
+_CONSTANT = re.compile(r'-?(?:\d[\w.]*|\.\d[\w]*)|"S"|None|True|False|\[\]|\(\)|\{\}')
+
+
+def _dead(line: list[tuple[str, int, int]], names: list[str]) -> str | None:
+    """Whether a whole statement (``line``'s tokens, not inside brackets) may do nothing: ``""``
+    for ``pass``, the name for a constant stored in a name (``x = 0``: dead if nothing reads
+    ``x``), else ``None``. A copy padded with statements that do nothing (a disguise) is
+    compared without them, and so is any document."""
+    codes = [c for c, _, _ in line]
+    if codes == ["pass"]:
+        return ""
+    if len(codes) >= 3 and codes[0] == "V" and codes[1] == "=" and len(names) == 1 \
+            and _CONSTANT.fullmatch("".join(codes[2:])):
+        return names[0]
+    return None
+
+
+#: The base of the pieces' polynomial hash (odd, so that it is invertible modulo 2**64).
+_BASE = np.uint64(0x9E3779B97F4A7C15)
+
+
+def piece_hashes(code: str, k: int) -> np.ndarray:
+    """A 64-bit hash of every piece of ``k`` characters of ``code``, the piece starting at each
+    position: the same in every process (a gradebook keeps them), computed with ``k`` array
+    operations over the text.
+
+    Examples
+    --------
+    >>> h = piece_hashes("abcabc", 3)
+    >>> len(h), bool(h[0] == h[3]), bool(h[0] == h[1])
+    (4, True, False)
+    """
+    n = len(code) - k + 1
+    if n <= 0:
+        return np.zeros(0, dtype=np.int64)
+    chars = np.frombuffer(code.encode("utf-32-le", "surrogatepass"), dtype=np.uint32).astype(np.uint64)
+    h = np.zeros(n, dtype=np.uint64)
+    for j in range(k):  # modulo 2**64: numpy's unsigned integers wrap
+        h *= _BASE
+        h += chars[j:j + n]
+    h ^= h >> np.uint64(30)  # splitmix64's finish, a bijection: nearby pieces far apart
+    h *= np.uint64(0xBF58476D1CE4E5B9)
+    h ^= h >> np.uint64(27)
+    h *= np.uint64(0x94D049BB133111EB)
+    h ^= h >> np.uint64(31)
+    return h.view(np.int64)
+
+
+def _pieces(code: str, k: int, boilerplate: np.ndarray | None) -> "Print":
+    """The fingerprint of normalised ``code`` (it is not read again), as copydetect makes it with
+    a window of 1: every piece, less those in ``boilerplate`` (sorted). As copydetect's, with
+    boilerplate to take out only the last piece of a hash repeated in the document is kept
+    (``np.intersect1d`` with ``assume_unique`` on its pieces, which repeat, takes the others for
+    shared), so that the figures are copydetect's to the last digit."""
+    hashes = piece_hashes(code, k)
+    positions = np.arange(hashes.size, dtype=np.int64)
+    order = np.lexsort((positions, hashes))
+    hashes, positions = hashes[order], positions[order]
+    if boilerplate is not None and len(boilerplate):
+        last = np.ones(hashes.size, dtype=bool)
+        last[:-1] = hashes[1:] != hashes[:-1]
+        last &= ~_member(hashes, np.asarray(boilerplate, dtype=np.int64))
+        hashes, positions = hashes[last], positions[last]
+    return Print(hashes, positions, k, bool(code))
 
 
 def fingerprint(text: str, k: int, boilerplate: np.ndarray | None = None, *, max_line_chars: int = _LINE,
-                max_code_chars: int = _CODE) -> CodeFingerprint:
+                max_code_chars: int = _CODE) -> "Print":
     """The fingerprint of ``text`` as :func:`normalise` reads it, without the pieces in ``boilerplate``.
 
     Examples
     --------
     >>> a = fingerprint("def f(x):\\n    return np.cross(x, [0, 0, 1]) * 2.0 + x[0]\\n", k=10)
     >>> b = fingerprint("def g(y):\\n    # the same, renamed\\n    return np.cross(y, [0, 0, 1]) * 2.0 + y[0]\\n", k=10)
-    >>> overlap(a, b)
+    >>> fast_overlap(a, b)
     Overlap(a_in_b=1.0, b_in_a=1.0)
     """
-    return _winnowed(normalise(text, max_line_chars=max_line_chars, max_code_chars=max_code_chars).code, k,
-                     boilerplate)
+    return _pieces(normalise(text, max_line_chars=max_line_chars, max_code_chars=max_code_chars).code, k,
+                   boilerplate)
 
 
 @lru_cache(maxsize=16)
@@ -340,15 +429,9 @@ def boilerplate_hashes(text: str, k: int, *, max_line_chars: int = _LINE, max_co
     """The pieces of ``text`` (the released code), to take out of every document (each
     notebook's once in a process: its groups share them; the array is not to be changed)."""
     if not text.strip():
-        return np.array([])
-    fp = fingerprint(text, k, max_line_chars=max_line_chars, max_code_chars=max_code_chars)
-    return np.unique(np.fromiter(fp.hashes, dtype=np.int64))
-
-
-def size(fp: CodeFingerprint) -> int:
-    """How many characters of the document are left to compare (covered by a piece that is not
-    boilerplate)."""
-    return int(fp.token_coverage)
+        return np.zeros(0, dtype=np.int64)
+    code = normalise(text, max_line_chars=max_line_chars, max_code_chars=max_code_chars).code
+    return np.unique(piece_hashes(code, k))
 
 
 @dataclass(frozen=True, slots=True)
@@ -367,36 +450,26 @@ class Overlap:
         return Overlap(self.b_in_a, self.a_in_b)
 
 
-def overlap(a: CodeFingerprint, b: CodeFingerprint) -> Overlap:
-    """The overlap of two fingerprints (copydetect's ``compare_files``), rounded to 4 places."""
-    _, (a_in_b, b_in_a), _ = compare_files(a, b)
-    return Overlap(round(min(float(a_in_b), 1.0), 4), round(min(float(b_in_a), 1.0), 4))
-
-
 class Print:
-    """A document's fingerprint as copydetect makes it, its pieces also kept as arrays sorted by
-    hash, so that :func:`fast_overlap` finds what two documents share with a few array operations
-    where ``compare_files`` loops over the shared pieces in Python. ``coverage`` is how many
-    characters its pieces cover (copydetect's ``token_coverage``), and stays right once
+    """A document's fingerprint: its pieces' hashes (``unique``: each once, sorted), every piece
+    as ``(hashes, positions)`` sorted by hash then position, and ``coverage``, how many
+    characters its pieces cover (copydetect's ``token_coverage``), kept right once
     :meth:`without` has taken pieces out."""
 
-    __slots__ = ("fp", "unique", "hashes", "positions", "coverage", "k")
+    __slots__ = ("unique", "hashes", "positions", "coverage", "k")
 
-    def __init__(self, fp: CodeFingerprint):
-        self.fp = fp
-        self.k = fp.k
-        self.unique = np.array(sorted(fp.hashes), dtype=np.int64)
-        pairs = sorted((int(h), int(p)) for h, ps in fp.hash_idx.items() for p in ps)
-        self.hashes = np.array([h for h, _ in pairs], dtype=np.int64)
-        self.positions = np.array([p for _, p in pairs], dtype=np.int64)
-        self.coverage = int(fp.token_coverage) if fp.filtered_code else 0
+    def __init__(self, hashes: np.ndarray, positions: np.ndarray, k: int, has_code: bool = True):
+        self.k = k
+        self.hashes, self.positions = hashes, positions
+        self.unique = np.unique(hashes)
+        self.coverage = _covered(positions, k) if has_code else 0
 
     def without(self, common: np.ndarray) -> "Print":
         """This fingerprint with the pieces whose hash is in ``common`` (sorted) taken out."""
         if common.size == 0 or self.unique.size == 0:
             return self
         out = object.__new__(Print)
-        out.fp, out.k = self.fp, self.k
+        out.k = self.k
         out.unique = self.unique[~_member(self.unique, common)]
         keep = ~_member(self.hashes, common)
         out.hashes, out.positions = self.hashes[keep], self.positions[keep]
@@ -426,7 +499,7 @@ def common_pieces(prints: dict[str, "Print"], weights: dict[str, int], share: fl
 
     Examples
     --------
-    >>> docs = {d: Print(fingerprint(f"def f(x):\\n    return np.linalg.norm(x) + {d}\\n", k=10)) for d in "123456"}
+    >>> docs = {d: (fingerprint(f"def f(x):\\n    return np.linalg.norm(x) + {d}\\n", k=10)) for d in "123456"}
     >>> shared = common_pieces(docs, dict.fromkeys(docs, 1), 0.3, 5)
     >>> shared.size > 0, docs["1"].without(shared).coverage < docs["1"].coverage
     (True, True)
@@ -444,7 +517,8 @@ def common_pieces(prints: dict[str, "Print"], weights: dict[str, int], share: fl
 
 
 def fast_overlap(a: Print, b: Print) -> Overlap:
-    """:func:`overlap`, the same figures to the last digit, faster.
+    """How much of each of two fingerprints' code the other has: copydetect's ``compare_files``
+    figures to the last digit (rounded to 4 places), with a few array operations.
 
     copydetect's share of a's code found in b is the length of the union of the pieces of a
     (``k`` characters from each position) whose hash b also has, over a's ``token_coverage``;
@@ -455,8 +529,8 @@ def fast_overlap(a: Print, b: Print) -> Overlap:
     --------
     >>> a = fingerprint("def f(x):\\n    return np.cross(x, [0, 0, 1]) * 2.0 + x[0]\\n", k=10)
     >>> b = fingerprint("def g(y):\\n    z = y[1]\\n    return np.cross(y, [0, 0, 1]) * 2.0 + z\\n", k=10)
-    >>> fast_overlap(Print(a), Print(b)) == overlap(a, b)
-    True
+    >>> fast_overlap(a, b)
+    Overlap(a_in_b=0.7027, b_in_a=0.65)
     """
     shared = np.intersect1d(a.unique, b.unique, assume_unique=True)
     if shared.size == 0:
@@ -474,19 +548,56 @@ def fast_overlap(a: Print, b: Print) -> Overlap:
     return Overlap(share(a), share(b))
 
 
-def matches(a: CodeFingerprint, b: CodeFingerprint, a_doc: Normalised, b_doc: Normalised
-            ) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
-    """Where the shared code is, in each document's own text: ``(start, end)`` character ranges
-    (``a_doc`` and ``b_doc``: the documents normalised with ``where=True``)."""
-    _, _, (slices_a, slices_b) = compare_files(a, b)
-    return _ranges(slices_a, a_doc), _ranges(slices_b, b_doc)
+def all_overlaps(prints: dict[str, Print], pairs: list[tuple[str, str]]) -> dict[tuple[str, str], Overlap]:
+    """:func:`fast_overlap` of each of ``pairs`` (of documents in ``prints``), the same figures,
+    with a few array operations per document instead of per pair: for each document, each of its
+    pieces is looked up once among every other document's (an index of the group's pieces), and
+    the union of the pieces it shares with each is measured on the sorted positions, document by
+    document, in one pass.
 
+    Examples
+    --------
+    >>> texts = {"a": "def f(x):\\n    return np.cross(x, [0, 0, 1]) * 2.0 + x[0]\\n",
+    ...          "b": "def g(y):\\n    z = y[1]\\n    return np.cross(y, [0, 0, 1]) * 2.0 + z\\n", "c": "q = 1\\n"}
+    >>> docs = {d: fingerprint(t, k=10) for d, t in texts.items()}
+    >>> found = all_overlaps(docs, [("a", "b"), ("a", "c")])
+    >>> found[("a", "b")] == fast_overlap(docs["a"], docs["b"]), found[("a", "c")]
+    (True, Overlap(a_in_b=0.0, b_in_a=0.0))
+    """
+    ids = sorted(prints)
+    at = {d: i for i, d in enumerate(ids)}
+    n = len(ids)
+    k = next(iter(prints.values())).k if prints else 0
+    index = np.concatenate([prints[d].unique for d in ids]) if ids else np.zeros(0, dtype=np.int64)
+    owner = np.repeat(np.arange(n), [prints[d].unique.size for d in ids])
+    order = np.argsort(index, kind="stable")
+    index, owner = index[order], owner[order]
+    wanted: dict[int, set[int]] = {}
+    for a, b in pairs:
+        wanted.setdefault(at[a], set()).add(at[b])
+        wanted.setdefault(at[b], set()).add(at[a])
+    covered = np.zeros((n, n), dtype=np.int64)  # covered[i, j]: characters of i's code found in j
+    for i in wanted:
+        x = prints[ids[i]]
+        if not x.coverage or x.hashes.size == 0:
+            continue
+        lo = np.searchsorted(index, x.hashes, side="left")
+        count = np.searchsorted(index, x.hashes, side="right") - lo
+        total = int(count.sum())
+        where = np.arange(total) - np.repeat(np.cumsum(count) - count - lo, count)  # each (piece, holder)
+        holder, pos = owner[where], np.repeat(x.positions, count)
+        s = np.lexsort((pos, holder))
+        holder, pos = holder[s], pos[s]
+        same = holder[1:] == holder[:-1]
+        gaps = np.where(same, np.minimum(np.diff(pos), k), 0)
+        covered[i] = np.bincount(holder[1:], weights=gaps, minlength=n).astype(np.int64)
+        covered[i] += k * (np.bincount(holder, minlength=n) > 0)
 
-def _ranges(slices, doc: Normalised) -> list[tuple[int, int]]:
-    slices = np.asarray(slices)
-    if slices.ndim != 2 or slices.shape[1] == 0:
-        return []
-    return [span for s, e in zip(slices[0], slices[1]) if e > s for span in doc.tokens(int(s), int(e))]
+    def share(i: int, j: int) -> float:
+        cov = prints[ids[i]].coverage
+        return round(min(float(covered[i, j] / cov), 1.0), 4) if cov and covered[i, j] else 0.0
+
+    return {(a, b): Overlap(share(at[a], at[b]), share(at[b], at[a])) for a, b in pairs}
 
 
 @dataclass(frozen=True)
@@ -599,7 +710,7 @@ def compare_group(job: GroupJob) -> GroupResult:
             if bp is None:
                 bp = boilerplate_hashes(job.boilerplate, job.k, **limits)
             read[doc] = normalise(texts[doc], where=True, **limits)
-            fps[doc] = Print(_winnowed(read[doc].code, job.k, bp))
+            fps[doc] = _pieces(read[doc].code, job.k, bp)
             if common is not None and common.size:
                 fps[doc] = fps[doc].without(common)
         return fps[doc]
@@ -618,10 +729,12 @@ def compare_group(job: GroupJob) -> GroupResult:
     sizes = {doc: job.sizes[doc] if doc in job.sizes and known else fp(doc).coverage for doc in texts}
     overlaps: dict[tuple[str, str], Overlap] = {}
     new = []
+    todo = [ab for ab in job.pairs() if ab not in known]
+    computed = all_overlaps({doc: fp(doc) for ab in todo for doc in ab}, todo) if todo else {}
     for a, b in job.pairs():
         found = known.get((a, b))
         if found is None:
-            found = fast_overlap(fp(a), fp(b))
+            found = computed[(a, b)]
             new.append((a, b, found))
         if found.a_in_b or found.b_in_a:
             overlaps[(a, b)] = found
@@ -651,7 +764,7 @@ def locate(a: Print, b: Print, a_doc: Normalised, b_doc: Normalised) -> tuple[li
     --------
     >>> x, y = (normalise(t, where=True) for t in ("a = np.cross(w, [0, 0, 1]) * 2.0 + w[0]\\nb = 1\\n",
     ...                                              "z = 7\\nc = np.cross(v, [0, 0, 1]) * 2.0 + v[0]\\n"))
-    >>> ra, rb = locate(Print(_winnowed(x.code, 10, None)), Print(_winnowed(y.code, 10, None)), x, y)
+    >>> ra, rb = locate(_pieces(x.code, 10, None), _pieces(y.code, 10, None), x, y)
     >>> x.text[slice(*ra[0])], y.text[slice(*rb[0])]
     ('a = np.cross(w, [0, 0, 1]) * 2.0 + w[0]', 'c = np.cross(v, [0, 0, 1]) * 2.0 + v[0]')
     """
@@ -665,8 +778,8 @@ def locate(a: Print, b: Print, a_doc: Normalised, b_doc: Normalised) -> tuple[li
             return []
         breaks = np.flatnonzero(np.diff(ps) > x.k)
         starts = np.concatenate([ps[:1], ps[breaks + 1]])
-        ends = np.concatenate([ps[breaks], ps[-1:]]) + x.k
-        return [span for s, e in zip(starts.tolist(), ends.tolist()) for span in doc.tokens(s, min(e, len(doc.code)))]
+        ends = np.minimum(np.concatenate([ps[breaks], ps[-1:]]) + x.k, len(doc.code))
+        return doc.ranges(starts, ends)
 
     return spans(a, a_doc), spans(b, b_doc)
 
@@ -679,35 +792,20 @@ class Locator:
     def __init__(self, k: int, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE):
         self.k = k
         self.limits = {"max_line_chars": max_line_chars, "max_code_chars": max_code_chars}
-        self._boilerplate: dict[str, np.ndarray] = {}
-        self._docs: dict[tuple[str, str], tuple[CodeFingerprint, Normalised]] = {}
+        self._read: dict[tuple[str, str], tuple[Print, Normalised]] = {}
 
     def matches(self, released: str, a: tuple[str, str], b: tuple[str, str], common: np.ndarray | None = None):
         """``(ranges in a, ranges in b)`` for the documents ``a`` and ``b`` (``(id, text)`` each),
-        the pieces in ``common`` (the group's: :func:`common_pieces`) left out as the released code is."""
-        extra = b"" if common is None or not common.size else common.tobytes()
-        key = (released, extra)
-        if released not in self._boilerplate:
-            self._boilerplate[released] = boilerplate_hashes(released, self.k, **self.limits)
-        if key not in self._boilerplate:
-            self._boilerplate[key] = np.union1d(self._boilerplate[released], common)
-        bp = self._boilerplate[key]
+        the pieces in ``common`` (the group's: :func:`common_pieces`) left out as the released code is
+        (:func:`locate`, as the comparison does)."""
+        bp = boilerplate_hashes(released, self.k, **self.limits)
         found = []
         for doc, text in (a, b):
-            if (key, doc) not in self._docs:
+            if (released, doc) not in self._read:
                 normal = normalise(text, where=True, **self.limits)
-                self._docs[(key, doc)] = (_winnowed(normal.code, self.k, bp), normal)
-            found.append(self._docs[(key, doc)])
-        (fa, na), (fb, nb) = found
-        return matches(fa, fb, na, nb)
-
-
-class _quiet:
-    """copydetect logs a warning for an empty document; here an empty one just has nothing."""
-
-    def __enter__(self):
-        self.level = logging.root.manager.disable
-        logging.disable(logging.WARNING)
-
-    def __exit__(self, *exc):
-        logging.disable(self.level)
+                self._read[(released, doc)] = (_pieces(normal.code, self.k, bp), normal)
+            found.append(self._read[(released, doc)])
+        (pa, na), (pb, nb) = found
+        if common is not None and common.size:
+            pa, pb = pa.without(common), pb.without(common)
+        return locate(pa, pb, na, nb)

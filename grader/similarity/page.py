@@ -310,11 +310,17 @@ def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINE
                 lines.append([])
             if part:
                 lines[-1].append((part, mark))
-    lines = [[(part, False) for part, _ in line] if "".join(p for p, _ in line).strip() in plain else line
-             for line in lines]
-    has_mark = [any(m for _, m in line) for line in lines]
-    near = [any(has_mark[max(0, i - context):i + context + 1]) for i in range(len(lines))]
-    if not any(has_mark):
+    has_mark = []
+    for n, line in enumerate(lines):
+        if any(m for _, m in line) and "".join(p for p, _ in line).strip() in plain:
+            lines[n] = [(part, False) for part, _ in line]
+        has_mark.append(any(m for _, m in lines[n]))
+    marked_at = [i for i, m in enumerate(has_mark) if m]
+    near = [False] * len(lines)
+    for i in marked_at:
+        for j in range(max(0, i - context), min(len(lines), i + context + 1)):
+            near[j] = True
+    if not marked_at:
         near = [True] * len(lines)
     html, folded = [], 0
     for line, keep in zip(lines, near):
@@ -322,14 +328,14 @@ def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINE
             folded += 1
             continue
         if folded:
-            html.append(Markup('<span class="fold">⋯ {} line(s)</span>').format(folded))
+            html.append(f'<span class="fold">⋯ {folded} line(s)</span>')
             folded = 0
-        html.append(Markup("").join(Markup("<mark>{}</mark>").format(p) if m else escape(p) for p, m in line))
+        html.append("".join(f"<mark>{escape(p)}</mark>" if m else str(escape(p)) for p, m in line))
     if folded:
-        html.append(Markup('<span class="fold">⋯ {} line(s)</span>').format(folded))
+        html.append(f'<span class="fold">⋯ {folded} line(s)</span>')
     while html and not html[-1]:
         html.pop()
-    return Markup("\n").join(html)
+    return Markup("\n".join(html))
 
 
 @lru_cache(maxsize=None)
@@ -402,13 +408,21 @@ def _module_of(ref, function: str) -> str:
 
 
 def summary(findings, page: str, made_at: str) -> dict:
-    """What the class report's section shows: the most similar shown pairs, and where the page is."""
-    pairs = [p for (nb, function) in findings.results for p in findings.listed(nb, function)]
-    pairs.sort(key=lambda p: (-p.score, p.notebook, p.function, p.a.label, p.b.label))
+    """What the class report's section shows: the pairs of students across the course at or above
+    the threshold, most similar first (at most :data:`REPORT_PAIRS`, each with its figure per
+    notebook and its row on the page), and where the page is."""
+    o = findings.options
+    above = [p for p in course_pairs(findings) if p.course >= o.threshold]
+    notebooks = [nb for nb in EXERCISES if any(c.notebook == nb for c in findings.codes)]
+    shown = sum(len(findings.listed(nb, function)) for (nb, function) in findings.results)
     return {
-        "made_at": made_at, "page": page, "threshold": findings.options.threshold,
-        "notebooks": len(findings.codes), "shown": len(pairs),
-        "pairs_compared": findings.computed + findings.reused, "computed": findings.computed,
-        "pairs": [{"notebook": p.notebook, "function": p.function or "whole notebook", "a": p.a.label, "b": p.b.label,
-                   "b_is_reference": p.b.is_reference, "score": p.score} for p in pairs[:REPORT_PAIRS]],
+        "made_at": made_at, "page": page, "threshold": o.threshold,
+        "notebooks": len(findings.codes), "students": len({c.owner.name for c in findings.codes}),
+        "shown": shown, "pairs_compared": findings.computed + findings.reused, "computed": findings.computed,
+        "course_notebooks": notebooks, "course_above": len(above),
+        "course_pairs": [{"a": p.a, "b": "" if p.with_reference else p.b, "b_is_reference": p.with_reference,
+                          "course": round(p.course, 4),
+                          "notebooks": {nb: round(p.notebooks[nb], 4) for nb in notebooks if nb in p.notebooks},
+                          "anchor": f"pair-{k + 1}" if k < o.listed else ""}
+                         for k, p in enumerate(above[:REPORT_PAIRS])],
     }

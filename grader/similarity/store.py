@@ -103,6 +103,10 @@ class SimilarityStore:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.db = sqlite3.connect(str(self.path), timeout=60, isolation_level=None)
         self.db.execute("PRAGMA journal_mode=WAL")
+        # WAL with NORMAL syncs at checkpoints, not at every commit (a run commits some hundred
+        # times): the gradebook stays whole if the machine stops, and loses at most the last
+        # figures, which a rerun computes again.
+        self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(SCHEMA)
 
     def close(self) -> None:

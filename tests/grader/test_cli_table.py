@@ -45,7 +45,8 @@ ROUTES = [
      "grader.nbgrader_course.source", {"course": Path("c"), "course_id": "robotics-26",
                                        "exchange": Path("/srv/nbgrader/exchange")}),
     (["serve", "--course", "c"], "grader.service.command", {"course": Path("c"), "host": "127.0.0.1", "port": 8000,
-                                                            "workers": 1, "database": None}),
+                                                            "workers": 1, "database": None, "hub": False,
+                                                            "scheduler": None}),
     (["validate", "--students", "4"], "grader.course.validate", {"students": 4}),
 ]
 

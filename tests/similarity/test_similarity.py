@@ -18,8 +18,11 @@ from __future__ import annotations
 
 import csv
 import inspect
+import re
 import textwrap
+from dataclasses import astuple
 
+import numpy as np
 import pytest
 
 from exercises.catalog import EXERCISES
@@ -140,8 +143,16 @@ def test_the_class_report_has_a_section_when_asked_for(run, tmp_path, capsys):
     page = (out / "report" / "report.html").read_text(encoding="utf-8")
     section = page.split('<section id="similarity">', 1)[1].split("</section>", 1)[0]
     assert '<a href="../similarity.html">' in section and (out / "similarity.html").exists()
-    assert "copycat (01_rigid_motion.ipynb)" in section and "the reference: " in section
     assert "not a finding that anyone copied" in section
+    # the pairs of students across the course, as the page's first table has them, each linking to its row
+    rows = re.findall(r"<tr><td>(.*?)</td><td>(.*?)</td><td class=\"n\">(.*?)</td>", section)
+    similarity_page = (out / "similarity.html").read_text(encoding="utf-8")
+    page_rows = re.findall(r'<details class="course-pair" id="(pair-\d+)"[^>]*><summary><span class="n">\d+</span>'
+                           r'<span>(.*?)</span><span>(.*?)</span>', similarity_page)
+    assert rows and len(rows) == len(page_rows)
+    for (a, b, figure), (anchor, pa, pb) in zip(rows, page_rows):
+        assert (a, b) == (pa, pb) and f'href="../similarity.html#{anchor}"' in figure
+    assert ("copycat", "s1") in {(a, b) for a, b, _ in rows} and "the reference" in {b for _, b, _ in rows}
     assert cli.main(["report", str(out)]) == 0  # not asked for: no section
     assert 'id="similarity"' not in (out / "report" / "report.html").read_text(encoding="utf-8")
     capsys.readouterr()
@@ -154,22 +165,39 @@ def test_the_class_report_has_a_section_when_asked_for(run, tmp_path, capsys):
 
 @pytest.mark.parametrize("notebook", list(EXERCISES))
 def test_the_fast_overlap_is_copydetects_to_the_last_digit(notebook):
-    """``fast_overlap`` computes copydetect's ``compare_files`` figures its own way: on every pair of
-    a notebook's sample answers, disguised copies and reference functions they must be equal."""
-    from grader.similarity.code import boilerplate, reference_code
-    from grader.similarity.compare import Print, boilerplate_hashes, fast_overlap, fingerprint, overlap
+    """``fingerprint``, ``fast_overlap`` and ``all_overlaps`` compute copydetect's figures their own way (their own
+    hash of a piece, the same in every process; the union of pieces on sorted positions): on every
+    pair of a notebook's sample answers, disguised copies and reference functions they must equal
+    copydetect's ``compare_files`` on its own ``CodeFingerprint`` of the same normalised code,
+    with the released code taken out as copydetect takes boilerplate out."""
+    import io
 
-    bp = boilerplate_hashes(boilerplate(notebook), OPTIONS.k)
+    from copydetect import CodeFingerprint, compare_files
+
+    from grader.similarity.code import boilerplate, reference_code
+    from grader.similarity.compare import all_overlaps, fast_overlap, fingerprint, normalise
+
+    released = normalise(boilerplate(notebook)).code
+    theirs_bp = np.unique(np.fromiter(CodeFingerprint("b.py", OPTIONS.k, 1, filter=False,
+                                                      fp=io.StringIO(released)).hashes, dtype=np.int64))
+    ours_bp = np.unique(fingerprint(boilerplate(notebook), OPTIONS.k).hashes)
     docs = []
     for task, styles in STYLES[notebook].items():
         docs += [*styles.values(), *(disguised(s, seed=1) for s in styles.values())]
         docs += list(reference_code(notebook).functions[task].values())
-    docs += ["", "x = 1\n", *reference_code(notebook).whole.values()]
-    fps = [fingerprint(d, OPTIONS.k, bp) for d in docs]
-    prints = [Print(f) for f in fps]
+    docs += ["", "x = 1\n", "y = 2\n" * 40, *reference_code(notebook).whole.values()]
+    ours = [fingerprint(d, OPTIONS.k, ours_bp) for d in docs]
+    theirs = [CodeFingerprint("d.py", OPTIONS.k, 1, boilerplate=theirs_bp, filter=False,
+                              fp=io.StringIO(normalise(d).code)) for d in docs]
+    pairs = [(f"{i:03d}", f"{j:03d}") for i in range(len(docs)) for j in range(i, len(docs))]
+    together = all_overlaps({f"{i:03d}": p for i, p in enumerate(ours)}, pairs)  # what a group computes
     compared = 0
-    for i in range(len(fps)):
-        for j in range(i, len(fps)):
-            assert fast_overlap(prints[i], prints[j]) == overlap(fps[i], fps[j]), (docs[i][:80], docs[j][:80])
+    for i in range(len(docs)):
+        assert ours[i].coverage == (int(theirs[i].token_coverage) if theirs[i].filtered_code else 0)
+        for j in range(i, len(docs)):
+            _, shares, _ = compare_files(theirs[i], theirs[j])
+            expected = tuple(round(min(float(x), 1.0), 4) for x in shares)
+            assert astuple(fast_overlap(ours[i], ours[j])) == expected, (docs[i][:80], docs[j][:80])
+            assert astuple(together[(f"{i:03d}", f"{j:03d}")]) == expected, (docs[i][:80], docs[j][:80])
             compared += 1
     assert compared >= 300
