@@ -52,6 +52,12 @@ def test_on_time_late_and_closed(bench):
     assert "after the deadline" in feedback and "25 % of the score is taken off (4 before, 3 now)" in feedback
     page = ada.client.get("/").text
     assert "3 / 4" in page and "(late: 4 less 25 %)" in page
+    from grader.outputs import export  # the exports read the same gradebook
+
+    assert export.main(results_dir=b.course.results, format="csv", out=b.course.folder / "x.csv") == 0
+    assert (b.course.folder / "x.csv").read_text().splitlines()[1].startswith(f"ada,{NB},3,4")
+    assert export.main(results_dir=b.course.results, format="jsonl", out=b.course.folder / "x.jsonl") == 0
+    assert json.loads((b.course.folder / "x.jsonl").read_text().splitlines()[0])["late"]["penalty"] == 0.25
     b.clock.advance(24 * HOUR)  # past the late window
     ada = b.sign_in("ada")  # a day on: signed in again
     closed = ada.hand_in(FILE)
