@@ -92,10 +92,11 @@ bench: $(STAMP) $(KSTAMP)
 	$(BIN)/jgrade bench
 
 # jgrade serve under a class's load over loopback, against jgrade grade on the same class, then
-# killed with SIGKILL three times during such a load (~30 min on 2 cores; see grader/service/loadbench.py).
+# killed with SIGKILL three times during such a load of 100 students (grader/service/loadbench.py; an estimate,
+# not yet measured: ~25 min on an idle 2-core machine, far longer on a busy one).
 .PHONY: bench-serve
 bench-serve: $(STAMP) $(KSTAMP)
-	$(BIN)/python -m grader.service.loadbench --students 300 --out build/bench-serve.json
+	$(BIN)/python -m grader.service.loadbench --students 300 --fault-students 100 --out build/bench-serve.json
 
 demo: $(STAMP) $(KSTAMP)
 	$(BIN)/python -m grader demo

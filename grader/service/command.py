@@ -7,7 +7,7 @@ starts the grading workers, the publisher and the web server (uvicorn). The work
 however it ends.
 
 The workers only grade and store; the publisher (a thread of the service) writes what they
-graded into ``DIR/results`` in rounds (:func:`publish_graded`), where ``jgrade report`` and the
+graded into ``DIR/results`` in rounds (``publish.publish_pending``), where ``jgrade report`` and the
 instructor's pages read it: publishing rewrites the class's ``grades.csv`` from the whole
 gradebook, which done once per hand-in cost the workers a share of their time that grew with
 the class. Students' pages read their results from the database, as soon as they are stored.
@@ -18,7 +18,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
-import json
 import multiprocessing
 import os
 import sys
@@ -27,14 +26,14 @@ import time
 import uuid
 from pathlib import Path
 
-from sqlalchemy import select, update
+from sqlalchemy import select
 from sqlalchemy.exc import SQLAlchemyError
 
 from grader.options import Options
 from grader.service import auth, models, publish, queue, worker
 from grader.service import hub as hubsignin
 from grader.service.course import prepare
-from grader.service.models import AuditEvent, Student, Submission
+from grader.service.models import AuditEvent, Student
 from grader.service.settings import SettingsError
 from grader.submissions import UsageError
 from grader.untrusted import clashing_id, csv_cell, one_line
@@ -200,7 +199,7 @@ class _Publisher:
 
     def _round(self) -> None:
         try:
-            publish_graded(self._factory, self._course.folder, self._course.secret, self._course.settings)
+            publish.publish_pending(self._factory, self._course.folder, self._course.secret, self._course.settings)
         except Exception as exc:  # noqa: BLE001 - the results folder or the database failed: the next round tries
             print(f"jgrade serve: publishing into {self._course.results} failed: {type(exc).__name__}: {exc}",
                   file=sys.stderr, flush=True)
@@ -213,62 +212,6 @@ class _Publisher:
     def stop(self) -> None:
         self._stopping.set()
         self._thread.join(timeout=60)
-
-
-def publish_graded(factory, course: Path, secret: bytes, settings) -> int:
-    """Publish, in one round, every student's notebook with a graded hand-in not yet published
-    (what ``publish.publish`` does for one, for all of them, with its choice of the counted
-    attempt): the gradebook is opened once, ``grades.csv`` written once, and each student's
-    feedback once. Returns how many notebooks.
-
-    Its hand-ins are marked published only after their files are written, and only those seen
-    graded when the round began (one graded meanwhile waits for the next round), so a service
-    killed in the middle publishes them again at its next start, to the same effect.
-    """
-    from grader.batch.run import gradebook_path
-    from grader.outputs.feedback import write_feedback
-    from grader.outputs.gradebook import Gradebook, write_grades_csv, write_result
-    from grader.results import SubmissionResult
-    from grader.seeds import fingerprint
-    from grader.service.deadlines import earned, window_of
-
-    out = publish.results_dir(course)
-    with publish._one_publisher(course):
-        with factory() as db:  # read, and let go of the database before the files are written
-            pending = set(db.execute(select(Submission.student_id, Submission.notebook).where(
-                Submission.state == "graded", Submission.published.is_(False)).distinct()).all())
-            if not pending:
-                return 0
-            students = {sid for sid, _ in pending}
-            logins = dict(db.execute(select(Student.id, Student.login).where(Student.id.in_(students))).all())
-            subs = [s for s in db.scalars(select(Submission).where(Submission.student_id.in_(students))).all()
-                    if (s.student_id, s.notebook) in pending]
-            picks = []  # as publish.publish picks each: the counted attempt, its late penalty taken off
-            for student_id, notebook in sorted(pending):
-                policy = settings.policy(notebook)
-                win = window_of(db, student_id, notebook, policy)
-                pick = publish.counted([s for s in subs if (s.student_id, s.notebook) == (student_id, notebook)],
-                                       policy.counts, win)
-                if pick is not None:
-                    picks.append((pick, win))
-        book = Gradebook(gradebook_path(out, Options()))
-        try:
-            book.hold_secret(fingerprint(secret), matches_results=lambda r: True)
-            book.note_students(sorted(logins.values()))
-            for pick, win in picks:
-                result = earned(SubmissionResult.from_json(json.loads(pick.result)), pick.received_at, win)
-                book.store(result, pick.content_hash)
-                write_result(out, result)
-            latest = book.latest()
-            write_grades_csv(out, book.students(), latest)
-            for login in sorted(logins.values()):
-                write_feedback(out, login, [r for r in latest if r.student == login])
-        finally:
-            book.close()
-        with factory() as db, db.begin():
-            seen = [s.id for s in subs if s.state == "graded"]
-            db.execute(update(Submission).where(Submission.id.in_(seen)).values(published=True))
-    return len(pending)
 
 
 def _serve(course, factory, host: str, port: int, hub=None) -> None:
