@@ -20,6 +20,10 @@ LONGEST_FIRST = (
     "tests/grader/test_kernel_failures.py",
     "tests/exercises/test_mistake_names.py",
     "tests/hostile/test_kernel_limits.py",
+    "tests/service/test_fault_load.py",
+    "tests/service/test_browser.py",
+    "tests/service/test_dask.py",
+    "tests/service/test_hub.py",
     "tests/service/test_serve_end_to_end.py",
 )
 
