@@ -2,7 +2,10 @@
 
 A submission is a notebook file handed in by a student. ``discover`` finds them in the folders
 an instructor names; ``load`` reads one (a regular file, never a link followed, up to the size
-limit); ``identify`` says which of the course's notebooks it is.
+limit); ``identify`` says which of the course's notebooks it is. ``load_cells`` reads one for its
+cells only (``jgrade similarity``), with ``load``'s checks and refusals but not nbformat's schema
+validation (which only ever logs); ``notebook_of`` names its notebook without importing the
+exercises. This module imports neither nbformat nor the exercises until a function needs them.
 """
 
 from __future__ import annotations
@@ -13,14 +16,15 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import nbformat
-
-from exercises.catalog import EXERCISES
-from exercises.spec import Exercise
+from exercises.names import NOTEBOOKS
 
 from grader import untrusted
 from grader.options import Options
+
+if TYPE_CHECKING:
+    from exercises.spec import Exercise
 
 
 class UsageError(Exception):
@@ -65,7 +69,7 @@ class SetAside:
 #: How an LMS names a student's file in one flat folder: ``<login>_<the course's notebook>.ipynb``.
 _LMS_NAME = re.compile(r"^(?P<login>.+?)_(?P<notebook>\d\d_\w+)$")
 #: The start of each course notebook's name (``01_``): what a file named after one begins with.
-_NUMBERS = frozenset(name[:3] for name in EXERCISES)
+_NUMBERS = frozenset(name[:3] for name in NOTEBOOKS)
 
 
 def discover(paths: list[Path], student: str | None = None) -> tuple[list[Submission], list[str]]:
@@ -223,16 +227,24 @@ def content_hash(path: Path, limit: int = Options.max_notebook_bytes) -> str:
 
 def identify(nb, path: Path) -> Exercise:
     """Which exercise a notebook is: its metadata, else its file name, else an error."""
+    from exercises.catalog import EXERCISES
+
+    return EXERCISES[notebook_of(nb, path)]
+
+
+def notebook_of(nb, path: Path) -> str:
+    """Which course notebook ``nb`` is, by name (:func:`identify`'s answer, without importing
+    the exercises): its metadata, else its file name, else an error."""
     meta = nb.get("metadata", {}).get("jacobian", {})
     name = meta.get("exercise") if isinstance(meta, dict) else None
-    if isinstance(name, str) and name in EXERCISES:
-        return EXERCISES[name]
+    if isinstance(name, str) and name in NOTEBOOKS:
+        return name
     try:
-        return identify_by_name(path)
+        return notebook_by_name(path)
     except SubmissionError:
         raise SubmissionError(
             f"{Path(path).name}: not one of the course's notebooks (no exercise in its metadata, and its name "
-            f"matches none of {', '.join(EXERCISES)})"
+            f"matches none of {', '.join(NOTEBOOKS)})"
         ) from None
 
 
@@ -242,6 +254,32 @@ def load(path: Path, options: Options):
     Every problem is a ``SubmissionError`` whose message names the file and the problem, and
     never quotes the file's content (it could be anything the grader can read).
     """
+    return _parse(_text(path, options), Path(path))
+
+
+def load_cells(path: Path, options: Options) -> dict:
+    """The notebook in ``path`` as :func:`load` reads it, for what its cells hold: the same file
+    read the same way (a regular file, never a link followed, up to the size limit), refused for
+    the same reasons with the same messages, its cells' sources joined into strings as nbformat
+    joins them; but as plain ``dict`` and ``list``, and not put through nbformat's schema
+    validation (which :func:`load` only logs) when the file is a plain version 4 notebook
+    (:func:`_plain`). Any other file is read by nbformat, as :func:`load` reads it.
+
+    Examples
+    --------
+    >>> import json, tempfile
+    >>> p = Path(tempfile.mkdtemp()) / "01.ipynb"
+    >>> _ = p.write_text(json.dumps({"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": [
+    ...     {"cell_type": "code", "id": "a", "metadata": {}, "source": ["x = 1\\n", "y = 2"], "outputs": []}]}))
+    >>> load_cells(p, Options())["cells"][0]["source"]
+    'x = 1\\ny = 2'
+    """
+    text = _text(path, options)
+    nb = _plain(text)
+    return nb if nb is not None else _parse(text, Path(path))
+
+
+def _text(path: Path, options: Options) -> str:
     path = Path(path)
     try:
         data = untrusted.read_bytes(path, options.max_notebook_bytes)
@@ -250,9 +288,14 @@ def load(path: Path, options: Options):
     if not data.strip():
         raise SubmissionError(f"{path.name}: the file is empty")
     try:
-        text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is no reason to fail
+        return data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is no reason to fail
     except UnicodeDecodeError:
         raise SubmissionError(f"{path.name}: not a notebook (the file is not UTF-8 text)") from None
+
+
+def _parse(text: str, path: Path):
+    import nbformat
+
     try:
         nb = nbformat.reads(text, as_version=4)
     except Exception as exc:  # noqa: BLE001 - nbformat raises several kinds for broken files
@@ -260,6 +303,79 @@ def load(path: Path, options: Options):
     if not isinstance(nb.get("cells"), list):
         raise SubmissionError(f"{path.name}: not a notebook (no list of cells)")
     return nb
+
+
+#: The deepest nesting of lists and objects :func:`_plain` reads itself (a notebook's is under
+#: 10; nbformat's reading recurses, and refuses a file nested some hundreds deep).
+_PLAIN_DEPTH = 64
+#: The newest minor version of the notebook format 4 that nbformat knows.
+_PLAIN_MINOR = 5
+
+
+def _plain(text: str) -> dict | None:
+    """``text`` read as JSON, when it is a plain notebook of format 4 that nbformat would read
+    without an error into the same cells; its cells' sources joined as nbformat joins them.
+    ``None`` for anything else (not JSON, another version, a shape nbformat refuses or that
+    would make its validation raise rather than log): nbformat reads those (:func:`_parse`).
+
+    Plain is: an object with ``nbformat`` 4 and ``nbformat_minor`` an integer nbformat knows,
+    a ``metadata`` object, a list of ``cells``, each an object with a ``metadata`` object, a
+    ``source`` that is text or a list of texts, an ``id`` that is not a list or an object, no
+    ``attachments``, and (a code cell) ``outputs`` a list of objects whose ``output_type`` is
+    text and whose split texts are lists of texts; nested at most ``_PLAIN_DEPTH`` deep.
+    """
+    try:
+        nb = json.loads(text)
+    except Exception:  # noqa: BLE001 - nbformat reads it again, and says what is wrong
+        return None
+    if not isinstance(nb, dict) or type(nb.get("nbformat")) is not int or nb["nbformat"] != 4:
+        return None
+    minor = nb.get("nbformat_minor", 0)
+    if type(minor) is not int or not 0 <= minor <= _PLAIN_MINOR:
+        return None
+    if not isinstance(nb.get("metadata"), dict) or not isinstance(nb.get("cells"), list):
+        return None
+    for cell in nb["cells"]:
+        if not isinstance(cell, dict) or not isinstance(cell.get("metadata"), dict) or "attachments" in cell:
+            return None
+        if isinstance(cell.get("id"), (list, dict)):
+            return None
+        source = cell.get("source")
+        if isinstance(source, list):
+            try:
+                cell["source"] = "".join(source)
+            except TypeError:  # a part that is not text: nbformat refuses the file
+                return None
+        if cell.get("cell_type") == "code" and not _plain_outputs(cell.get("outputs", [])):
+            return None
+    return nb if _depth_at_most(nb, _PLAIN_DEPTH) else None
+
+
+def _plain_outputs(outputs) -> bool:
+    """Whether a code cell's outputs are as nbformat rejoins them without an error."""
+    if not isinstance(outputs, list):
+        return False
+    for output in outputs:
+        if not isinstance(output, dict) or not isinstance(output.get("output_type", ""), str):
+            return False
+        kind = output.get("output_type", "")
+        if kind in ("execute_result", "display_data"):
+            if not isinstance(output.get("data", {}), dict):
+                return False
+        elif kind and isinstance(output.get("text", ""), list) and not all(isinstance(t, str) for t in output["text"]):
+            return False
+    return True
+
+
+def _depth_at_most(value, limit: int) -> bool:
+    """Whether lists and objects in ``value`` are nested at most ``limit`` deep (no recursion)."""
+    level = [value]
+    for _ in range(limit):
+        level = [v for item in level for v in (item.values() if isinstance(item, dict) else item)
+                 if isinstance(v, (dict, list))]
+        if not level:
+            return True
+    return False
 
 
 def _why_unreadable(exc: Exception) -> str:
@@ -274,10 +390,17 @@ def _why_unreadable(exc: Exception) -> str:
 
 def identify_by_name(path: Path) -> Exercise:
     """The exercise whose number (``03``) or name the file's name starts with."""
+    from exercises.catalog import EXERCISES
+
+    return EXERCISES[notebook_by_name(path)]
+
+
+def notebook_by_name(path: Path) -> str:
+    """The course notebook whose number (``03``) or name the file's name starts with."""
     stem = Path(path).stem
-    for canonical, exercise in EXERCISES.items():
+    for canonical in NOTEBOOKS:
         if stem == canonical or stem.startswith(canonical[:3]):
-            return exercise
+            return canonical
     raise SubmissionError(stem)
 
 

@@ -4,6 +4,7 @@
     .venv/bin/python tools/similarity_vs_dolos.py --honest 50     # a class of 60, for the time
     .venv/bin/python tools/similarity_vs_dolos.py --no-dolos      # jgrade alone
     .venv/bin/python tools/similarity_vs_dolos.py --honest-from bench/similarity/honest   # honest students of their own
+    .venv/bin/python tools/similarity_vs_dolos.py --honest-from bench/similarity/honest --repeat 5  # times, taking turns
 
 The class (every answer right; built from ``samples/answer_styles/``, or with ``--honest-from
 DIR`` its honest students are DIR's: see below):
@@ -413,6 +414,28 @@ def show(rows: list[dict]) -> None:
                                                      for r in rows for lv in ("per_notebook", "per_pair")) + " |")
 
 
+def repeat_timings(subs: Path, root: Path, args) -> dict[str, list[tuple[float, float]]]:
+    """``{tool: [(CPU seconds, wall seconds), ...]}`` of ``args.repeat`` runs on the whole class,
+    jgrade (into a new folder each time: nothing reused) and Dolos taking turns; printed as ranges."""
+    timed: dict[str, list[tuple[float, float]]] = {"jgrade": [], "Dolos": []}
+    layout = None if args.no_dolos else root / "dolos" if (root / "dolos").exists() else dolos_layout(subs, root / "dolos")
+    for n in range(args.repeat):
+        out = root / f"jgrade-{n}"
+        _, _, took = run_jgrade(subs, out, args.option, args.tree)
+        timed["jgrade"].append((round(CPU["jgrade"], 2), round(took, 2)))
+        shutil.rmtree(out, ignore_errors=True)
+        if layout is not None:
+            _, took = run_dolos(layout)
+            timed["Dolos"].append((round(CPU["Dolos"], 2), round(took, 2)))
+    for tool, runs in timed.items():
+        if runs:
+            cpu, wall = [c for c, _ in runs], [w for _, w in runs]
+            print(f"{tool}, whole class, {len(runs)} runs taking turns: CPU {min(cpu):.2f}–{max(cpu):.2f} s "
+                  f"(each: {', '.join(f'{c:.2f}' for c in cpu)}), wall {min(wall):.2f}–{max(wall):.2f} s "
+                  f"(each: {', '.join(f'{w:.2f}' for w in wall)})")
+    return timed
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--honest", type=int, default=15, help="honest students made from the sample styles")
@@ -424,6 +447,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=29)
     p.add_argument("--no-dolos", action="store_true")
     p.add_argument("--rerun", action="store_true", help="time jgrade a second time on the unchanged class")
+    p.add_argument("--repeat", type=int, default=1, metavar="N",
+                   help="time the whole class N times, jgrade (a new results folder each time) and Dolos in turn, "
+                        "and print each tool's range (the machine's other work changes wall times from run to run)")
     p.add_argument("--keep", type=Path, help="build the class here and keep it")
     p.add_argument("--json", type=Path, help="write the figures here too")
     p.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
@@ -454,6 +480,10 @@ def main(argv: list[str] | None = None) -> int:
             dfig, dtook = run_dolos(layout)
             rows.append(report("Dolos", dfig, None, dtook, positives, students))
         show(rows)
+        if args.repeat > 1:
+            timed = repeat_timings(subs, root, args)
+            for row in rows:
+                row["repeat"] = timed.get(row["tool"], [])
         if args.json:
             args.json.write_text(json.dumps(rows, indent=1), encoding="utf-8")
     finally:

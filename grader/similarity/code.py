@@ -18,26 +18,20 @@ from __future__ import annotations
 
 import ast
 import hashlib
-import inspect
-import textwrap
+import json
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-from exercises.catalog import EXERCISES
-from exercises.spec import Exercise
+from exercises.names import NOTEBOOKS
 
-import reference
-
-from grader.course import cells, solve
-from grader.layout import NOTEBOOKS_DIR, ROOT
+from grader.layout import NOTEBOOKS_DIR
 from grader.options import SimilarityOptions
 from grader.similarity.compare import normalise, strip_ignored
+from grader.similarity.reference import SOLVE, ReferenceCode, reference_code  # noqa: F401 - this module's names too
 
 #: What a notebook's own document is called beside its functions' (never a task's name).
 WHOLE = ""
-#: The file name of the reference's documents taken from the ``jgrade solve`` notebooks.
-SOLVE = "jgrade solve"
 
 
 def clean(text: str) -> str:
@@ -92,14 +86,29 @@ class StudentCode:
 
 
 @lru_cache(maxsize=None)
-def released_cells(notebook: str, source: Path = NOTEBOOKS_DIR) -> tuple[frozenset[str], frozenset[str]]:
+def released_notebook(notebook: str, source: Path = NOTEBOOKS_DIR) -> tuple[tuple[str, str | None, str], ...]:
+    """The released notebook's cells as ``(cell type, role, source)`` (the course's own file, a
+    notebook of format 4, read as JSON: what ``nbformat`` would read of these three)."""
+    nb = json.loads((Path(source) / f"{notebook}.ipynb").read_text(encoding="utf-8"))
+    found = []
+    for cell in nb["cells"]:
+        text = cell.get("source", "")
+        meta = cell.get("metadata", {}).get("jacobian", {})
+        found.append((cell.get("cell_type"), meta.get("role"), "".join(text) if isinstance(text, list) else text))
+    return tuple(found)
+
+
+@lru_cache(maxsize=None)
+def released_cells(notebook: str, source: Path = NOTEBOOKS_DIR) -> tuple[frozenset[str], frozenset[str], frozenset[str]]:
     """The code cells of the released notebook, as they are and as :func:`strip_ignored` leaves
     them: a student's cell equal to one of them either way is not the student's own (what it
     could differ in is not compared; the public checks' data, in strings, can differ in a last
-    digit between machines)."""
-    nb = cells.read(Path(source) / f"{notebook}.ipynb")
-    texts = [python_lines(c.source).strip() for c in nb.cells if c.cell_type == "code" and c.source.strip()]
-    return frozenset(texts), frozenset(strip_ignored(t).strip() for t in texts)
+    digit between machines). Third, the cells' sources as written, which a student's cell left
+    as it was is (found without reading it: the public checks' cell is most of a notebook)."""
+    released = [text for kind, _, text in released_notebook(notebook, source) if kind == "code" and text.strip()]
+    texts = [python_lines(t).strip() for t in released]
+    return (frozenset(texts), frozenset(strip_ignored(t).strip() for t in texts),
+            frozenset(t for t in released if clean(t) == t))
 
 
 def python_lines(text: str) -> str:
@@ -119,32 +128,36 @@ def python_lines(text: str) -> str:
 def boilerplate(notebook: str, source: Path = NOTEBOOKS_DIR) -> str:
     """The released notebook's code (given helpers, answer stubs with their docstrings, try and
     figure cells), whose fingerprints are not counted as shared when two documents have them."""
-    nb = cells.read(Path(source) / f"{notebook}.ipynb")
-    return "\n\n".join(c.source for c in nb.cells if c.cell_type == "code" and cells.role(c) != "checks")
+    return "\n\n".join(text for kind, role, text in released_notebook(notebook, source)
+                       if kind == "code" and role != "checks")
 
 
-def student_code(nb, exercise: Exercise, owner: Owner, options: SimilarityOptions = SimilarityOptions(),
+def student_code(nb, exercise, owner: Owner, options: SimilarityOptions = SimilarityOptions(),
                  source: Path = NOTEBOOKS_DIR) -> StudentCode:
-    """The student's own code in ``nb`` (a notebook read by ``submissions.load``).
+    """The student's own code in ``nb`` (a notebook read by ``submissions.load`` or
+    ``submissions.load_cells``); ``exercise`` the course notebook it is (an ``Exercise``, or its name).
 
     Examples
     --------
     >>> import nbformat
     >>> nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
     ...     "def skew(w):\\n    return np.cross(w, -np.eye(3))\\n\\nprint(skew([1, 2, 3]))")])
-    >>> code = student_code(nb, EXERCISES["01_rigid_motion"], Owner("ada", "01.ipynb"))
+    >>> code = student_code(nb, "01_rigid_motion", Owner("ada", "01.ipynb"))
     >>> print(code.functions["skew"])
     def skew(w):
         return np.cross(w, -np.eye(3))
     >>> code.whole.splitlines()[-1]
     'print(skew([1, 2, 3]))'
     """
-    tasks = {t.name for t in exercise.tasks}
-    exact, stripped = released_cells(exercise.name, source)
+    name = exercise if isinstance(exercise, str) else exercise.name
+    tasks = set(NOTEBOOKS[name])
+    exact, stripped, written = released_cells(name, source)
     functions: dict[str, list[str]] = {}
     whole: list[str] = []
     bare: list[str] = []
     for cell in nb.get("cells", []):
+        if isinstance(cell, dict) and isinstance(cell.get("source"), str) and cell["source"] in written:
+            continue  # a released cell as it was: _code_of would find it in `exact`
         text = _code_of(cell)
         if text is None or text.strip() in exact:
             continue
@@ -155,7 +168,7 @@ def student_code(nb, exercise: Exercise, owner: Owner, options: SimilarityOption
         bare.append(left)
         for task, code in _definitions(text, tasks, _metadata_function(cell, tasks)):
             functions.setdefault(task, []).append(code)
-    code = StudentCode(owner, exercise.name, {t: "\n\n".join(c) for t, c in functions.items()}, "\n\n".join(whole))
+    code = StudentCode(owner, name, {t: "\n\n".join(c) for t, c in functions.items()}, "\n\n".join(whole))
     if _may_reach_a_limit(bare, options):
         code.left_out = _left_out(code, options)
     return code
@@ -220,46 +233,3 @@ def _definitions(text: str, tasks: set[str], fallback: str | None) -> list[tuple
             first = min([node.lineno, *(d.lineno for d in node.decorator_list)]) - 1
             found.append((node.name, "\n".join(lines[first:node.end_lineno])))
     return found
-
-
-@dataclass(frozen=True)
-class ReferenceCode:
-    """The reference's code for one notebook, as documents: per graded function, its source in
-    ``reference/`` and its ``jgrade solve`` answer cell; for the notebook, the reference modules'
-    files and all the solve notebook's answer cells."""
-
-    notebook: str
-    functions: dict[str, dict[Owner, str]]
-    whole: dict[Owner, str]
-
-
-@lru_cache(maxsize=None)
-def reference_code(notebook: str) -> ReferenceCode:
-    """The reference's documents for ``notebook``.
-
-    Examples
-    --------
-    >>> ref = reference_code("01_rigid_motion")
-    >>> sorted(o.label for o in ref.functions["skew"])
-    ['jgrade solve', 'reference/rigid_motion.py']
-    """
-    exercise = EXERCISES[notebook]
-    defined = set(solve.GIVEN)
-    functions: dict[str, dict[Owner, str]] = {}
-    solved: list[str] = []
-    modules: dict[str, str] = {}
-    for task in exercise.tasks:
-        func = getattr(reference, task.name)
-        module = Path(inspect.getsourcefile(func)).resolve()
-        where = module.relative_to(ROOT).as_posix()
-        modules.setdefault(where, module.read_text(encoding="utf-8"))
-        defined.add(task.name)
-        answer = solve.solution_source(task.name, defined)
-        solved.append(answer)
-        functions[task.name] = {
-            Owner("reference", where, is_reference=True): textwrap.dedent(inspect.getsource(func)),
-            Owner("reference", SOLVE, is_reference=True): answer,
-        }
-    whole = {Owner("reference", where, is_reference=True): text for where, text in modules.items()}
-    whole[Owner("reference", SOLVE, is_reference=True)] = "\n\n".join(solved)
-    return ReferenceCode(notebook, functions, whole)

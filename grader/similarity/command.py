@@ -35,9 +35,7 @@ from collections import defaultdict
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from tqdm import tqdm
-
-from exercises.catalog import EXERCISES
+from exercises.names import NOTEBOOKS
 
 from grader import submissions
 from grader.layout import NOTEBOOKS_DIR
@@ -91,6 +89,7 @@ class Findings:
 
     _listed: dict = field(default_factory=dict, repr=False)
     bases: dict = field(default_factory=dict, repr=False)  # each group's basis in the gradebook
+    kept: dict = field(default_factory=dict, repr=False)  # the documents as read in this process (Locator)
 
     def listed(self, notebook: str, function: str) -> list[Pair]:
         """The pairs of one group to list on the page (the threshold and ``min_chars`` met), most
@@ -176,8 +175,8 @@ def read_code(subs: list[submissions.Submission], options: SimilarityOptions) ->
     codes, left = [], []
     for sub in subs:
         try:
-            nb = submissions.load(sub.path, Options())
-            exercise = submissions.identify(nb, sub.path)
+            nb = submissions.load_cells(sub.path, Options())
+            exercise = submissions.notebook_of(nb, sub.path)
         except submissions.SubmissionError as exc:
             left.append(NotCompared(clean(sub.student), clean(sub.path.name), clean(str(exc))))
             continue
@@ -189,10 +188,18 @@ def read_code(subs: list[submissions.Submission], options: SimilarityOptions) ->
     return codes, left
 
 
+#: Up to this many submissions, ``workers=0`` compares them in this process alone: starting the
+#: workers and sending them the documents and back the figures costs more than the second core
+#: saves (measured on two cores: a class of 30, 180 submissions, and of 60, 360, each took less
+#: CPU and less wall time in one process than with two workers).
+IN_PROCESS = 400
+
+
 def find(subs: list[submissions.Submission], options: SimilarityOptions, store: SimilarityStore, *,
          stream=None) -> Findings:
-    """Compare, reusing what ``store`` holds and keeping what is new there."""
-    workers = options.workers or usable_cores()
+    """Compare, reusing what ``store`` holds and keeping what is new there (in worker processes,
+    one per core, unless ``options.workers`` says how many, or the class is small: :data:`IN_PROCESS`)."""
+    workers = options.workers or (usable_cores() if len(subs) > IN_PROCESS else 1)
     context = multiprocessing.get_context("fork")  # what is compared is here already: nothing to import
     if workers > 1:
         _warm(options)
@@ -215,7 +222,7 @@ def _warm(options: SimilarityOptions) -> None:
     """Read, once in this process, what every worker would read for itself (each notebook's
     released cells and code, their pieces, the reference's code): the workers are forked from
     it and find it read."""
-    for notebook in EXERCISES:
+    for notebook in NOTEBOOKS:
         released_cells(notebook)
         reference_code(notebook)
         boilerplate_hashes(boilerplate(notebook), options.k, max_line_chars=options.max_line_chars,
@@ -226,7 +233,7 @@ def code_keys(subs: list[submissions.Submission], options: SimilarityOptions) ->
     """``{(student, file): key}``: what a submission's own code depends on (its bytes, read through
     the grader's one door, ``submissions.content_hash``; the released notebooks; how a document
     is read), under which the gradebook keeps it."""
-    released = digest("\0".join((NOTEBOOKS_DIR / f"{nb}.ipynb").read_text(encoding="utf-8") for nb in EXERCISES))
+    released = digest("\0".join((NOTEBOOKS_DIR / f"{nb}.ipynb").read_text(encoding="utf-8") for nb in NOTEBOOKS))
     basis = f"{READING};{options.key};{released}"
     return {(s.student, s.path.name): digest(f"{basis}\0{s.student}\0{s.path.name}\0{submissions.content_hash(s.path)}")
             for s in subs}
@@ -259,7 +266,7 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
     owners: dict[tuple[str, str], dict[str, list[Owner]]] = defaultdict(lambda: defaultdict(list))
     jobs: list[GroupJob] = []
     bases: dict[str, str] = {}
-    for notebook in EXERCISES:
+    for notebook in NOTEBOOKS:
         mine = [c for c in codes if c.notebook == notebook]
         if not mine:
             continue
@@ -267,8 +274,8 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
         released = boilerplate(notebook)
         bases[notebook] = digest(f"{options.key};{READING}\0{released}")
         groups = [(WHOLE, {c.owner: c.whole for c in mine}, ref.whole)]
-        groups += [(t.name, {c.owner: c.functions[t.name] for c in mine if t.name in c.functions},
-                    ref.functions[t.name]) for t in EXERCISES[notebook].tasks]
+        groups += [(t, {c.owner: c.functions[t] for c in mine if t in c.functions},
+                    ref.functions[t]) for t in NOTEBOOKS[notebook]]
         for function, student_docs, reference_docs in groups:
             students: dict[str, str] = {}
             for owner, text in student_docs.items():
@@ -288,6 +295,9 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
                                  options.min_chars, max_line_chars=options.max_line_chars,
                                  max_code_chars=options.max_code_chars, weights=weights,
                                  common_share=options.common_share, common_min=options.common_min))
+    # A small class compared here keeps every document as read (Findings.kept: the page reads none
+    # again, and locates only the pairs it shows); a large one would keep too much memory.
+    keep = isinstance(pool, _Here) and len(subs) <= IN_PROCESS
     documents = {}
     located: dict[tuple[str, str], dict] = {}
     for k, j in enumerate(jobs):
@@ -301,9 +311,10 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
         sizes, pairs = store.known(basis, {*j.students, *j.references})
         located[(j.notebook, j.function)] = store.matches(basis, {*j.students, *j.references}) if same else {}
         jobs[k] = replace(j, common=common, expected=expected, sizes=sizes, known=pairs,
-                          locate=options.shown,
+                          locate=0 if keep else options.shown,  # kept: the page locates what it shows
                           located=frozenset(located[(j.notebook, j.function)]))
-    results = run(jobs, pool, stream)
+    kept: dict = {}
+    results = run(jobs, pool, stream, kept if keep else None)
     for (notebook, function), r in results.items():
         basis = group_basis(bases[notebook], function, r.common)
         store.store(basis, r.sizes, r.new)
@@ -314,6 +325,7 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
     found = Findings(options, codes, left, results, texts, {k: dict(v) for k, v in owners.items()}, computed,
                      sum(j.count for j in jobs) - computed)
     found.bases = {key: group_basis(bases[key[0]], key[1], r.common) for key, r in results.items()}
+    found.kept = kept
     return found
 
 
@@ -328,13 +340,13 @@ def group_basis(notebook_basis: str, function: str, common) -> str:
     return digest(f"{notebook_basis};{function};{hashlib.sha256(pieces).hexdigest()}")
 
 
-def run(jobs: list[GroupJob], pool, stream=None) -> dict[tuple[str, str], GroupResult]:
-    """Each job's result, computed in ``pool`` (a process pool, or :class:`_Here`), the longest first."""
+def run(jobs: list[GroupJob], pool, stream=None, kept: dict | None = None) -> dict[tuple[str, str], GroupResult]:
+    """Each job's result, computed in ``pool`` (a process pool, or :class:`_Here`), the longest
+    first; ``kept``: where :func:`compare_group` keeps the documents it reads (in this process)."""
     jobs = sorted(jobs, key=lambda j: -(j.count - len(j.known)))
     results = {}
-    with _Bar(total=sum(j.count for j in jobs), file=stream, disable=stream is None, unit="pair", unit_scale=True,
-              mininterval=0.5, bar_format="[{bar:24}] {n_fmt}/{total_fmt} pairs compared · ETA {remaining}") as bar:
-        futures = {pool.submit(compare_group, job): job for job in jobs}
+    with _bar(sum(j.count for j in jobs), stream) as bar:
+        futures = {pool.submit(compare_group, job, kept): job for job in jobs}
         for future in cf.as_completed(futures):
             job = futures[future]
             results[(job.notebook, job.function)] = future.result()
@@ -354,8 +366,30 @@ class _Here(cf.Executor):
         return future
 
 
-class _Bar(tqdm):
-    """A bar without tqdm's monitor thread: the workers are forked, and a thread in the parent at
-    a fork is one more thing to go wrong."""
+def _bar(total: int, stream):
+    """A progress bar on ``stream`` when it is a terminal (into a log, a bar is only noise), else
+    one that shows nothing; tqdm is imported only for a terminal. The bar has no monitor thread:
+    the workers are forked, and a thread in the parent at a fork is one more thing to go wrong."""
+    isatty = getattr(stream, "isatty", None)
+    if stream is None or not callable(isatty) or not isatty():
+        return _NoBar()
+    from tqdm import tqdm
 
-    monitor_interval = 0
+    class Bar(tqdm):
+        monitor_interval = 0
+
+    return Bar(total=total, file=stream, unit="pair", unit_scale=True, mininterval=0.5,
+               bar_format="[{bar:24}] {n_fmt}/{total_fmt} pairs compared · ETA {remaining}")
+
+
+class _NoBar:
+    """A progress bar that shows nothing."""
+
+    def __enter__(self) -> "_NoBar":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def update(self, n: int = 1) -> None:
+        return None

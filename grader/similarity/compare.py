@@ -682,8 +682,10 @@ class GroupResult:
         return len(self.new)
 
 
-def compare_group(job: GroupJob) -> GroupResult:
-    r"""Compare every pair of ``job``'s documents that ``job.known`` does not already hold.
+def compare_group(job: GroupJob, kept: dict | None = None) -> GroupResult:
+    r"""Compare every pair of ``job``'s documents that ``job.known`` does not already hold;
+    ``kept``: where to keep each document as read (a :class:`Locator`'s ``kept``, in this
+    process: the page then reads none of them again).
 
     Examples
     --------
@@ -711,6 +713,8 @@ def compare_group(job: GroupJob) -> GroupResult:
                 bp = boilerplate_hashes(job.boilerplate, job.k, **limits)
             read[doc] = normalise(texts[doc], where=True, **limits)
             fps[doc] = _pieces(read[doc].code, job.k, bp)
+            if kept is not None:
+                kept[(job.boilerplate, doc)] = (fps[doc], read[doc])
             if common is not None and common.size:
                 fps[doc] = fps[doc].without(common)
         return fps[doc]
@@ -787,12 +791,13 @@ def locate(a: Print, b: Print, a_doc: Normalised, b_doc: Normalised) -> tuple[li
 class Locator:
     """Where two documents of a group match, for the pairs the page shows side by side: each
     document read once, in this process, against the released code of its notebook, with the
-    limits ``max_line_chars`` and ``max_code_chars``."""
+    limits ``max_line_chars`` and ``max_code_chars``; ``kept``, the documents
+    :func:`compare_group` read in this process with the same ``k`` and limits (not read again)."""
 
-    def __init__(self, k: int, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE):
+    def __init__(self, k: int, *, max_line_chars: int = _LINE, max_code_chars: int = _CODE, kept: dict | None = None):
         self.k = k
         self.limits = {"max_line_chars": max_line_chars, "max_code_chars": max_code_chars}
-        self._read: dict[tuple[str, str], tuple[Print, Normalised]] = {}
+        self._read: dict[tuple[str, str], tuple[Print, Normalised]] = kept if kept is not None else {}
 
     def matches(self, released: str, a: tuple[str, str], b: tuple[str, str], common: np.ndarray | None = None):
         """``(ranges in a, ranges in b)`` for the documents ``a`` and ``b`` (``(id, text)`` each),

@@ -22,10 +22,9 @@ from pathlib import Path
 
 from markupsafe import Markup, escape
 
-from exercises.catalog import EXERCISES
+from exercises.names import NOTEBOOKS, TITLES
 
 from grader.outputs import templates
-from grader.outputs.gradebook import write_atomic
 from grader.similarity.code import SOLVE, WHOLE, Owner, boilerplate, digest, reference_code
 from grader.similarity.compare import Locator
 from grader.untrusted import csv_cell
@@ -74,7 +73,7 @@ def course_pairs(findings) -> list[CoursePair]:
     if "course_pairs" in findings._listed:
         return findings._listed["course_pairs"]
     found: dict[tuple[str, str], CoursePair] = {}
-    for notebook in EXERCISES:
+    for notebook in NOTEBOOKS:
         docs: dict[str, set[str]] = {}
         for c in findings.codes:
             if c.notebook == notebook and c.whole.strip():
@@ -103,7 +102,7 @@ def course_pairs(findings) -> list[CoursePair]:
 def pairs_csv(findings) -> str:
     """Every course-wide pair: ``a``, ``b``, ``course`` (the mean of its notebook figures), then
     one column per notebook (empty where one of the two has no code of their own in it)."""
-    notebooks = [nb for nb in EXERCISES if any(c.notebook == nb for c in findings.codes)]
+    notebooks = [nb for nb in NOTEBOOKS if any(c.notebook == nb for c in findings.codes)]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["a", "b", "course", *notebooks])
@@ -113,13 +112,34 @@ def pairs_csv(findings) -> str:
     return buf.getvalue()
 
 
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` through a temporary file renamed into place, as
+    ``grader.outputs.gradebook.write_atomic`` does (that module is not imported here: it brings
+    the exercises, and with them SymPy, a third of this command's time on a small class)."""
+    import os
+    import tempfile
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 def write(findings, out: Path, *, made_at: str, source: str) -> dict:
     """Write the page and the CSV files into ``out``; return ``{"page": path, "csv": [paths]}``."""
     out = Path(out)
     pairs_path = out / "similarity" / "pairs.csv"
     write_atomic(pairs_path, pairs_csv(findings))
     csvs = [pairs_path]
-    for notebook in EXERCISES:
+    for notebook in NOTEBOOKS:
         if any(c.notebook == notebook for c in findings.codes):
             path = out / "similarity" / f"{notebook}.csv"
             write_atomic(path, notebook_csv(findings, notebook))
@@ -147,7 +167,7 @@ def _course_pair(findings, p: CoursePair, rank: int, side_by_side: bool, locator
     o = findings.options
     notebooks = []
     short_identical = []
-    for notebook in EXERCISES:
+    for notebook in NOTEBOOKS:
         if notebook not in p.notebooks:
             continue
         x, y = p.docs[notebook]
@@ -155,7 +175,7 @@ def _course_pair(findings, p: CoursePair, rank: int, side_by_side: bool, locator
         owner_b = next(w for w in findings.owners[(notebook, WHOLE)][y]
                        if (w.is_reference if p.with_reference else w.name == p.b and not w.is_reference))
         functions = []
-        for task in (t.name for t in EXERCISES[notebook].tasks):
+        for task in NOTEBOOKS[notebook]:
             f = _function_figure(findings, notebook, task, owner_a, owner_b)
             if f is None:
                 continue
@@ -246,12 +266,13 @@ def groups(findings, locator: Locator | None = None, linked: dict | None = None)
     shown = []
     o = findings.options
     linked = linked or {}
-    locator = locator or Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars)
-    for notebook, exercise in EXERCISES.items():
+    locator = locator or Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars,
+                                 kept=findings.kept)
+    for notebook, tasks in NOTEBOOKS.items():
         if not any(c.notebook == notebook for c in findings.codes):
             continue
         sections = []
-        for function in [WHOLE, *(t.name for t in exercise.tasks)]:
+        for function in [WHOLE, *tasks]:
             result = findings.results.get((notebook, function))
             pairs = findings.listed(notebook, function)
             sections.append({
@@ -260,7 +281,7 @@ def groups(findings, locator: Locator | None = None, linked: dict | None = None)
                           for k, p in enumerate(pairs[:findings.options.listed])],
                 "anchor": f"{notebook}-{function or 'whole'}",
             })
-        shown.append({"notebook": notebook, "title": exercise.title, "sections": sections,
+        shown.append({"notebook": notebook, "title": TITLES[notebook], "sections": sections,
                       "students": len({c.owner.name for c in findings.codes if c.notebook == notebook})})
     return shown
 
@@ -346,10 +367,10 @@ def released_lines(notebook: str) -> frozenset[str]:
 
 def render(findings, *, made_at: str, source: str, csv_files: list[str]) -> str:
     o = findings.options
-    locator = Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars)
+    locator = Locator(o.k, max_line_chars=o.max_line_chars, max_code_chars=o.max_code_chars, kept=findings.kept)
     lead = leading(findings, locator)
     linked = {frozenset((r["a"], r["b"])): r["anchor"] for r in lead}
-    notebooks = [nb for nb in EXERCISES if any(c.notebook == nb for c in findings.codes)]
+    notebooks = [nb for nb in NOTEBOOKS if any(c.notebook == nb for c in findings.codes)]
     return templates.render(
         "similarity.html.j2", pairs=lead, course_notebooks=notebooks,
         above=sum(p.course >= o.threshold for p in course_pairs(findings)),
@@ -365,7 +386,7 @@ def notebook_csv(findings, notebook: str) -> str:
     reference document (``reference/...`` and ``jgrade solve``); a column for the whole code and
     for each function holding the larger share (empty where one of the two has no such code);
     then both shares of the whole code."""
-    functions = [WHOLE, *(t.name for t in EXERCISES[notebook].tasks)]
+    functions = [WHOLE, *NOTEBOOKS[notebook]]
     mine = sorted((c for c in findings.codes if c.notebook == notebook), key=lambda c: (c.owner.name, c.owner.file))
     docs = [[_doc(c.whole if f == WHOLE else c.functions.get(f, "")) for f in functions] for c in mine]
     ref = reference_code(notebook)
@@ -413,7 +434,7 @@ def summary(findings, page: str, made_at: str) -> dict:
     notebook and its row on the page), and where the page is."""
     o = findings.options
     above = [p for p in course_pairs(findings) if p.course >= o.threshold]
-    notebooks = [nb for nb in EXERCISES if any(c.notebook == nb for c in findings.codes)]
+    notebooks = [nb for nb in NOTEBOOKS if any(c.notebook == nb for c in findings.codes)]
     shown = sum(len(findings.listed(nb, function)) for (nb, function) in findings.results)
     return {
         "made_at": made_at, "page": page, "threshold": o.threshold,

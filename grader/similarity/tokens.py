@@ -115,6 +115,21 @@ _ROOT = re.compile(rf"""
 _KIND = {"nl": LAYOUT, "comment": LAYOUT, "backslash": LAYOUT, "keyword": TEXT, "string": STRING, "open": STRING, "space": LAYOUT,
          "number": TEXT, "operator": TEXT, "word": TEXT, "fixed": FIXED, "magic": FUNCTION, "magicvar": FIXED,
          "decorator": DECORATOR, "name": NAME, "other": TEXT}
+# The tokens most code is made of, read without trying every rule of the root state: a line
+# break, spaces (not at a line's start, where `match` may follow), an operator (a dot not
+# before a digit), a string, and a name of ASCII letters not followed by a quote (a string's
+# prefix) or a character outside ASCII (a name goes on). A name is then what the root state
+# would make of it (:data:`_WORD_KIND`), but for the words that change the state (`_SLOW`),
+# which are read by the root state itself.
+_FAST = re.compile(r"(?P<nl>\n)|(?P<space>[^\S\n]+)|(?P<word>[A-Za-z_][A-Za-z0-9_]*)"
+                   r"|(?P<operator>!=|==|<<|>>|:=|[-~+/*%=<>&^|]|\.(?!\d)|[]{}:(),;[])|(?P<string>'S')")
+_FAST_KIND = {"nl": LAYOUT, "space": LAYOUT, "operator": TEXT, "string": STRING}
+_SLOW = frozenset({"yield", "match", "case", "lazy", "def", "class", "from", "import"})
+_FIXED_WORDS = frozenset(_BUILTINS + _EXCEPTIONS)  # none of them in _WORD_KIND
+#: What the root state makes of a whole name that is one of these words: a keyword or an
+#: operator word its own text, a magic method's name a function's, a magic variable's fixed.
+_WORD_KIND = {**dict.fromkeys(_MAGIC_VARIABLES, FIXED), **dict.fromkeys(_MAGIC_FUNCTIONS, FUNCTION),
+              **dict.fromkeys(("in", "is", "and", "or", "not"), TEXT), **dict.fromkeys(_KEYWORDS, TEXT)}
 _FUNCNAME = re.compile(rf"(?:{_words(_MAGIC_FUNCTIONS)})\b|{_NAME}")
 _CLASSNAME = re.compile(_NAME)
 _IMPORT = re.compile(rf"(?P<space>\s+)(?P<keyword>as)(?P<space2>\s+)|(?P<dot>\.)|(?P<name>{_NAME})"
@@ -138,8 +153,27 @@ def tokens(source: str, pos: int = 0, end: int | None = None):
     """
     end = len(source) if end is None else end
     match = _ROOT.match
+    fast = _FAST.match
     kinds = _KIND
     while pos < end:
+        f = fast(source, pos, end)
+        if f is not None:
+            group = f.lastgroup
+            stop = f.end()
+            if group == "word":
+                word = f.group()
+                after = source[stop] if stop < end else ""
+                if word not in _SLOW and not (after and (after >= "\x80" or after in "'\"")):
+                    kind = _WORD_KIND.get(word)
+                    if kind is None:  # a builtin's name is fixed, unless after a dot; any other a name
+                        kind = FIXED if word in _FIXED_WORDS and not (pos and source[pos - 1] == ".") else NAME
+                    yield pos, kind, word
+                    pos = stop
+                    continue
+            elif group != "space" or (pos and source[pos - 1] != "\n"):
+                yield pos, _FAST_KIND[group], f.group()
+                pos = stop
+                continue
         m = match(source, pos, end)
         group = m.lastgroup
         stop = m.end()
