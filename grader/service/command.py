@@ -186,9 +186,26 @@ class _Workers:
 PUBLISH_SECONDS = 3.0
 
 
+#: The largest share of the service's time its publisher takes: a round costs more as the class
+#: grows (the whole class's latest results are read, ``grades.csv`` is written), and it runs on
+#: the cores that grade.
+PUBLISH_SHARE = 0.05
+
+
+def publish_wait(every: float, took: float) -> float:
+    """Seconds before the next publishing round, after one that took ``took`` seconds: ``every``,
+    or longer when the rounds grow, so that publishing takes at most :data:`PUBLISH_SHARE` of the time.
+
+    >>> publish_wait(3.0, 0.05), round(publish_wait(3.0, 0.5), 6)
+    (3.0, 9.5)
+    """
+    return max(every, took * (1.0 - PUBLISH_SHARE) / PUBLISH_SHARE)
+
+
 class _Publisher:
-    """Publishes what the workers graded into ``DIR/results``, a round every ``every`` seconds, in
-    a thread of the service; a last round when it stops. A round that fails is said, and its
+    """Publishes what the workers graded into ``DIR/results``, a round every ``every`` seconds (or
+    less often, when rounds grow long: :func:`publish_wait`), in a thread of the service; a last
+    round when it stops. A round that fails is said, and its
     hand-ins stay unpublished for the next (and, the service stopped, for the next start)."""
 
     def __init__(self, course, factory, every: float = PUBLISH_SECONDS):
@@ -205,8 +222,11 @@ class _Publisher:
                   file=sys.stderr, flush=True)
 
     def _loop(self, every: float) -> None:
-        while not self._stopping.wait(every):
+        took = 0.0
+        while not self._stopping.wait(publish_wait(every, took)):
+            start = time.monotonic()
             self._round()
+            took = time.monotonic() - start
         self._round()
 
     def stop(self) -> None:
