@@ -147,8 +147,8 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
             return page("message.html.j2", 404, title="This sign-in link does not work",
                         text="It has expired or was never issued. Ask your instructor for a new one.")
         response = RedirectResponse(home_url, status_code=303, headers=HEADERS)
-        response.set_cookie(auth.COOKIE, cookie, max_age=int(course.settings.session_seconds), httponly=True,
-                            samesite="lax", secure=secure_cookies or request.url.scheme == "https", path=home_url)
+        auth.set_session_cookie(response, cookie, seconds=course.settings.session_seconds,
+                                secure=secure_cookies or request.url.scheme == "https", path=home_url)
         return response
 
     async def signout(request: Request) -> Response:

@@ -73,6 +73,12 @@ def start_session(db: Session, student: Student, now: float, lifetime: float) ->
     return token
 
 
+def set_session_cookie(response, cookie: str, *, seconds: float, secure: bool, path: str) -> None:
+    """Put the session ``cookie`` on ``response``: the one cookie every sign-in sets (a link's, an
+    instructor's, the Hub's), HttpOnly, SameSite=Lax, under the service's ``path``, Secure over HTTPS."""
+    response.set_cookie(COOKIE, cookie, max_age=int(seconds), httponly=True, samesite="lax", secure=secure, path=path)
+
+
 def signed_in(db: Session, cookie: str | None, now: float) -> SignedIn | None:
     """Who holds the session cookie ``cookie``, or ``None`` (no cookie, unknown, expired)."""
     if not cookie or len(cookie) > 200:

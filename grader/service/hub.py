@@ -294,9 +294,8 @@ def routes(hub: HubService, course: Course, factory: sessionmaker, *, clock, sec
         target = f"{prefix}/instructor/" if outcome.instructor else home_url
         response = RedirectResponse(target, status_code=303, headers=HEADERS)
         response.delete_cookie(STATE_COOKIE, path=home_url, httponly=True, samesite="lax", secure=secure(request))
-        # the very cookie a sign-in link sets (app.signin)
-        response.set_cookie(auth.COOKIE, outcome.cookie, max_age=int(course.settings.session_seconds), httponly=True,
-                            samesite="lax", secure=secure(request), path=home_url)
+        auth.set_session_cookie(response, outcome.cookie, seconds=course.settings.session_seconds,
+                                secure=secure(request), path=home_url)  # the very cookie a sign-in link sets
         return response
 
     return [Route(SIGNIN_PATH, start, methods=["GET"]), Route(CALLBACK_PATH, callback, methods=["GET"])]

@@ -134,8 +134,8 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
         if cookie is None:
             return no_link()
         response = RedirectResponse(f"{prefix}/instructor/", status_code=303, headers=HEADERS)
-        response.set_cookie(auth.COOKIE, cookie, max_age=int(course.settings.session_seconds), httponly=True,
-                            samesite="lax", secure=secure_cookies or request.url.scheme == "https", path=prefix + "/")
+        auth.set_session_cookie(response, cookie, seconds=course.settings.session_seconds,
+                                secure=secure_cookies or request.url.scheme == "https", path=prefix + "/")
         return response
 
     def class_page(request: Request) -> Response:
