@@ -1,9 +1,16 @@
-"""Grading on this machine: one submission after another, or a pool of worker processes.
+"""Grading on this machine: a pool of worker processes, one worker or several.
 
 Each worker process holds a core of its own (when there are enough) and its own warm parent;
 the pool grades the costliest kind of notebook first, so a batch ends on its cheapest ones.
-Both strategies yield ``(submission, digest, result)`` as each result is ready, as
+It yields ``(submission, digest, result)`` as each result is ready, as
 :func:`grader.batch.cluster.grade` does.
+
+The batch's own process never grades, even with one worker: it only waits on the pool. A
+terminal's Ctrl-C then always finds it at that one place, ends the workers at once (their
+kernels follow), and keeps what is graded. Grading in the batch's process let the interrupt
+land anywhere inside a kernel's start or stop (libraries that are not written to be
+interrupted at any instruction), and once it left a ZeroMQ context waiting forever for a
+socket the interrupt had kept from being closed.
 """
 
 from __future__ import annotations
@@ -23,20 +30,16 @@ from grader.results import SubmissionResult
 from grader.submissions import Submission
 
 
-def grade_in_turn(todo: list[tuple[Submission, str]], names: dict[Submission, str], secret: bytes,
-                  options: Options) -> Iterator[tuple[Submission, str, SubmissionResult]]:
-    """Grade ``todo`` (submission, content hash) in this process, one after another."""
-    for sub, digest in todo:
-        yield sub, digest, jobs.grade_job(sub, names[sub], secret, options)
-
-
 def grade_in_pool(todo: list[tuple[Submission, str]], names: dict[Submission, str], secret: bytes,
                   options: Options, workers: int) -> Iterator[tuple[Submission, str, SubmissionResult]]:
-    """Grade ``todo`` in a pool of ``workers`` processes; yield each result as it completes.
+    """Grade ``todo`` (submission, content hash) in a pool of ``workers`` processes; yield each
+    result as it completes.
 
     Each worker starts its warm parent at once, so its imports overlap the first planning. A
     worker that dies costs the submission it held (an infrastructure failure), not the batch.
     """
+    if not todo:
+        return
     size = min(workers, len(todo))
     order = _CostliestFirst(todo, names)
     running: dict[cf.Future, tuple[Submission, str]] = {}

@@ -84,3 +84,30 @@ def test_a_second_grader_on_the_same_results_refuses_at_once_and_names_the_first
         assert not (out / "grades.csv").exists()
     summary = batch.run(paths=[tmp_path / "class"], out=out, secret=SECRET, options=Options(workers=1), progress=None)
     assert summary.submissions == 1  # once the first is done, the folder is free again
+
+
+def test_with_one_worker_the_batch_process_only_waits(tmp_path, monkeypatch):
+    """One worker or several, every submission is graded in a worker process, never in the batch's:
+    a Ctrl-C can then only find the batch waiting on its pool (and end the workers at once), never
+    inside a kernel's start or stop, where an interrupt once left the batch hanging for good."""
+    for who in ("a", "b"):
+        (tmp_path / "class" / who).mkdir(parents=True)
+        (tmp_path / "class" / who / "01_rigid_motion.ipynb").write_bytes(b"")
+    real = jobs.grade_job
+    graded_in = tmp_path / "pids"
+    graded_in.mkdir()
+
+    def noting(sub, name, secret, options):
+        (graded_in / sub.student).write_text(str(os.getpid()))
+        return real(sub, name, secret, options)
+
+    monkeypatch.setattr(jobs, "grade_job", noting)
+    for k, workers in enumerate((1, 1, 2)):
+        paths = [tmp_path / "class" / "a"] if k == 1 else [tmp_path / "class"]  # one submission alone, too
+        summary = batch.run(paths=paths, out=tmp_path / f"out{k}", secret=SECRET,
+                            options=Options(workers=workers), progress=None)
+        assert summary.submissions == len(paths) * (2 if k != 1 else 1)
+        pids = {int(p.read_text()) for p in graded_in.iterdir()}
+        assert pids and os.getpid() not in pids, (workers, pids)
+        for p in graded_in.iterdir():
+            p.unlink()

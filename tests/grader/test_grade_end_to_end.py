@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -201,12 +202,13 @@ def test_ctrl_c_says_in_one_line_what_is_kept_and_a_rerun_resumes(graded, tmp_pa
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "grader", "grade", str(subs), "--out", str(out), "--secret-file", str(graded["secret"]),
            "--workers", workers]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env=dict(os.environ, PYTHONFAULTHANDLER="1"))
     deadline = time.time() + 120
     while time.time() < deadline and len(list(out.glob("*/*.json"))) < 2:
         time.sleep(0.1)
     os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    err = _stderr_once_ended(proc, 60)
     kept = len(list(out.glob("*/*.json")))
     assert proc.returncode == 130 and kept < 6, "the interrupt came too late to test"
     said = [line for line in err.splitlines() if " graded · " not in line]  # the progress lines aside
@@ -216,6 +218,21 @@ def test_ctrl_c_says_in_one_line_what_is_kept_and_a_rerun_resumes(graded, tmp_pa
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0 and f"reused {kept} unchanged" in again.stdout, again.stdout + again.stderr
     assert len(list(out.glob("*/*.json"))) == 6
+
+
+def _stderr_once_ended(proc: subprocess.Popen, seconds: float) -> str:
+    """``proc``'s standard error once it has ended; if it has not within ``seconds``, the test
+    fails with where each of its threads was (``PYTHONFAULTHANDLER`` prints them on SIGABRT)."""
+    try:
+        return proc.communicate(timeout=seconds)[1]
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)
+        try:
+            _, err = proc.communicate(timeout=30)
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail(f"still running {seconds:g} s after Ctrl-C; where its threads were:\n{err[-8000:]}")
 
 
 def test_a_batch_killed_midway_resumes_with_every_result_exactly_once(graded, tmp_path):
