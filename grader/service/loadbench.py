@@ -63,6 +63,7 @@ from pathlib import Path
 import httpx
 
 from exercises.catalog import EXERCISES
+from grader.service.treecpu import LEVEL_NAMES, TreeCPU
 
 #: Seconds any one request may take before the browser gives up on it.
 REQUEST_SECONDS = 60.0
@@ -117,6 +118,8 @@ class BatchRun:
     notebooks: int
     per_second: float
     scores: dict[str, float]
+    #: CPU seconds of the batch itself, its workers, and their sandboxes (``treecpu.LEVEL_NAMES``).
+    cpu: dict[str, float]
 
 
 def grade_batch(klass: Class, out: Path, secret: Path, workers: int) -> BatchRun:
@@ -124,13 +127,18 @@ def grade_batch(klass: Class, out: Path, secret: Path, workers: int) -> BatchRun
     command = [sys.executable, "-m", "grader", "grade", str(klass.folder), "--out", str(out), "--secret-file",
                str(secret), "--workers", str(workers), "--attempt", "1"]
     start = time.perf_counter()
-    done = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                          timeout=4 * 3600)
+    with subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) as done:
+        cpu = TreeCPU(done.pid)
+        try:
+            _, err = done.communicate(timeout=4 * 3600)
+        finally:
+            seconds = cpu.stop()
+            done.kill()
     took = time.perf_counter() - start
     if done.returncode not in (0, 1):  # 1: some students did not pass, which the class means to happen
-        raise RuntimeError(f"jgrade grade failed (exit {done.returncode}): {done.stderr[-2000:]}")
+        raise RuntimeError(f"jgrade grade failed (exit {done.returncode}): {err[-2000:]}")
     scores = _scores(out, klass)
-    return BatchRun(took, len(scores), len(scores) / took, scores)
+    return BatchRun(took, len(scores), len(scores) / took, scores, seconds)
 
 
 def _scores(results: Path, klass: Class) -> dict[str, float]:
@@ -503,6 +511,9 @@ class ServiceRun:
     checks: Checks
     #: CPU seconds the bench's own browsers took meanwhile (this process: on the same cores as the service).
     browsers_cpu_seconds: float
+    #: CPU seconds of the service itself (web pages, uploads, publishing), its workers, and their
+    #: sandboxes (``treecpu.LEVEL_NAMES``), over every start.
+    cpu: dict[str, float]
 
 
 def check(course: Path, klass: Class, load: Load, batch_scores: dict[str, float] | None) -> tuple[Checks, Rows]:
@@ -586,9 +597,11 @@ def serve_run(root: Path, klass: Class, *, workers: int, window: float, browsers
     deadline = time.time() + timeout
     expected = len(klass.logins) * len(klass.notebooks)
     hand = None
+    trees: list[TreeCPU] = []
     try:
         ready = lambda: max(1.0, min(READY_SECONDS, deadline - time.time()))  # noqa: E731
         starts = [served.start(ready())]
+        trees.append(TreeCPU(served.process.pid))
         links = import_students(course, klass.logins, served.url)
         hand = Hand(served.url, klass, links, window=window, browsers=browsers, deadline=deadline,
                     request_seconds=request_seconds)
@@ -596,6 +609,7 @@ def serve_run(root: Path, klass: Class, *, workers: int, window: float, browsers
         say(f"   {len(klass.logins)} students signed in through their links; handing in {expected} notebooks"
             f" over {window:.0f} s" + (f", the service killed with SIGKILL {kills} times meanwhile" if kills else ""))
         failure: list[BaseException] = []
+        spent: list[dict[str, float]] = []  # each start's CPU seconds, by level
 
         def hand_all():
             try:
@@ -615,10 +629,12 @@ def serve_run(root: Path, klass: Class, *, workers: int, window: float, browsers
                 marks.pop(0)
                 still = handing.is_alive()
                 served.kill9()
+                spent.append(trees.pop().stop())
                 killed.append((still, now.get("grading", 0)))
                 say(f"   kill -9 with {now.get('graded', 0)} graded, {now.get('grading', 0)} being graded,"
                     f" {now.get('queued', 0)} queued" + (", uploads still coming" if killed[-1][0] else ""))
                 starts.append(served.start(ready()))
+                trees.append(TreeCPU(served.process.pid))
             if failure:
                 raise failure[0]
 
@@ -636,8 +652,11 @@ def serve_run(root: Path, klass: Class, *, workers: int, window: float, browsers
         wait_drained(course, len(read_rows(course).submissions), deadline)
         hand.stop_following()
         cpu = time.process_time() - cpu
+        spent.append(trees.pop().stop())
         load = hand.load
     finally:
+        for tree in trees:
+            tree.stop()
         if hand is not None:
             hand.close()
         served.close()
@@ -656,7 +675,7 @@ def serve_run(root: Path, klass: Class, *, workers: int, window: float, browsers
         page_requests=len(load.pages), page_median=_percentile(load.pages, 0.5),
         page_p99=_percentile(load.pages, 0.99), upload_median=_percentile(load.uploads, 0.5),
         upload_p99=_percentile(load.uploads, 0.99), retries=load.retries, errors=load.errors[:20], checks=checks,
-        browsers_cpu_seconds=cpu)
+        browsers_cpu_seconds=cpu, cpu={k: round(sum(s[k] for s in spent), 2) for k in LEVEL_NAMES})
 
 
 # ------------------------------------------------------------------------------------------ the bench
@@ -704,6 +723,7 @@ def main(*, students: int = 300, workers: int | None = None, window: float = 300
         say(f"\n1. jgrade grade on the class, {workers} worker(s), --attempt 1")
         batch = grade_batch(klass, tmp / "batch", tmp / "secret.key", workers)
         say(f"   {batch.notebooks} notebooks in {batch.seconds:.1f} s: {batch.per_second:.2f} notebooks a second")
+        say(f"   {_cpu_line(batch.cpu, batch.notebooks, 'the batch itself')}")
 
         loads["service"] = os.getloadavg()[0]
         say(f"\n2. the class handed in to jgrade serve over loopback, {workers} grading worker(s)")
@@ -758,10 +778,23 @@ def _service_lines(run: ServiceRun) -> list[str]:
         f"   graded exactly once: {c.graded} graded, {c.failed} failed, {c.not_graded_once} not graded exactly once,"
         f" {c.results_unreadable} results not whole, {c.published_missing} not published, {c.requeues} requeues",
         f"   scores against jgrade grade's (first attempts): {c.score_mismatches} differ of {c.scores_compared}",
+        f"   {_cpu_line(run.cpu, run.hand_ins, 'the service itself')}",
         f"   requests retried: {run.retries}; errors: {len(run.errors)}"
         + (f" ({run.errors[0]})" if run.errors else ""),
         f"   {'all checks hold' if c.ok else 'A CHECK DID NOT HOLD'}",
     ]
+
+
+def _cpu_line(cpu: dict[str, float], notebooks: int, itself: str) -> str:
+    """CPU seconds by level, and per notebook.
+
+    >>> _cpu_line({"itself": 10.0, "workers": 50.0, "sandboxes": 140.0}, 100, "the batch itself")
+    'CPU seconds: the batch itself 10 (0.10 a notebook), workers 50 (0.50), sandboxes at least 140 (1.40)'
+    """
+    per = lambda s: s / notebooks if notebooks else float("nan")  # noqa: E731
+    return (f"CPU seconds: {itself} {cpu['itself']:.0f} ({per(cpu['itself']):.2f} a notebook), workers"
+            f" {cpu['workers']:.0f} ({per(cpu['workers']):.2f}), sandboxes at least {cpu['sandboxes']:.0f}"
+            f" ({per(cpu['sandboxes']):.2f})")
 
 
 def cli(argv: list[str] | None = None) -> int:
