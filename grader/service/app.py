@@ -292,17 +292,11 @@ def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: l
              now: float, form_key: str | None = None) -> list[dict]:
     """Receive each file, then queue it if an attempt of its notebook is left: one outcome a file.
 
-    A form sent again (its ``form_key`` already on hand-ins of this student: a reload of the
-    answer page, Back then Forward) hands nothing in: its outcomes are the hand-ins it made.
+    A form sent again (a reload of the answer page, Back then Forward, or a browser sending
+    again a form that got no answer) hands in again none of the notebooks it handed in before
+    under its ``form_key``: their outcomes are the hand-ins it made. One it had not handed in yet
+    (the service stopped halfway through the form) is handed in now.
     """
-    if form_key is not None:
-        with factory() as db:
-            before = db.scalars(select(Submission).where(Submission.student_id == who.student_id,
-                                                         Submission.form_key == form_key)
-                                .order_by(Submission.id)).all()
-        if before:
-            return [Outcome(s.original_name, "sent_again", notebook=s.notebook, id=s.id, attempt=s.attempt)
-                    for s in before]
     outcomes = []
     for f in files:
         got = uploads.receive(course.uploads, f.filename, f.file, max_bytes=course.settings.max_upload_bytes)
@@ -310,7 +304,11 @@ def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: l
             outcomes.append(Outcome(got.original_name, "refused", why=got.why))
             continue
         with factory() as db:
+            earlier = queue.sent_with(db, who.student_id, got.notebook, form_key) if form_key is not None else None
             win = deadlines.window_of(db, who.student_id, got.notebook, course.settings.policy(got.notebook))
+        if earlier is not None:  # before its deadline is looked at: it was handed in when it was sent first
+            outcomes.append(_sent_again(course, got, queue.SentAgain(earlier.id, earlier.attempt)))
+            continue
         if win.standing(now) == "closed":  # the same ``now`` the hand-in would be received at
             uploads.discard(course.uploads, got.folder)
             outcomes.append(Outcome(got.original_name, "closed", notebook=got.notebook,
@@ -323,6 +321,9 @@ def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: l
                                policy=course.settings.policy(got.notebook), now=now, folder=got.folder,
                                original_name=got.original_name, content_hash=got.content_hash, size=got.size,
                                form_key=form_key)
+        if isinstance(queued, queue.SentAgain):  # the same form, sent twice at once
+            outcomes.append(_sent_again(course, got, queued))
+            continue
         if isinstance(queued, queue.NoAttemptsLeft):
             uploads.discard(course.uploads, got.folder)
             nxt = queued.allowance.next_at
@@ -333,6 +334,12 @@ def _hand_in(factory: sessionmaker, course: Course, who: auth.SignedIn, files: l
         outcomes.append(Outcome(got.original_name, "queued", notebook=got.notebook, id=queued.id, attempt=queued.attempt,
                                 late_penalty=win.penalty if win.standing(now) == "late" else None))
     return outcomes
+
+
+def _sent_again(course: Course, got: uploads.Received, earlier: queue.SentAgain) -> Outcome:
+    """The outcome of a file its form handed in before: the copy just received is not kept."""
+    uploads.discard(course.uploads, got.folder)
+    return Outcome(got.original_name, "sent_again", notebook=got.notebook, id=earlier.id, attempt=earlier.attempt)
 
 
 def _notebooks(factory: sessionmaker, course: Course, who: auth.SignedIn, now: float) -> list[dict]:

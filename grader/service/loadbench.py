@@ -258,14 +258,23 @@ class Browser:
             raise RuntimeError(f"sign-in refused ({done.status_code})")
         self.csrf = re.search(r'name="csrf" value="([^"]+)"', self.client.get("/").text).group(1)
 
-    def hand_in(self, files: list[tuple[str, bytes]]) -> dict[str, int]:
-        """Upload ``files`` in one form; the attempt id of each notebook acknowledged, by notebook."""
+    def form_key(self) -> str:
+        """The key of the upload form on the student's page, as the page draws it (each drawing
+        has its own): the browser sends it with the form, and sends it again if it sends the form again."""
+        page = self.client.get("/")
+        page.raise_for_status()
+        return re.search(r'name="form_key" value="([^"]+)"', page.text).group(1)
+
+    def hand_in(self, files: list[tuple[str, bytes]], form_key: str) -> dict[str, int]:
+        """Upload ``files`` in one form; the attempt id of each notebook acknowledged (queued now,
+        or by this form before: it was sent again), by notebook."""
         form = [("notebooks", (name, data, "application/x-ipynb+json")) for name, data in files]
-        answer = self.client.post("/submit", data={"csrf": self.csrf}, files=form)
+        answer = self.client.post("/submit", data={"csrf": self.csrf, "form_key": form_key}, files=form)
         if answer.status_code != 200:
             raise RuntimeError(f"hand-in refused ({answer.status_code}): {_text(answer.text)[:300]}")
-        return {nb: int(i) for nb, i in re.findall(r"received as (\w+), attempt \d+, and queued\.\s*<a href=\"[^\"]*"
-                                                   r"/attempts/(\d+)\"", answer.text)}
+        found = re.findall(r"(?:received as|It is) (\w+), attempt \d+(?:, and queued\.|:)[^<]*<a href=\"[^\"]*"
+                           r"/attempts/(\d+)\"", answer.text)
+        return {nb: int(i) for nb, i in found}
 
     def close(self) -> None:
         self.client.close()
@@ -364,8 +373,9 @@ class Hand:
         files = [(f"{nb}.ipynb", self.klass.path(login, nb).read_bytes()) for nb in notebooks]
         hand_ins = [HandIn(login, nb, time.time()) for nb in notebooks]
         with self._locks[login]:
+            key = self._retrying(browser.form_key)  # the student's page, its form drawn
             begun = time.perf_counter()
-            ids = self._retrying(lambda: browser.hand_in(files), hand_ins)
+            ids = self._retrying(lambda: browser.hand_in(files, key), hand_ins)
             took = time.perf_counter() - begun
         now = time.time()
         missing = [nb for nb in notebooks if nb not in ids]
@@ -475,9 +485,9 @@ class Checks:
 
     @property
     def ok(self) -> bool:
+        # a form sent again (its upload got no answer) hands in nothing twice: one row each
         return (self.acknowledged_missing == self.not_graded_once == self.results_unreadable
-                == self.published_missing == self.failed == 0 and self.rows >= self.acknowledged
-                and self.rows - self.acknowledged <= self.unanswered_uploads)
+                == self.published_missing == self.failed == 0 and self.rows == self.acknowledged)
 
 
 @dataclass(frozen=True)

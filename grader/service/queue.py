@@ -58,6 +58,15 @@ class Queued:
 
 
 @dataclass(frozen=True)
+class SentAgain:
+    """A file of a form sent before: its notebook was handed in under the form's key already
+    (the attempt it made), so nothing is handed in again."""
+
+    id: int
+    attempt: int
+
+
+@dataclass(frozen=True)
 class NoAttemptsLeft:
     """A hand-in refused by the token bucket: the student has no attempt of this notebook left."""
 
@@ -92,11 +101,22 @@ def allowance(db: Session, student_id: int, notebook: str, policy: Policy, now: 
     return attempts_left(policy, list(times), now, int(granted))
 
 
+def sent_with(db: Session, student_id: int, notebook: str, form_key: str) -> Submission | None:
+    """The hand-in of ``notebook`` that ``student_id``'s form ``form_key`` made, if it made one."""
+    return db.scalars(select(Submission).where(
+        Submission.student_id == student_id, Submission.notebook == notebook, Submission.form_key == form_key)
+        .order_by(Submission.id).limit(1)).first()
+
+
 def enqueue(factory: sessionmaker, *, student_id: int, login: str, notebook: str, policy: Policy, now: float,
             folder: str, original_name: str, content_hash: str, size: int,
-            form_key: str | None = None) -> Queued | NoAttemptsLeft:
-    """Queue a hand-in whose file is already on disk, if an attempt is left; committed on return."""
+            form_key: str | None = None) -> Queued | SentAgain | NoAttemptsLeft:
+    """Queue a hand-in whose file is already on disk, if an attempt is left and the form
+    ``form_key`` has not handed this notebook in already; committed on return."""
     with _ENQUEUE, factory() as db, db.begin():
+        earlier = sent_with(db, student_id, notebook, form_key) if form_key is not None else None
+        if earlier is not None:
+            return SentAgain(earlier.id, earlier.attempt)
         left = allowance(db, student_id, notebook, policy, now)
         if left.left < 1:
             return NoAttemptsLeft(notebook, left)

@@ -161,3 +161,22 @@ def test_the_same_form_sent_again_hands_nothing_in_again(bench):
     assert send(bob, "not a key!").text.count("and queued") == 2  # a malformed key is no key
     with bench.factory() as db:
         assert db.query(Submission).count() == 8
+
+
+def test_a_form_sent_again_after_the_service_stopped_halfway_hands_in_only_what_it_had_not(bench):
+    """The service stopped after the first notebook of a form was queued, before the second: the
+    browser sends the whole form again, and the second is handed in, the first not again."""
+    ada = bench.sign_in("ada")
+    key = form_key_of(ada.client.get("/").text)
+    one = ("notebooks", ("01_rigid_motion.ipynb", notebook_bytes(), "application/x-ipynb+json"))
+    two = ("notebooks", ("02.ipynb", notebook_bytes("02_velocity_propagation"), "application/x-ipynb+json"))
+    halfway = ada.client.post("/submit", data={"csrf": ada.csrf, "form_key": key}, files=[one])
+    assert halfway.text.count("and queued") == 1
+    again = ada.client.post("/submit", data={"csrf": ada.csrf, "form_key": key}, files=[one, two])
+    assert again.status_code == 200
+    assert again.text.count("already sent, so nothing was handed in again") == 1
+    assert again.text.count("and queued") == 1 and "02_velocity_propagation, attempt 1" in again.text
+    with bench.factory() as db:
+        assert sorted((s.notebook, s.attempt) for s in db.query(Submission)) == [
+            ("01_rigid_motion", 1), ("02_velocity_propagation", 1)]
+    assert len(list(bench.course.uploads.glob("*/*.ipynb"))) == 2  # the copy sent again is not kept

@@ -79,9 +79,10 @@ def test_three_kill_9s_during_hand_ins_and_grading_lose_nothing_and_grade_each_o
     assert run.kills == 3 and run.kills_during_hand_ins >= 1, run  # killed while uploads came, then while it graded
     assert all(g >= 1 for g in run.grading_at_kills), run.grading_at_kills  # each kill found a hand-in being graded
     assert len(run.start_seconds) == 4  # started again after each kill
-    # nothing lost: every acknowledged hand-in is a row; a row more only for an upload that got no answer
+    # nothing lost: every acknowledged hand-in is a row, and only one: a form sent again after its
+    # upload got no answer hands in nothing twice (its key, ``submissions.form_key``)
     assert checks.acknowledged == STUDENTS * 6 and checks.acknowledged_missing == 0
-    assert checks.acknowledged <= checks.rows <= checks.acknowledged + checks.unanswered_uploads
+    assert checks.rows == checks.acknowledged
     # each graded exactly once (one grade_graded audit line a row), none failed, every result whole, all published
     assert checks.graded == checks.rows and checks.failed == 0 and checks.not_graded_once == 0
     assert checks.results_unreadable == 0 and checks.published_missing == 0

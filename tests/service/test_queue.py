@@ -257,3 +257,24 @@ def test_the_heartbeat_renews_the_lease_while_grading_and_stops_once_the_hand_in
         assert beat.lost  # and it stops renewing
     finally:
         beat.stop()
+
+
+def test_a_form_key_hands_each_notebook_in_once_whatever_sends_it_again(bench):
+    """The queue itself refuses a second hand-in of a notebook under the same form key (two sends
+    of a form racing past the page's own check): it answers with the attempt the first made."""
+    hand_in(bench, "ada")  # ada is a student
+    with bench.factory() as db:
+        ada = db.query(Submission).first().student_id
+    folders = iter(range(100))
+    enqueue = lambda notebook, key: queue.enqueue(  # noqa: E731
+        bench.factory, student_id=ada, login="ada", notebook=notebook, policy=Policy(), now=bench.clock(),
+        folder=f"f{next(folders)}", original_name="x.ipynb", content_hash="h", size=1, form_key=key)
+    first = enqueue("02_velocity_propagation", "k1")
+    assert isinstance(first, queue.Queued) and first.attempt == 1
+    assert enqueue("02_velocity_propagation", "k1") == queue.SentAgain(first.id, 1)
+    other = enqueue("03_explicit_jacobian", "k1")  # another notebook of the same form
+    assert isinstance(other, queue.Queued)
+    assert isinstance(enqueue("02_velocity_propagation", "k2"), queue.Queued)  # another form
+    assert isinstance(enqueue("02_velocity_propagation", None), queue.Queued)  # no key: a hand-in each time
+    with bench.factory() as db:
+        assert db.query(Submission).filter_by(notebook="02_velocity_propagation").count() == 3
