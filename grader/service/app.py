@@ -30,7 +30,6 @@ from pathlib import Path
 from typing import Literal
 
 import jinja2
-from sqlalchemy import select
 from sqlalchemy.orm import sessionmaker
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
@@ -45,11 +44,10 @@ from exercises.catalog import EXERCISES
 from grader.outputs.feedback import to_html
 from grader.outputs.numbers import score_text
 from grader.results import SubmissionResult
-from grader.service import auth, deadlines, instructor, queue, uploads
+from grader.service import auth, deadlines, instructor, queue, standing, uploads
 from grader.service import hub as hubsignin
 from grader.service.course import Course
 from grader.service.models import Submission
-from grader.service.publish import counted
 
 TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).resolve().parent / "templates"),
                                autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True,
@@ -105,7 +103,7 @@ def create_app(course: Course, factory: sessionmaker, *, clock=time.time, secure
                 return RedirectResponse(prefix + hubsignin.SIGNIN_PATH, status_code=303, headers=HEADERS)
             return page("signed_out.html.j2")
         notebooks = _notebooks(factory, course, who, clock())
-        waiting = any(s.state in ("queued", "grading") for nb in notebooks for s, _ in nb["attempts"])
+        waiting = any(s.state in ("queued", "grading") for nb in notebooks for s, _ in nb.attempts)
         return page("home.html.j2", who=who, notebooks=notebooks, waiting=waiting, form_key=secrets.token_urlsafe(24))
 
     def signin_page(request: Request) -> Response:
@@ -342,23 +340,11 @@ def _sent_again(course: Course, got: uploads.Received, earlier: queue.SentAgain)
     return Outcome(got.original_name, "sent_again", notebook=got.notebook, id=earlier.id, attempt=earlier.attempt)
 
 
-def _notebooks(factory: sessionmaker, course: Course, who: auth.SignedIn, now: float) -> list[dict]:
+def _notebooks(factory: sessionmaker, course: Course, who: auth.SignedIn,
+               now: float) -> list[standing.NotebookStanding]:
     """The signed-in student's page: per notebook its allowance, its attempts, which one counts."""
     with factory() as db:
-        subs = db.scalars(select(Submission).where(Submission.student_id == who.student_id)
-                          .order_by(Submission.notebook, Submission.attempt.desc())).all()
-        rows = []
-        for name, exercise in EXERCISES.items():
-            policy = course.settings.policy(name)
-            win = deadlines.window_of(db, who.student_id, name, policy)
-            mine = [s for s in subs if s.notebook == name]
-            pick = counted(mine, policy.counts, win)
-            rows.append({"name": name, "title": exercise.title, "max_score": exercise.max_score,
-                         "allowance": queue.allowance(db, who.student_id, name, policy, now), "policy": policy,
-                         "window": win, "standing": win.standing(now),
-                         "earned": {s.id: deadlines.earned_score(s.score, s.received_at, win) for s in mine},
-                         "counted": pick, "attempts": [(s, queue.position(db, s)) for s in mine], "now": now})
-        return rows
+        return standing.of_student(db, course.settings, who.student_id, now)
 
 
 def _own_attempt(db, who: auth.SignedIn, raw_id) -> Submission | None:

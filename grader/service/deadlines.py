@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from sqlalchemy import func, select
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from grader.results import Late, SubmissionResult
@@ -62,9 +62,14 @@ def window(policy: Policy, granted_seconds: float = 0.0) -> Window:
 
 def window_of(db: Session, student_id: int, notebook: str, policy: Policy) -> Window:
     """``student_id``'s window of ``notebook``: the policy's, moved by every grant of time they have."""
-    granted = db.scalar(select(func.coalesce(func.sum(Grant.seconds), 0.0)).where(
-        Grant.student_id == student_id, Grant.notebook == notebook)) or 0.0
-    return window(policy, float(granted))
+    return window_with(policy, db.scalars(select(Grant).where(Grant.student_id == student_id,
+                                                              Grant.notebook == notebook)).all())
+
+
+def window_with(policy: Policy, grants: list[Grant]) -> Window:
+    """The window of ``policy`` moved by the time of every one of ``grants`` (one student's, of
+    one notebook)."""
+    return window(policy, float(sum(g.seconds or 0.0 for g in grants)))
 
 
 def earned_score(score: float | None, received_at: float, win: Window) -> float | None:

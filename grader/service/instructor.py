@@ -46,10 +46,9 @@ from grader.outputs.feedback import to_html
 from grader.outputs.gradebook import latest_results
 from grader.outputs.report import class_report
 from grader.results import SubmissionResult
-from grader.service import auth, deadlines, publish, queue
+from grader.service import auth, deadlines, publish, queue, standing
 from grader.service.course import Course
 from grader.service.models import AuditEvent, Grant, Instructor, Student, Submission
-from grader.service.publish import counted
 from grader.untrusted import one_line
 
 #: Lines of the audit log on one page.
@@ -160,21 +159,7 @@ def routes(course: Course, factory: sessionmaker, *, clock, secure_cookies: bool
             person = db.get(Student, request.path_params["id"])
             if person is None or auth.is_instructor(db, person.id):
                 raise HTTPException(status_code=404)
-            subs = db.scalars(select(Submission).where(Submission.student_id == person.id)
-                              .order_by(Submission.notebook, Submission.attempt.desc())).all()
-            grants = db.scalars(select(Grant).where(Grant.student_id == person.id).order_by(Grant.id)).all()
-            rows = []
-            for name, exercise in EXERCISES.items():
-                policy = course.settings.policy(name)
-                mine = [s for s in subs if s.notebook == name]
-                win = deadlines.window_of(db, person.id, name, policy)
-                rows.append({"name": name, "title": exercise.title, "policy": policy, "window": win,
-                             "standing": win.standing(now),
-                             "earned": {s.id: deadlines.earned_score(s.score, s.received_at, win) for s in mine},
-                             "counted": counted(mine, policy.counts, win),
-                             "allowance": queue.allowance(db, person.id, name, policy, now),
-                             "attempts": [(s, queue.position(db, s)) for s in mine],
-                             "grants": [g for g in grants if g.notebook == name]})
+            rows = standing.of_student(db, course.settings, person.id, now)
         return page("instructor_student.html.j2", who=who, person=person, notebooks=rows, now=now,
                     max_grant=MAX_GRANT, max_grant_hours=MAX_GRANT_HOURS)
 

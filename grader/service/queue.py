@@ -94,11 +94,18 @@ _ENQUEUE = threading.Lock()
 
 def allowance(db: Session, student_id: int, notebook: str, policy: Policy, now: float) -> Allowance:
     """The attempts ``student_id`` has left of ``notebook`` at ``now`` (a failed hand-in costs none)."""
-    times = db.scalars(select(Submission.received_at).where(
-        Submission.student_id == student_id, Submission.notebook == notebook, Submission.state != "failed")).all()
-    granted = db.scalar(select(func.coalesce(func.sum(Grant.attempts), 0)).where(
-        Grant.student_id == student_id, Grant.notebook == notebook)) or 0
-    return attempts_left(policy, list(times), now, int(granted))
+    subs = db.execute(select(Submission.received_at, Submission.state).where(
+        Submission.student_id == student_id, Submission.notebook == notebook)).all()
+    grants = db.scalars(select(Grant).where(Grant.student_id == student_id, Grant.notebook == notebook)).all()
+    return allowance_of(policy, subs, grants, now)
+
+
+def allowance_of(policy: Policy, subs, grants: list[Grant], now: float) -> Allowance:
+    """The allowance at ``now`` after the hand-ins ``subs`` (anything with ``received_at`` and
+    ``state``: a failed one costs no attempt) and the attempts ``grants`` gave (one student's, of
+    one notebook)."""
+    times = [s.received_at for s in subs if s.state != "failed"]
+    return attempts_left(policy, times, now, int(sum(g.attempts or 0 for g in grants)))
 
 
 def sent_with(db: Session, student_id: int, notebook: str, form_key: str) -> Submission | None:
@@ -274,10 +281,19 @@ def regrade(factory: sessionmaker, *, actor: str, now: float, student_id: int | 
 
 def position(db: Session, sub: Submission) -> int | None:
     """1 for the next hand-in to be graded, 2 for the one after, ...; ``None`` unless queued."""
-    if sub.state != "queued":
-        return None
-    return 1 + (db.scalar(select(func.count()).select_from(Submission).where(
-        Submission.state == "queued", Submission.id < sub.id)) or 0)
+    return positions(db, [sub]).get(sub.id)
+
+
+def positions(db: Session, subs: list[Submission]) -> dict[int, int]:
+    """The place in line (:func:`position`) of each queued one of ``subs``, by id, in one query:
+    the queue is graded oldest first, so a hand-in's place is one more than the queued ones before it."""
+    waiting = sorted(s.id for s in subs if s.state == "queued")
+    if not waiting:
+        return {}
+    ahead = db.scalars(select(Submission.id).where(Submission.state == "queued", Submission.id <= waiting[-1])
+                       .order_by(Submission.id)).all()
+    place = {sub_id: k + 1 for k, sub_id in enumerate(ahead)}
+    return {sub_id: place[sub_id] for sub_id in waiting if sub_id in place}
 
 
 def hold_course(course: Path):

@@ -278,3 +278,24 @@ def test_a_form_key_hands_each_notebook_in_once_whatever_sends_it_again(bench):
     assert isinstance(enqueue("02_velocity_propagation", None), queue.Queued)  # no key: a hand-in each time
     with bench.factory() as db:
         assert db.query(Submission).filter_by(notebook="02_velocity_propagation").count() == 3
+
+
+def test_places_in_line_read_at_once_are_one_more_than_the_queued_ones_ahead(bench):
+    """``positions`` (one query for a page's every attempt) says what counting the queue ahead of
+    each says, whichever hand-ins are graded or being graded meanwhile."""
+    for login in ("ada", "ben", "cleo"):
+        hand_in(bench, login, times=3)
+    first = queue.claim(bench.factory, "w1")  # the oldest is being graded
+    queue.finish(bench.factory, first, fake_result("ada", "01_rigid_motion", 3.0), "w1")
+    queue.claim(bench.factory, "w2")  # and the next
+    with bench.factory() as db:
+        subs = db.query(Submission).order_by(Submission.id).all()
+        places = queue.positions(db, subs)
+        queued = [s for s in subs if s.state == "queued"]
+        assert len(queued) == 7 and set(places) == {s.id for s in queued}
+        for s in subs:
+            counted = 1 + sum(o.state == "queued" and o.id < s.id for o in subs) if s.state == "queued" else None
+            assert places.get(s.id) == counted == queue.position(db, s)
+        assert sorted(places.values()) == list(range(1, 8))
+        bens = [s for s in subs if s.student.login == "ben"]
+        assert queue.positions(db, bens) == {s.id: places[s.id] for s in bens if s.state == "queued"}
