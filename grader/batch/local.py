@@ -1,16 +1,17 @@
-"""Grading on this machine: a pool of worker processes, one worker or several.
+"""Grading on this machine: one submission after another, or a pool of worker processes.
 
 Each worker process holds a core of its own (when there are enough) and its own warm parent;
 the pool grades the costliest kind of notebook first, so a batch ends on its cheapest ones.
-It yields ``(submission, digest, result)`` as each result is ready, as
+Both strategies yield ``(submission, digest, result)`` as each result is ready, as
 :func:`grader.batch.cluster.grade` does.
 
-The batch's own process never grades, even with one worker: it only waits on the pool. A
-terminal's Ctrl-C then always finds it at that one place, ends the workers at once (their
-kernels follow), and keeps what is graded. Grading in the batch's process let the interrupt
-land anywhere inside a kernel's start or stop (libraries that are not written to be
-interrupted at any instruction), and once it left a ZeroMQ context waiting forever for a
-socket the interrupt had kept from being closed.
+The batch's main thread never grades, in either: it only waits, on the pool or on this
+process's grading thread. A terminal's Ctrl-C (Python raises it in the main thread only) then
+always finds it waiting, and the grading is ended from outside (the pool's workers killed, or
+this process's warm parents closed, so the kernel being graded dies with its sandbox). Grading
+in the main thread let the interrupt land at any instruction of libraries not written for it:
+once, inside a kernel's start, it left a ZeroMQ context waiting forever for a socket the
+interrupt had kept from being closed.
 """
 
 from __future__ import annotations
@@ -19,7 +20,9 @@ import concurrent.futures as cf
 import ctypes
 import multiprocessing
 import os
+import queue
 import signal
+import threading
 from collections import deque
 from collections.abc import Iterator
 
@@ -28,6 +31,63 @@ from grader.kernels import warm
 from grader.options import Options
 from grader.results import SubmissionResult
 from grader.submissions import Submission
+
+
+def grade_in_turn(todo: list[tuple[Submission, str]], names: dict[Submission, str], secret: bytes,
+                  options: Options) -> Iterator[tuple[Submission, str, SubmissionResult]]:
+    """Grade ``todo`` (submission, content hash) in this process, one after another, on its
+    grading thread, while this thread waits for each result.
+
+    The warm parent is this process's, started by the first notebook and kept for the next batch
+    in the same process. Interrupted while it waits (Ctrl-C), this closes the warm parents, so
+    the kernel being graded ends with its sandbox, and leaves the grading thread (a daemon) to
+    end with the process.
+    """
+    for sub, digest in todo:
+        done = _grading_thread().submit(jobs.grade_job, sub, names[sub], secret, options)
+        try:
+            result = done.result()
+        except BaseException:  # Ctrl-C, or the batch stopped reading: what is being graded is not waited for
+            warm.close_all()
+            raise
+        yield sub, digest, result
+
+
+class _GradingThread:
+    """One thread that runs what it is given, in turn: a daemon, so that one left grading by an
+    interrupted batch does not hold the process's exit, and one for the process's life, so that
+    its event loop (jupyter_core keeps one a thread) and the warm parent serve every batch."""
+
+    def __init__(self):
+        self._jobs: queue.SimpleQueue = queue.SimpleQueue()
+        threading.Thread(target=self._serve, name="jgrade-grading", daemon=True).start()
+
+    def submit(self, fn, *args) -> cf.Future:
+        future: cf.Future = cf.Future()
+        self._jobs.put((future, fn, args))
+        return future
+
+    def _serve(self) -> None:
+        while True:
+            future, fn, args = self._jobs.get()
+            if not future.set_running_or_notify_cancel():
+                continue
+            try:
+                future.set_result(fn(*args))
+            except BaseException as exc:  # noqa: BLE001 - raised in the waiting thread
+                future.set_exception(exc)
+
+
+_grading_threads: dict[int, _GradingThread] = {}
+_grading_lock = threading.Lock()
+
+
+def _grading_thread() -> _GradingThread:
+    """This process's grading thread (made on first use; a forked child makes its own)."""
+    with _grading_lock:
+        if os.getpid() not in _grading_threads:
+            _grading_threads[os.getpid()] = _GradingThread()
+        return _grading_threads[os.getpid()]
 
 
 def grade_in_pool(todo: list[tuple[Submission, str]], names: dict[Submission, str], secret: bytes,

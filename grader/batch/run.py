@@ -6,7 +6,7 @@ the next run with everything already graded reused, unless ``force`` is set. Wha
 of hand-ins, reverts and regrades, every output says what the file handed in now earns: a
 reused result becomes the latest again, and ``grades.csv`` and the feedback are written from the
 gradebook's latest results of every student it holds. Where the grading
-happens is a strategy: a pool of workers on this machine (:mod:`grader.batch.local`), or a
+happens is a strategy: one after another, a pool of workers (:mod:`grader.batch.local`), or a
 Dask cluster (:mod:`grader.batch.cluster`); each yields results as they come.
 """
 
@@ -223,13 +223,16 @@ def _run(*, found, out, secret, options, progress, set_aside, new_secret, assign
 
 
 def _strategy(todo, names, secret, options: Options):
-    """Where the submissions are graded: a Dask cluster, or a pool of workers here (of one worker
-    too: this process only waits, so a Ctrl-C finds it waiting, see :mod:`grader.batch.local`)."""
+    """Where the submissions are graded: a Dask cluster, this process (its grading thread), or a
+    pool of workers; the main thread only waits, so a Ctrl-C finds it waiting (:mod:`grader.batch.local`)."""
+    workers = options.workers or local.usable_cores()
     if options.scheduler and todo:  # a Dask cluster's workers grade; results come back here
         from grader.batch import cluster
 
         return cluster.grade(todo, names, secret, options)
-    return local.grade_in_pool(todo, names, secret, options, options.workers or local.usable_cores())
+    if workers == 1 or len(todo) <= 1:
+        return local.grade_in_turn(todo, names, secret, options)
+    return local.grade_in_pool(todo, names, secret, options, workers)
 
 
 def _summary(done: list[SubmissionResult], students, reused, infrastructure, graded, seconds,

@@ -86,19 +86,23 @@ def test_a_second_grader_on_the_same_results_refuses_at_once_and_names_the_first
     assert summary.submissions == 1  # once the first is done, the folder is free again
 
 
-def test_with_one_worker_the_batch_process_only_waits(tmp_path, monkeypatch):
-    """One worker or several, every submission is graded in a worker process, never in the batch's:
-    a Ctrl-C can then only find the batch waiting on its pool (and end the workers at once), never
-    inside a kernel's start or stop, where an interrupt once left the batch hanging for good."""
+def test_the_batch_main_thread_only_waits_however_many_workers(tmp_path, monkeypatch):
+    """One worker or several, no submission is graded on the batch's main thread: a Ctrl-C (which
+    Python raises there) then only ever finds it waiting, on its pool or on the grading thread,
+    never inside a kernel's start or stop, where an interrupt once left the batch hanging for good.
+    With one worker the grading thread is this process's own, and so is its warm parent, kept
+    from one batch to the next."""
+    import threading
+
     for who in ("a", "b"):
         (tmp_path / "class" / who).mkdir(parents=True)
         (tmp_path / "class" / who / "01_rigid_motion.ipynb").write_bytes(b"")
     real = jobs.grade_job
-    graded_in = tmp_path / "pids"
+    graded_in = tmp_path / "where"
     graded_in.mkdir()
 
     def noting(sub, name, secret, options):
-        (graded_in / sub.student).write_text(str(os.getpid()))
+        (graded_in / sub.student).write_text(f"{os.getpid()} {threading.current_thread().name}")
         return real(sub, name, secret, options)
 
     monkeypatch.setattr(jobs, "grade_job", noting)
@@ -106,8 +110,11 @@ def test_with_one_worker_the_batch_process_only_waits(tmp_path, monkeypatch):
         paths = [tmp_path / "class" / "a"] if k == 1 else [tmp_path / "class"]  # one submission alone, too
         summary = batch.run(paths=paths, out=tmp_path / f"out{k}", secret=SECRET,
                             options=Options(workers=workers), progress=None)
-        assert summary.submissions == len(paths) * (2 if k != 1 else 1)
-        pids = {int(p.read_text()) for p in graded_in.iterdir()}
-        assert pids and os.getpid() not in pids, (workers, pids)
+        assert summary.submissions == (1 if k == 1 else 2)
+        where = {tuple(p.read_text().split()) for p in graded_in.iterdir()}
+        if workers == 1:
+            assert where == {(str(os.getpid()), "jgrade-grading")}, where
+        else:
+            assert where and all(pid != str(os.getpid()) for pid, _ in where), where
         for p in graded_in.iterdir():
             p.unlink()
