@@ -416,13 +416,17 @@ def show(rows: list[dict]) -> None:
 
 def repeat_timings(subs: Path, root: Path, args) -> dict[str, list[tuple[float, float]]]:
     """``{tool: [(CPU seconds, wall seconds), ...]}`` of ``args.repeat`` runs on the whole class,
-    jgrade (into a new folder each time: nothing reused) and Dolos taking turns; printed as ranges."""
-    timed: dict[str, list[tuple[float, float]]] = {"jgrade": [], "Dolos": []}
+    jgrade (into a new folder each time: nothing reused) and Dolos taking turns; with ``--rerun``,
+    jgrade again into the same folder after each first run (``jgrade rerun``); printed as ranges."""
+    timed: dict[str, list[tuple[float, float]]] = {"jgrade": [], "jgrade rerun": [], "Dolos": []}
     layout = None if args.no_dolos else root / "dolos" if (root / "dolos").exists() else dolos_layout(subs, root / "dolos")
     for n in range(args.repeat):
         out = root / f"jgrade-{n}"
         _, _, took = run_jgrade(subs, out, args.option, args.tree)
         timed["jgrade"].append((round(CPU["jgrade"], 2), round(took, 2)))
+        if args.rerun:
+            _, _, took = run_jgrade(subs, out, args.option, args.tree)
+            timed["jgrade rerun"].append((round(CPU["jgrade"], 2), round(took, 2)))
         shutil.rmtree(out, ignore_errors=True)
         if layout is not None:
             _, took = run_dolos(layout)
@@ -446,7 +450,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--refcopies", type=int, default=3)
     p.add_argument("--seed", type=int, default=29)
     p.add_argument("--no-dolos", action="store_true")
-    p.add_argument("--rerun", action="store_true", help="time jgrade a second time on the unchanged class")
+    p.add_argument("--rerun", action="store_true", help="time jgrade a second time on the unchanged class "
+                                                            "(with --repeat, after each first run)")
     p.add_argument("--repeat", type=int, default=1, metavar="N",
                    help="time the whole class N times, jgrade (a new results folder each time) and Dolos in turn, "
                         "and print each tool's range (the machine's other work changes wall times from run to run)")
@@ -484,6 +489,8 @@ def main(argv: list[str] | None = None) -> int:
             timed = repeat_timings(subs, root, args)
             for row in rows:
                 row["repeat"] = timed.get(row["tool"], [])
+                if row["tool"] == "jgrade" and timed["jgrade rerun"]:
+                    row["repeat_rerun"] = timed["jgrade rerun"]
         if args.json:
             args.json.write_text(json.dumps(rows, indent=1), encoding="utf-8")
     finally:

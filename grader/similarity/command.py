@@ -27,9 +27,9 @@ pairs match: a rerun on unchanged files parses, fingerprints and compares nothin
 
 from __future__ import annotations
 
-import concurrent.futures as cf
+import contextlib
 import datetime as _dt
-import multiprocessing
+import gc
 import sys
 from collections import defaultdict
 from dataclasses import dataclass, field, replace
@@ -43,7 +43,9 @@ from grader.options import Options, SimilarityOptions
 from grader.similarity import page
 from grader.similarity.code import (WHOLE, Owner, StudentCode, boilerplate, clean, digest, reference_code,
                                     released_cells, student_code)
-from grader.similarity.compare import READING, GroupJob, GroupResult, Overlap, boilerplate_hashes, compare_group
+from grader.similarity.compare import (READING, GroupJob, GroupResult, Overlap, Reader, boilerplate_hashes,
+                                      compare_group, part_at)
+from grader.similarity.reference import kept_reference
 from grader.similarity.store import SimilarityStore
 
 
@@ -145,7 +147,40 @@ NOTHING = Overlap(0.0, 0.0)
 
 def main(*, paths: list[Path], out: Path, gradebook: Path | None = None,
          options: SimilarityOptions = SimilarityOptions(), stream=sys.stderr) -> int:
-    """Compare the code of the submissions in ``paths``; write the page and the CSV files to ``out``."""
+    """Compare the code of the submissions in ``paths``; write the page and the CSV files to ``out``
+    (with Python's collector of reference cycles paused: :func:`collector_paused`)."""
+    with collector_paused():
+        return _main(paths=paths, out=out, gradebook=gradebook, options=options, stream=stream)
+
+
+@contextlib.contextmanager
+def collector_paused():
+    """Python's collector of reference cycles paused, then as it was.
+
+    A run makes millions of small objects (tokens, lines, tuples of figures) and no reference
+    cycles (``tests/similarity`` checks that a run leaves none); the collector would go over every
+    live object again and again all the same, a tenth of a small class's CPU. Memory is given back
+    as without it: each object when nothing refers to it any more.
+
+    Examples
+    --------
+    >>> import gc
+    >>> with collector_paused():
+    ...     gc.isenabled()
+    False
+    >>> gc.isenabled()
+    True
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def _main(*, paths: list[Path], out: Path, gradebook: Path | None, options: SimilarityOptions, stream) -> int:
     try:
         subs, _ = submissions.discover(list(paths))
     except submissions.UsageError as exc:
@@ -200,10 +235,14 @@ def find(subs: list[submissions.Submission], options: SimilarityOptions, store: 
     """Compare, reusing what ``store`` holds and keeping what is new there (in worker processes,
     one per core, unless ``options.workers`` says how many, or the class is small: :data:`IN_PROCESS`)."""
     workers = options.workers or (usable_cores() if len(subs) > IN_PROCESS else 1)
+    if workers <= 1:
+        return _find(subs, options, store, _Here(), workers, stream)
+    import concurrent.futures as cf  # only for a pool: they are a fiftieth of a small class's time
+    import multiprocessing
+
     context = multiprocessing.get_context("fork")  # what is compared is here already: nothing to import
-    if workers > 1:
-        _warm(options)
-    with (cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) if workers > 1 else _Here()) as pool:
+    _warm(options)
+    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         return _find(subs, options, store, pool, workers, stream)
 
 
@@ -270,7 +309,7 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
         mine = [c for c in codes if c.notebook == notebook]
         if not mine:
             continue
-        ref = reference_code(notebook)
+        ref = kept_reference(notebook, store.kept, store.keep)  # a rerun reads no file of the reference
         released = boilerplate(notebook)
         bases[notebook] = digest(f"{options.key};{READING}\0{released}")
         groups = [(WHOLE, {c.owner: c.whole for c in mine}, ref.whole)]
@@ -314,7 +353,9 @@ def _find(subs, options: SimilarityOptions, store: SimilarityStore, pool, worker
                           locate=0 if keep else options.shown,  # kept: the page locates what it shows
                           located=frozenset(located[(j.notebook, j.function)]))
     kept: dict = {}
-    results = run(jobs, pool, stream, kept if keep else None)
+    reader = Reader(_parts(codes, {j.notebook for j in jobs}), max_line_chars=options.max_line_chars,
+                    max_code_chars=options.max_code_chars) if keep else None
+    results = run(jobs, pool, stream, kept if keep else None, reader)
     for (notebook, function), r in results.items():
         basis = group_basis(bases[notebook], function, r.common)
         store.store(basis, r.sizes, r.new)
@@ -340,12 +381,42 @@ def group_basis(notebook_basis: str, function: str, common) -> str:
     return digest(f"{notebook_basis};{function};{hashlib.sha256(pieces).hexdigest()}")
 
 
-def run(jobs: list[GroupJob], pool, stream=None, kept: dict | None = None) -> dict[tuple[str, str], GroupResult]:
+def _parts(codes: list[StudentCode], notebooks: set[str]) -> dict[str, tuple[str, int]]:
+    """``{a function's code: (its notebook's code, where it starts there)}`` for the students'
+    functions and the reference's (:class:`~grader.similarity.compare.Reader`)."""
+    parts: dict[str, tuple[str, int]] = {}
+
+    def add(part: str, whole: str) -> None:
+        if part.strip() and part not in parts and (at := part_at(whole, part)) is not None:
+            parts[part] = (whole, at)
+
+    for c in codes:
+        for text in c.functions.values():
+            add(text, c.whole)
+    for notebook in sorted(notebooks):
+        ref = reference_code(notebook)
+        for docs in ref.functions.values():
+            for owner, text in docs.items():
+                if owner in ref.whole:
+                    add(text, ref.whole[owner])
+    return parts
+
+
+def run(jobs: list[GroupJob], pool, stream=None, kept: dict | None = None,
+        reader: Reader | None = None) -> dict[tuple[str, str], GroupResult]:
     """Each job's result, computed in ``pool`` (a process pool, or :class:`_Here`), the longest
-    first; ``kept``: where :func:`compare_group` keeps the documents it reads (in this process)."""
+    first; ``kept``: where :func:`compare_group` keeps the documents it reads, ``reader``: what
+    reads them (both in this process)."""
     jobs = sorted(jobs, key=lambda j: -(j.count - len(j.known)))
     results = {}
     with _bar(sum(j.count for j in jobs), stream) as bar:
+        if isinstance(pool, _Here):
+            for job in jobs:
+                results[(job.notebook, job.function)] = compare_group(job, kept, reader)
+                bar.update(job.count)
+            return results
+        import concurrent.futures as cf
+
         futures = {pool.submit(compare_group, job, kept): job for job in jobs}
         for future in cf.as_completed(futures):
             job = futures[future]
@@ -354,16 +425,18 @@ def run(jobs: list[GroupJob], pool, stream=None, kept: dict | None = None) -> di
     return results
 
 
-class _Here(cf.Executor):
-    """An executor that runs each call at once, in this process (one worker)."""
+class _Here:
+    """What stands for a pool of workers when there is one: each call run at once, in this
+    process (``map`` as ``concurrent.futures.Executor.map`` does, its results in order)."""
 
-    def submit(self, fn, /, *args, **kwargs) -> cf.Future:
-        future: cf.Future = cf.Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - handed to whoever asks for the result, as a pool does
-            future.set_exception(exc)
-        return future
+    def __enter__(self) -> "_Here":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def map(self, fn, *iterables):
+        return map(fn, *iterables)
 
 
 def _bar(total: int, stream):

@@ -63,6 +63,7 @@ _IGNORED = re.compile(r"""
 """, re.VERBOSE)
 #: What each is replaced by: a string by a short one, a continued line by the line it goes on.
 _PUT = {"single": "'S'", "double": "'S'", "comment": "", "blank": "\n", "continued": " ", "semicolon": "\n"}
+_PUT_LENGTH = {group: len(put) for group, put in _PUT.items()}
 
 
 def _put(m: re.Match) -> str:
@@ -109,22 +110,30 @@ class Stripped:
         >>> s.text == strip_ignored("x = 'a; b'  # c\\ny = 1\\n"), s.original(4, 7)
         (True, (4, 10))
         """
-        pieces: list[str] = []
-        places: list[tuple[int, int, int, bool]] = []
-        length = done = 0
-        for m in _IGNORED.finditer(text):
-            for put, start, end, kept in ((text[done:m.start()], done, m.start(), True),
-                                          (_PUT[m.lastgroup], m.start(), m.end(), False)):
-                if put:
-                    pieces.append(put)
-                    places.append((length, start, end, kept))
-                    length += len(put)
-            done = m.end()
-        if done < len(text):
-            pieces.append(text[done:])
-            places.append((length, done, len(text), True))
-        table = np.array(places, dtype=np.int64).reshape(-1, 4)
-        return cls("".join(pieces), table[:, 0], table[:, 1], table[:, 2], table[:, 3].astype(bool))
+        found = [(m.start(), m.end(), m.lastgroup) for m in _IGNORED.finditer(text)]
+        puts = [_PUT[group] for _, _, group in found]
+        matches = np.array([(start, end, len(put)) for (start, end, _), put in zip(found, puts)],
+                           dtype=np.int64).reshape(-1, 3)
+        # the text as strip_ignored leaves it: what is kept between the matches, and what stands for each
+        between = [text[a:b] for a, b in zip([0, *(end for _, end, _ in found)],
+                                             [*(start for start, _, _ in found), len(text)])]
+        stripped = "".join(itertools.chain.from_iterable(zip(between, puts))) + between[-1]
+        # the pieces in order: before each match what is kept of the text, then what stands for the
+        # match; after the last, the rest of the text (each only when it is not empty)
+        raw_start = np.empty(2 * len(matches) + 1, dtype=np.int64)
+        raw_end = np.empty_like(raw_start)
+        raw_start[0::2] = np.concatenate([[0], matches[:, 1]])
+        raw_end[0::2] = np.concatenate([matches[:, 0], [len(text)]])
+        raw_start[1::2], raw_end[1::2] = matches[:, 0], matches[:, 1]
+        kept = np.zeros(raw_start.size, dtype=bool)
+        kept[0::2] = True
+        length = raw_end - raw_start
+        length[1::2] = matches[:, 2]
+        there = length > 0
+        raw_start, raw_end, kept, length = raw_start[there], raw_end[there], kept[there], length[there]
+        at = np.zeros(length.size, dtype=np.int64)
+        np.cumsum(length[:-1], out=at[1:])
+        return cls(stripped, at, raw_start, raw_end, kept)
 
     def original(self, start: int, end: int) -> tuple[int, int]:
         """Where ``text[start:end]`` (not empty) is in the original: a piece put in stands for all
@@ -148,15 +157,16 @@ class Stripped:
 _BLOCK = 1 << 16
 
 
-def _tokens(source: str, skip: list[int]):
+def _tokens(source: str, skip: list[int], fresh: list | None = None):
     """The tokens of ``source`` as ``(position, kind, text)`` (:func:`grader.similarity.tokens.tokens`),
     read a block of lines at a time (every line break of a stripped text ends a line of code);
-    once ``skip`` holds a position, reading goes on from the line after it."""
+    once ``skip`` holds a position, reading goes on from the line after it; ``fresh``: see
+    :func:`~grader.similarity.tokens.tokens` (of a text of one block)."""
     pos = 0
     while pos < len(source):
         stop = source.find("\n", min(pos + _BLOCK, len(source)))
         stop = len(source) if stop < 0 else stop + 1
-        for token in read_tokens(source, pos, stop):
+        for token in read_tokens(source, pos, stop, fresh, spaces=False):
             yield token
             if skip:
                 break
@@ -224,7 +234,7 @@ class Normalised:
         firsts, lasts = self.stripped.originals(spans[:, 0], spans[:, 1])
         if self._marks is None:  # characters of the text that are not whitespace, up to each position
             chars = np.frombuffer(self.text.encode("utf-32-le", "surrogatepass"), dtype=np.uint32)
-            self._marks = np.concatenate([[0], np.cumsum(~np.isin(chars, _WHITESPACE))])
+            self._marks = np.concatenate([[0], np.cumsum(~_is_whitespace(chars))])
         marks = self._marks
         # a token starts a range of its own unless only whitespace (or nothing) is between it and the last
         alone = np.ones(firsts.size, dtype=bool)
@@ -262,85 +272,139 @@ def normalise(text: str, *, max_line_chars: int = _LINE, max_code_chars: int = _
     """
     stripped = Stripped.of(text) if where else None
     source = stripped.text if where else strip_ignored(text)
+    skip: list[int] = []
+    return _read(text, stripped, source, _tokens(source, skip), skip, max_line_chars, max_code_chars, where)
+
+
+def _read(text: str, stripped: "Stripped | None", source: str, tokens, skip: list[int], max_line_chars: int,
+          max_code_chars: int, where: bool, reached: list | None = None, lines_read: list | None = None) -> Normalised:
+    """:func:`normalise`'s reading of ``source`` (``text`` stripped), from its ``tokens`` (read
+    by :func:`_tokens` with ``skip``); ``reached``, when given, is set to ``[characters of code
+    read, whether reading stopped at a limit]``; ``lines_read``, when given, gets each line kept
+    as :func:`_code` takes them, with where it starts in ``source`` and whether the reading
+    was there as at a text's start (no bracket open, not after a dot)."""
     doc = Normalised("", stripped=stripped, text=text if where else "")
-    lines: list[tuple[list, str | None]] = []  # each line kept: its tokens, and the name it may only store to
-    used: set[str] = set()  # the names of the lines that are not dead
+    lines: list[tuple[list, str | None, list]] = []  # each line kept: tokens, the name it may only store to, names
     kept = left = 0  # characters of code read: kept, and left out in long lines
     line: list[tuple[str, int, int]] = []  # the current line's tokens: (code, start, end)
     names: list[str] = []  # the current line's names, as written
     width = 0  # the current line's characters of code
     depth = 0  # brackets open
     starts_open = False  # whether the current line starts inside brackets
-    skip: list[int] = []
     rest = len(source)  # where reading stopped
     after_dot = False  # whether the last token read was a dot
-
-    def end_line() -> None:
-        nonlocal kept, left, width, starts_open
-        if width > max_line_chars:
-            doc.long_lines += 1
-            left += width
-        elif line:
-            dead = None if starts_open or depth else _dead(line, names)
-            if dead is None:
-                used.update(names)
-            lines.append((line.copy(), dead))
-            kept += width
-        line.clear()
-        names.clear()
-        width = 0
-        starts_open = depth > 0
-
-    for i, kind, value in _tokens(source, skip):
+    afresh = True  # whether the current line starts as a text does (no bracket open, not after a dot)
+    stopped = False
+    long_lines = 0
+    brackets = _BRACKETS
+    # Each line ends at a token with a line break, or when it is found too long (the rest of it is
+    # not read); then, in both places, the same: a long line is counted, any other kept.
+    for i, kind, value in tokens:
         if not kind:
-            if "\n" in value:
-                end_line()
-                if kept + left >= max_code_chars:
-                    rest = i + len(value)
-                    break
+            if "\n" not in value:
+                continue
+            if width > max_line_chars:
+                long_lines += 1
+                left += width
+            elif line:
+                dead = None if starts_open or depth else _dead(line, names)
+                lines.append((line, dead, names))
+                if lines_read is not None:
+                    lines_read.append((line[0][1], afresh))
+                kept += width
+            line, names, width, starts_open, afresh = [], [], 0, depth > 0, not depth and not after_dot
+            if kept + left >= max_code_chars:
+                rest = i + len(value)
+                stopped = True
+                break
             continue
         if kind == "string" and line and line[-1][0] == '"S"' and line[-1][2] == i:
             line[-1] = ('"S"', line[-1][1], i + len(value))  # the same literal, read on
             continue
         if kind == "fixed":  # np.abs is an attribute, however far the dot is: Pygments sees only np.abs
             kind = "V" if after_dot else "text"
-        after_dot = value == "." and kind == "text"
-        code = '"S"' if kind == "string" else value if kind == "text" else kind
-        if kind == "V":
-            names.append(value)
-        elif kind == "text" and value in _BRACKETS:
-            depth = max(0, depth + _BRACKETS[value])
+        if kind == "text":
+            after_dot = value == "."
+            code = value
+            if value in brackets:
+                depth = max(0, depth + brackets[value])
+        else:
+            after_dot = False
+            if kind == "string":
+                code = '"S"'
+            else:
+                code = kind
+                if kind == "V":
+                    names.append(value)
         line.append((code, i, i + len(value)))
         width += len(code)
-        if width > max_line_chars:
-            end_line()  # left out: the rest of it is not read
+        if width > max_line_chars:  # left out: the rest of it is not read
+            long_lines += 1
+            left += width
+            line, names, width, starts_open, afresh = [], [], 0, depth > 0, not depth and not after_dot
             skip.append(i)
             if kept + left >= max_code_chars:
                 rest = len(source) if source.find("\n", i) < 0 else source.find("\n", i)
+                stopped = True
                 break
     else:
-        end_line()
-    parts: list[str] = []
-    at = 0
-    for tokens_, dead in lines:
-        if dead is not None and dead not in used:
-            continue  # a statement that does nothing: `pass`, or a constant stored in a name never read
-        for code, start, end in tokens_:
-            parts.append(code)
-            if where:
-                doc._at.append(at)
-                doc._spans.append((start, end))
-            at += len(code)
+        if width > max_line_chars:
+            long_lines += 1
+            left += width
+        elif line:
+            dead = None if starts_open or depth else _dead(line, names)
+            lines.append((line, dead, names))
+            if lines_read is not None:
+                lines_read.append((line[0][1], afresh))
+            kept += width
+    doc.long_lines = long_lines
+    doc.cut = _code(doc, lines, max_code_chars, where) > max_code_chars or bool(source[rest:].strip())
+    if reached is not None:
+        reached[:] = [kept + left, stopped]
+    if lines_read is not None:
+        lines_read[:] = [(start, fresh, kept_line) for (start, fresh), kept_line in zip(lines_read, lines)]
+    return doc
+
+
+def _code(doc: Normalised, lines: list, max_code_chars: int, where: bool, shift: int = 0) -> int:
+    """Set ``doc``'s code (and, ``where``, where each token is, ``shift`` before where the
+    ``lines`` say) from the ``lines`` read: ``(tokens, dead, names)`` each, a statement that does
+    nothing (`pass`, or a constant stored in a name never read: ``dead``) left out; return how
+    long the code is before ``max_code_chars`` cuts it."""
+    used: set[str] = set()  # the names of the lines that are not dead
+    for _, dead, names in lines:
+        if dead is None:
+            used.update(names)
+    read = [token for tokens_, dead, _ in lines if dead is None or dead in used for token in tokens_]
+    if read:
+        parts, starts, ends = zip(*read)
+    else:
+        parts, starts, ends = (), (), ()
     code = "".join(parts)
     doc.code = code[:max_code_chars]
-    if where:
-        doc._at, doc._spans = np.array(doc._at, dtype=np.int64), np.array(doc._spans, dtype=np.int64).reshape(-1, 2)
-    doc.cut = len(code) > max_code_chars or bool(source[rest:].strip())
-    return doc
+    if where:  # where each token's code starts in `code`, and where the token is in the stripped text
+        at = np.zeros(len(parts), dtype=np.int64)
+        if len(parts) > 1:
+            np.cumsum(np.fromiter(map(len, parts[:-1]), dtype=np.int64, count=len(parts) - 1), out=at[1:])
+        doc._at = at
+        spans = np.column_stack([np.array(starts, dtype=np.int64), np.array(ends, dtype=np.int64)]).reshape(-1, 2)
+        doc._spans = spans - shift if shift else spans
+    return len(code)
 
 
 #: The characters ``str.strip`` takes for whitespace (none is above U+3000).
 _WHITESPACE = np.array([c for c in range(0x3001) if chr(c).isspace()], dtype=np.uint32)
+_SPACE_TABLE = np.zeros(0x3001, dtype=bool)
+_SPACE_TABLE[_WHITESPACE] = True
+
+
+def _is_whitespace(chars: np.ndarray) -> np.ndarray:
+    """Which of ``chars`` (code points) ``str.strip`` takes for whitespace: ``np.isin(chars,
+    _WHITESPACE)``, by looking each up in a table."""
+    low = chars <= 0x3000
+    found = np.zeros(chars.shape, dtype=bool)
+    found[low] = _SPACE_TABLE[chars[low]]
+    return found
 _BRACKETS = {"(": 1, "[": 1, "{": 1, ")": -1, "]": -1, "}": -1}
 #: What a constant is, read as code: a number, a string, None, True, False, an empty list, tuple or dict.
 _CONSTANT = re.compile(r'-?(?:\d[\w.]*|\.\d[\w]*)|"S"|None|True|False|\[\]|\(\)|\{\}')
@@ -366,8 +430,14 @@ _BASE = np.uint64(0x9E3779B97F4A7C15)
 
 def piece_hashes(code: str, k: int) -> np.ndarray:
     """A 64-bit hash of every piece of ``k`` characters of ``code``, the piece starting at each
-    position: the same in every process (a gradebook keeps them), computed with ``k`` array
+    position: the same in every process (a gradebook keeps them), computed with a few array
     operations over the text.
+
+    A piece's hash is the polynomial ``c[i] B^(k-1) + ... + c[i+k-1]`` modulo 2**64, finished
+    with splitmix64's mix. It is worked out from prefix sums: with ``Q[m]`` the sum of
+    ``c[t] B^-t`` for ``t < m`` (``B`` is odd, so it has an inverse modulo 2**64), the piece at
+    ``i`` is ``B^(i+k-1) (Q[i+k] - Q[i])``: the same integers as adding up its ``k`` terms,
+    since every operation is exact modulo 2**64 (numpy's unsigned integers wrap).
 
     Examples
     --------
@@ -379,16 +449,56 @@ def piece_hashes(code: str, k: int) -> np.ndarray:
     if n <= 0:
         return np.zeros(0, dtype=np.int64)
     chars = np.frombuffer(code.encode("utf-32-le", "surrogatepass"), dtype=np.uint32).astype(np.uint64)
-    h = np.zeros(n, dtype=np.uint64)
-    for j in range(k):  # modulo 2**64: numpy's unsigned integers wrap
-        h *= _BASE
-        h += chars[j:j + n]
-    h ^= h >> np.uint64(30)  # splitmix64's finish, a bijection: nearby pieces far apart
+    m = chars.size
+    inverse, power = _powers(m)
+    q = np.zeros(m + 1, dtype=np.uint64)
+    np.cumsum(chars * inverse[:m], out=q[1:])
+    h = q[k:] - q[:n]
+    h *= power[k - 1:k - 1 + n]
+    return _mix(h)
+
+
+def _mix(h: np.ndarray) -> np.ndarray:
+    """splitmix64's finish of each of ``h`` (``uint64``, changed in place), a bijection: nearby
+    pieces far apart; as ``int64``."""
+    h ^= h >> np.uint64(30)
     h *= np.uint64(0xBF58476D1CE4E5B9)
     h ^= h >> np.uint64(27)
     h *= np.uint64(0x94D049BB133111EB)
     h ^= h >> np.uint64(31)
     return h.view(np.int64)
+
+
+#: ``B^-1`` modulo 2**64 (``B * _INVERSE == 1`` modulo 2**64).
+_INVERSE = np.uint64(pow(int(_BASE), -1, 1 << 64))
+_POWERS: list = [np.ones(1, dtype=np.uint64), np.ones(1, dtype=np.uint64)]
+
+
+def _powers(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(B^-t, B^t)`` for ``t`` in ``0 .. m - 1`` at least, modulo 2**64 (grown as needed, kept)."""
+    inverse, power = _POWERS
+    if inverse.size < m:
+        size = max(m, 2 * inverse.size, 4096)
+        inverse = np.cumprod(np.full(size, _INVERSE, dtype=np.uint64))
+        inverse = np.concatenate([np.ones(1, dtype=np.uint64), inverse[:-1]])
+        power = np.cumprod(np.full(size, _BASE, dtype=np.uint64))
+        power = np.concatenate([np.ones(1, dtype=np.uint64), power[:-1]])
+        _POWERS[:] = [inverse, power]
+    return inverse, power
+
+
+def _piece_hashes_by_terms(code: str, k: int) -> np.ndarray:
+    """:func:`piece_hashes` as each piece's ``k`` terms added up (what the prefix sums are
+    checked against)."""
+    n = len(code) - k + 1
+    if n <= 0:
+        return np.zeros(0, dtype=np.int64)
+    chars = np.frombuffer(code.encode("utf-32-le", "surrogatepass"), dtype=np.uint32).astype(np.uint64)
+    h = np.zeros(n, dtype=np.uint64)
+    for j in range(k):  # modulo 2**64: numpy's unsigned integers wrap
+        h *= _BASE
+        h += chars[j:j + n]
+    return _mix(h)
 
 
 def _pieces(code: str, k: int, boilerplate: np.ndarray | None) -> "Print":
@@ -398,15 +508,14 @@ def _pieces(code: str, k: int, boilerplate: np.ndarray | None) -> "Print":
     (``np.intersect1d`` with ``assume_unique`` on its pieces, which repeat, takes the others for
     shared), so that the figures are copydetect's to the last digit."""
     hashes = piece_hashes(code, k)
-    positions = np.arange(hashes.size, dtype=np.int64)
-    order = np.lexsort((positions, hashes))
-    hashes, positions = hashes[order], positions[order]
+    positions = np.argsort(hashes, kind="stable")  # by hash, then position: each position once
+    hashes = hashes[positions]
     if boilerplate is not None and len(boilerplate):
         last = np.ones(hashes.size, dtype=bool)
         last[:-1] = hashes[1:] != hashes[:-1]
         last &= ~_member(hashes, np.asarray(boilerplate, dtype=np.int64))
         hashes, positions = hashes[last], positions[last]
-    return Print(hashes, positions, k, bool(code))
+    return Print.of_sorted(hashes, positions, k, bool(code))
 
 
 def fingerprint(text: str, k: int, boilerplate: np.ndarray | None = None, *, max_line_chars: int = _LINE,
@@ -431,7 +540,7 @@ def boilerplate_hashes(text: str, k: int, *, max_line_chars: int = _LINE, max_co
     if not text.strip():
         return np.zeros(0, dtype=np.int64)
     code = normalise(text, max_line_chars=max_line_chars, max_code_chars=max_code_chars).code
-    return np.unique(piece_hashes(code, k))
+    return _unique(piece_hashes(code, k))
 
 
 @dataclass(frozen=True, slots=True)
@@ -461,20 +570,55 @@ class Print:
     def __init__(self, hashes: np.ndarray, positions: np.ndarray, k: int, has_code: bool = True):
         self.k = k
         self.hashes, self.positions = hashes, positions
-        self.unique = np.unique(hashes)
+        self.unique = _unique(hashes)
         self.coverage = _covered(positions, k) if has_code else 0
+
+    @classmethod
+    def of_sorted(cls, hashes: np.ndarray, positions: np.ndarray, k: int, has_code: bool = True) -> "Print":
+        """The same as ``Print(hashes, positions, k, has_code)`` for ``hashes`` sorted and
+        ``positions`` each once (as :func:`_pieces` makes them), without sorting them again."""
+        out = object.__new__(cls)
+        out.k = k
+        out.hashes, out.positions = hashes, positions
+        first = np.ones(hashes.size, dtype=bool)
+        first[1:] = hashes[1:] != hashes[:-1]
+        out.unique = hashes[first]
+        out.coverage = _covered(positions, k, distinct=True) if has_code else 0
+        return out
 
     def without(self, common: np.ndarray) -> "Print":
         """This fingerprint with the pieces whose hash is in ``common`` (sorted) taken out."""
         if common.size == 0 or self.unique.size == 0:
             return self
+        held = _member(self.unique, common)
+        if not held.any():
+            return self  # none of its pieces is in `common`: the same fingerprint
         out = object.__new__(Print)
         out.k = self.k
-        out.unique = self.unique[~_member(self.unique, common)]
+        out.unique = self.unique[~held]
         keep = ~_member(self.hashes, common)
         out.hashes, out.positions = self.hashes[keep], self.positions[keep]
         out.coverage = _covered(out.positions, self.k)
         return out
+
+
+def _unique(values: np.ndarray) -> np.ndarray:
+    """``np.unique(values)`` of a one-dimensional array of integers (sorted, each once), by
+    sorting: ``np.unique`` itself looks up ``np.ma`` on its way, and importing that is more than
+    a small class's worth of calls.
+
+    Examples
+    --------
+    >>> _unique(np.array([3, 1, 3, 2], dtype=np.int64))
+    array([1, 2, 3])
+    """
+    ordered = np.sort(values)
+    if ordered.size < 2:
+        return ordered
+    first = np.empty(ordered.size, dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    return ordered[first]
 
 
 def _member(values: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
@@ -485,11 +629,12 @@ def _member(values: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
     return sorted_set[at] == values
 
 
-def _covered(positions: np.ndarray, k: int) -> int:
-    """How many characters the pieces of ``k`` characters starting at ``positions`` cover."""
+def _covered(positions: np.ndarray, k: int, distinct: bool = False) -> int:
+    """How many characters the pieces of ``k`` characters starting at ``positions`` cover
+    (``distinct``: no position is there twice, so sorting them is enough)."""
     if positions.size == 0:
         return 0
-    ps = np.unique(positions)
+    ps = np.sort(positions) if distinct else _unique(positions)
     return int(np.minimum(np.diff(ps), k).sum()) + k
 
 
@@ -576,28 +721,53 @@ def all_overlaps(prints: dict[str, Print], pairs: list[tuple[str, str]]) -> dict
     for a, b in pairs:
         wanted.setdefault(at[a], set()).add(at[b])
         wanted.setdefault(at[b], set()).add(at[a])
-    covered = np.zeros((n, n), dtype=np.int64)  # covered[i, j]: characters of i's code found in j
-    for i in wanted:
-        x = prints[ids[i]]
-        if not x.coverage or x.hashes.size == 0:
-            continue
-        lo = np.searchsorted(index, x.hashes, side="left")
-        count = np.searchsorted(index, x.hashes, side="right") - lo
-        total = int(count.sum())
-        where = np.arange(total) - np.repeat(np.cumsum(count) - count - lo, count)  # each (piece, holder)
-        holder, pos = owner[where], np.repeat(x.positions, count)
-        s = np.lexsort((pos, holder))
-        holder, pos = holder[s], pos[s]
-        same = holder[1:] == holder[:-1]
-        gaps = np.where(same, np.minimum(np.diff(pos), k), 0)
-        covered[i] = np.bincount(holder[1:], weights=gaps, minlength=n).astype(np.int64)
-        covered[i] += k * (np.bincount(holder, minlength=n) > 0)
+    covered = np.zeros(n * n, dtype=np.int64)  # covered[i * n + j]: characters of i's code found in j
+    docs = [i for i in wanted if prints[ids[i]].coverage and prints[ids[i]].hashes.size]
+    if docs:
+        # each document's pieces in the order of their positions (each position is there once): the
+        # entries of a pair of documents then come in that order, and sorting them by pair alone
+        # (stably) leaves each pair's positions sorted, as sorting by pair and position would
+        by_position = [np.argsort(prints[ids[i]].positions, kind="stable") for i in docs]
+        hashes = np.concatenate([prints[ids[i]].hashes[o] for i, o in zip(docs, by_position)])
+        positions = np.concatenate([prints[ids[i]].positions[o] for i, o in zip(docs, by_position)])
+        sizes = np.array([prints[ids[i]].hashes.size for i in docs])
+        lo = np.searchsorted(index, hashes, side="left")
+        count = np.searchsorted(index, hashes, side="right") - lo
+        # the documents a few at a time (each (piece, holder) is an entry; at most _ENTRIES at once)
+        per_doc = np.add.reduceat(count, np.concatenate([[0], np.cumsum(sizes)[:-1]]))
+        first = 0
+        while first < len(docs):
+            last = first + 1
+            total = int(per_doc[first])
+            while last < len(docs) and total + int(per_doc[last]) <= _ENTRIES:
+                total += int(per_doc[last])
+                last += 1
+            a, b = int(sizes[:first].sum()), int(sizes[:last].sum())
+            c = count[a:b]
+            where = np.arange(total) - np.repeat(np.cumsum(c) - c - lo[a:b], c)  # each (piece, holder)
+            doc_of = np.repeat(np.array(docs[first:last], dtype=np.int64) * n, sizes[first:last])
+            pair = np.repeat(doc_of, c) + owner[where]
+            pos = np.repeat(positions[a:b], c)
+            # by pair alone, stably; as 16 bits (a radix sort) when every pair fits in them
+            order = np.argsort(pair.astype(np.uint16) if n * n <= 1 << 16 else pair, kind="stable")
+            pair, pos = pair[order], pos[order]
+            same = pair[1:] == pair[:-1]
+            gaps = np.where(same, np.minimum(np.diff(pos), k), 0)
+            covered += np.bincount(pair[1:], weights=gaps, minlength=n * n).astype(np.int64)
+            covered += k * (np.bincount(pair, minlength=n * n) > 0)
+            first = last
+    found = covered.reshape(n, n).tolist()  # Python's integers: the same quotients, read faster
+    coverage = [prints[d].coverage for d in ids]
 
     def share(i: int, j: int) -> float:
-        cov = prints[ids[i]].coverage
-        return round(min(float(covered[i, j] / cov), 1.0), 4) if cov and covered[i, j] else 0.0
+        cov, c = coverage[i], found[i][j]
+        return round(min(c / cov, 1.0), 4) if cov and c else 0.0
 
     return {(a, b): Overlap(share(at[a], at[b]), share(at[b], at[a])) for a, b in pairs}
+
+
+#: The most (piece, document holding it) entries :func:`all_overlaps` works on at once.
+_ENTRIES = 1 << 22
 
 
 @dataclass(frozen=True)
@@ -682,10 +852,11 @@ class GroupResult:
         return len(self.new)
 
 
-def compare_group(job: GroupJob, kept: dict | None = None) -> GroupResult:
+def compare_group(job: GroupJob, kept: dict | None = None, reader: "Reader | None" = None) -> GroupResult:
     r"""Compare every pair of ``job``'s documents that ``job.known`` does not already hold;
     ``kept``: where to keep each document as read (a :class:`Locator`'s ``kept``, in this
-    process: the page then reads none of them again).
+    process: the page then reads none of them again); ``reader``: what reads the documents
+    (:class:`Reader`, in this process: a notebook's code and its functions' read once).
 
     Examples
     --------
@@ -711,7 +882,8 @@ def compare_group(job: GroupJob, kept: dict | None = None) -> GroupResult:
         if doc not in fps:
             if bp is None:
                 bp = boilerplate_hashes(job.boilerplate, job.k, **limits)
-            read[doc] = normalise(texts[doc], where=True, **limits)
+            read[doc] = (reader.read(texts[doc]) if reader is not None and reader.limits == limits
+                         else normalise(texts[doc], where=True, **limits))
             fps[doc] = _pieces(read[doc].code, job.k, bp)
             if kept is not None:
                 kept[(job.boilerplate, doc)] = (fps[doc], read[doc])
@@ -777,7 +949,7 @@ def locate(a: Print, b: Print, a_doc: Normalised, b_doc: Normalised) -> tuple[li
     def spans(x: Print, doc: Normalised) -> list[tuple[int, int]]:
         if shared.size == 0 or x.positions.size == 0:
             return []
-        ps = np.unique(x.positions[_member(x.hashes, shared)])
+        ps = _unique(x.positions[_member(x.hashes, shared)])
         if ps.size == 0:
             return []
         breaks = np.flatnonzero(np.diff(ps) > x.k)
@@ -814,3 +986,105 @@ class Locator:
         if common is not None and common.size:
             pa, pb = pa.without(common), pb.without(common)
         return locate(pa, pb, na, nb)
+
+
+def part_at(whole: str, part: str) -> int | None:
+    """Where ``part`` first starts a line of ``whole`` (a function's code in its notebook's), or
+    ``None``.
+
+    Examples
+    --------
+    >>> part_at("x = 1\\ndef f():\\n    return 1\\n", "def f():\\n    return 1"), part_at("adef f", "def f")
+    (6, None)
+    """
+    at = whole.find(part)
+    while at > 0 and whole[at - 1] != "\n":
+        at = whole.find(part, at + 1)
+    return None if at < 0 or not part else at
+
+
+class Reader:
+    """Documents read as :func:`compare_group` reads them (``normalise(text, where=True)`` with
+    the limits ``max_line_chars`` and ``max_code_chars``), a notebook's code and the functions'
+    code in it read once, in this process.
+
+    ``parts`` is ``{a function's code: (its notebook's code, where it starts there)}``
+    (:func:`part_at`). Reading a notebook's code reads its functions' too, from the notebook's
+    tokens, instead of reading each function's text again: the very :class:`Normalised` that
+    :func:`normalise` makes of it, because the function's stripped text is that stretch of the
+    notebook's, and the tokeniser starts that stretch afresh and ends it in its root state (it
+    says where: ``fresh``), so nothing around it changes a token of it. When that cannot be
+    shown (a notebook with a limit reached, more than one block of text, a stretch the
+    tokeniser did not start or end afresh), the function's text is read on its own.
+    """
+
+    def __init__(self, parts: dict[str, tuple[str, int]], *, max_line_chars: int = _LINE,
+                 max_code_chars: int = _CODE):
+        self.limits = {"max_line_chars": max_line_chars, "max_code_chars": max_code_chars}
+        self.parts = parts
+        self._children: dict[str, list[tuple[str, int]]] = {}
+        for part, (whole, at) in parts.items():
+            self._children.setdefault(whole, []).append((part, at))
+        self._done: dict[str, Normalised] = {}
+        self._read: set[str] = set()
+        self.derived = 0  # functions read from their notebook's tokens
+
+    def read(self, text: str) -> Normalised:
+        """``normalise(text, where=True, **limits)``."""
+        if text in self._done:
+            return self._done.pop(text)
+        whole = text if text in self._children else self.parts.get(text, (None, 0))[0]
+        if whole is not None and whole not in self._read:
+            self._read_whole(whole)
+            if text in self._done:
+                return self._done.pop(text)
+        return normalise(text, where=True, **self.limits)
+
+    def _read_whole(self, whole: str) -> None:
+        self._read.add(whole)
+        stripped = Stripped.of(whole)
+        source = stripped.text
+        skip: list[int] = []
+        fresh: list[int] = []
+        reached: list = []
+        lines: list = []
+        limits = self.limits
+        doc = _read(whole, stripped, source, _tokens(source, skip, fresh), skip, limits["max_line_chars"],
+                    limits["max_code_chars"], True, reached, lines)
+        self._done[whole] = doc
+        if (skip or doc.long_lines or doc.cut or reached[1] or reached[0] >= limits["max_code_chars"]
+                or len(source) > _BLOCK):
+            return  # a limit reached, or more than one block: each function is read on its own
+        starts = [start for start, _, _ in lines]
+        fresh_at = set(fresh)
+        for part, at in self._children[whole]:
+            if part != whole and part not in self._done:
+                found = self._part(part, at, stripped, fresh_at, lines, starts)
+                if found is not None:
+                    self._done[part] = found
+                    self.derived += 1
+
+    def _part(self, part: str, at: int, whole: "Stripped", fresh: set[int], lines: list, starts: list[int]):
+        """The reading of ``part`` (at ``at`` in the notebook's text) from the notebook's ``lines``
+        as read (starting at ``starts`` in its stripped text), or ``None`` when it may not be the
+        same."""
+        import bisect
+
+        mine = Stripped.of(part)
+        i = int(np.searchsorted(whole.raw_start, at, side="right")) - 1
+        if i < 0 or at >= whole.raw_end[i] or (not whole.kept[i] and at != whole.raw_start[i]):
+            return None
+        p = int(whole.at[i]) + (at - int(whole.raw_start[i]) if whole.kept[i] else 0)
+        q = p + len(mine.text)
+        source = whole.text
+        if source[p:q] != mine.text or not (p == 0 or p in fresh):
+            return None
+        if not (q == len(source) or q in fresh or (source[q] == "\n" and q + 1 in fresh)):
+            return None
+        first, last = bisect.bisect_left(starts, p), bisect.bisect_left(starts, q)
+        if first < last and not lines[first][1]:
+            return None  # a bracket open or a dot before the function's first line: read it on its own
+        doc = Normalised("", stripped=mine, text=part)
+        full = _code(doc, [line for _, _, line in lines[first:last]], self.limits["max_code_chars"], True, shift=p)
+        doc.cut = full > self.limits["max_code_chars"]
+        return doc

@@ -14,8 +14,10 @@ is built here from escaped pieces. The page has no script and loads nothing.
 
 from __future__ import annotations
 
+import bisect
 import csv
 import io
+import itertools
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -26,7 +28,7 @@ from exercises.names import NOTEBOOKS, TITLES
 
 from grader.outputs import templates
 from grader.similarity.code import SOLVE, WHOLE, Owner, boilerplate, digest, reference_code
-from grader.similarity.compare import Locator
+from grader.similarity.compare import Locator, Overlap
 from grader.untrusted import csv_cell
 
 #: Lines of unmarked code kept around the marked code on the page (the rest is folded away).
@@ -245,18 +247,20 @@ def own_lines(text: str, plain: frozenset[str]) -> Markup:
     <span class="fold">⋯ 1 line(s)</span>
         return x
     """
+    text = text.rstrip("\n")
     html, folded = [], 0
-    for line in text.rstrip("\n").split("\n"):
+    # escaping leaves every line break where it was: the text is escaped once, line by line alike
+    for line, escaped in zip(text.split("\n"), str(escape(text)).split("\n")):
         if line.strip() in plain and not line.lstrip().startswith("def "):
             folded += 1
             continue
         if folded:
-            html.append(Markup('<span class="fold">⋯ {} line(s)</span>').format(folded))
+            html.append(f'<span class="fold">⋯ {folded} line(s)</span>')
             folded = 0
-        html.append(escape(line))
+        html.append(escaped)
     if folded:
-        html.append(Markup('<span class="fold">⋯ {} line(s)</span>').format(folded))
-    return Markup("\n").join(html)
+        html.append(f'<span class="fold">⋯ {folded} line(s)</span>')
+    return Markup("\n".join(html))
 
 
 def groups(findings, locator: Locator | None = None, linked: dict | None = None) -> list[dict]:
@@ -307,7 +311,8 @@ def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINE
 
     A line whose stripped text is in ``plain`` (the released notebook's own lines: a stub's
     signature and docstring) is never marked: a fingerprint piece can straddle it, but it is not
-    what the two share.
+    what the two share. Each range is marked on each line it covers (ranges that overlap the one
+    before are cut where it ends).
 
     Examples
     --------
@@ -315,45 +320,56 @@ def marked(text: str, ranges: list[tuple[int, int]], context: int = CONTEXT_LINE
     a = 1
     <mark>&lt;b&gt; = 2</mark>
     """
-    pieces, at = [], 0
+    segments, at = [], 0  # what is marked, in order, none overlapping
     for start, end in sorted(ranges):
         start, end = max(start, at), min(end, len(text))
         if end <= start:
             continue
-        pieces.append((text[at:start], False))
-        pieces.append((text[start:end], True))
+        segments.append((start, end))
         at = end
-    pieces.append((text[at:], False))
-    lines: list[list[tuple[str, bool]]] = [[]]  # the pieces, line by line, so that folding keeps marks whole
-    for piece, mark in pieces:
-        for k, part in enumerate(piece.split("\n")):
-            if k:
-                lines.append([])
-            if part:
-                lines[-1].append((part, mark))
-    has_mark = []
-    for n, line in enumerate(lines):
-        if any(m for _, m in line) and "".join(p for p, _ in line).strip() in plain:
-            lines[n] = [(part, False) for part, _ in line]
-        has_mark.append(any(m for _, m in lines[n]))
-    marked_at = [i for i, m in enumerate(has_mark) if m]
-    near = [False] * len(lines)
-    for i in marked_at:
-        for j in range(max(0, i - context), min(len(lines), i + context + 1)):
-            near[j] = True
-    if not marked_at:
-        near = [True] * len(lines)
-    html, folded = [], 0
-    for line, keep in zip(lines, near):
-        if not keep:
-            folded += 1
+    lines = text.split("\n")
+    escaped = str(escape(text)).split("\n")  # escaping leaves every line break where it was
+    starts = list(itertools.accumulate((len(line) + 1 for line in lines[:-1]), initial=0))
+    pieces: dict[int, list[tuple[int, int]]] = {}  # each line's marked stretches, in it
+    for start, end in segments:
+        first, last = bisect.bisect_right(starts, start) - 1, bisect.bisect_right(starts, end - 1) - 1
+        for n in range(first, last + 1):
+            a, b = max(start, starts[n]), min(end, starts[n] + len(lines[n]))
+            if a < b:
+                pieces.setdefault(n, []).append((a, b))
+    html_of: dict[int, str] = {}  # the lines with something marked
+    for n, marks in pieces.items():
+        if lines[n].strip() in plain:
+            continue  # the released notebook's own line: never marked
+        if len(marks) == 1 and marks[0] == (starts[n], starts[n] + len(lines[n])):
+            html_of[n] = f"<mark>{escaped[n]}</mark>"  # the whole line marked, as it is escaped
             continue
-        if folded:
-            html.append(f'<span class="fold">⋯ {folded} line(s)</span>')
-            folded = 0
-        html.append("".join(f"<mark>{escape(p)}</mark>" if m else str(escape(p)) for p, m in line))
-    if folded:
-        html.append(f'<span class="fold">⋯ {folded} line(s)</span>')
+        line, at, parts = starts[n], starts[n], []
+        for a, b in marks:
+            if a > at:
+                parts.append(str(escape(text[at:a])))
+            parts.append(f"<mark>{escape(text[a:b])}</mark>")
+            at = b
+        if at < line + len(lines[n]):
+            parts.append(str(escape(text[at:line + len(lines[n])])))
+        html_of[n] = "".join(parts)
+    shown = []  # the stretches of lines shown: within `context` lines of a marked one (all, with none marked)
+    for i in sorted(html_of):
+        a, b = max(0, i - context), min(len(lines), i + context + 1)
+        if shown and a <= shown[-1][1]:
+            shown[-1][1] = max(shown[-1][1], b)
+        else:
+            shown.append([a, b])
+    if not html_of:
+        shown = [[0, len(lines)]]
+    html, done = [], 0
+    for a, b in shown:
+        if a > done:
+            html.append(f'<span class="fold">⋯ {a - done} line(s)</span>')
+        html.extend([html_of.get(n, escaped[n]) for n in range(a, b)] if html_of else escaped[a:b])
+        done = b
+    if done < len(lines):
+        html.append(f'<span class="fold">⋯ {len(lines) - done} line(s)</span>')
     while html and not html[-1]:
         html.pop()
     return Markup("\n".join(html))
@@ -401,11 +417,18 @@ def notebook_csv(findings, notebook: str) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["a", "a_file", "b", "b_file", "whole", *functions[1:], "whole_a_in_b", "whole_b_in_a"])
 
+    results = [findings.results.get((notebook, f)) for f in functions]
+
+    def score(result, x: str, y: str) -> str:
+        """``findings.overlap(notebook, f, x, y).score``, written (empty for no such pair)."""
+        if result is None or x not in result.sizes or y not in result.sizes:
+            return ""
+        if x == y:
+            return "1.000" if result.sizes[x] else "0.000"
+        return f"{result.overlaps.get((x, y) if x < y else (y, x), NOTHING).score:.3f}"
+
     def row(a, a_docs, b_name: str, b_file: str, b_docs) -> None:
-        cells = []
-        for f, x, y in zip(functions, a_docs, b_docs):
-            o = findings.overlap(notebook, f, x, y) if x and y else None
-            cells.append(f"{o.score:.3f}" if o is not None else "")
+        cells = [score(result, x, y) if x and y else "" for result, x, y in zip(results, a_docs, b_docs)]
         whole = findings.overlap(notebook, WHOLE, a_docs[0], b_docs[0]) if a_docs[0] and b_docs[0] else None
         shares = [f"{whole.a_in_b:.3f}", f"{whole.b_in_a:.3f}"] if whole is not None else ["", ""]
         w.writerow([csv_cell(a.owner.name), csv_cell(a.owner.file), csv_cell(b_name), csv_cell(b_file), *cells, *shares])
@@ -417,6 +440,10 @@ def notebook_csv(findings, notebook: str) -> str:
         for file in references:
             row(a, docs[i], "reference", file, ref_docs[file])
     return buf.getvalue()
+
+
+#: Two documents with nothing in common.
+NOTHING = Overlap(0.0, 0.0)
 
 
 def _doc(text: str) -> str | None:

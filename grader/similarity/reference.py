@@ -23,8 +23,10 @@ Examples
 from __future__ import annotations
 
 import ast
+import hashlib
 import importlib.machinery
 import inspect
+import json
 import sys
 import textwrap
 import types
@@ -60,14 +62,144 @@ def _owner(file: str):
     return Owner("reference", file, is_reference=True)
 
 
+#: The documents already known in this process (:func:`kept_reference`), by notebook.
+_KNOWN: dict[str, ReferenceCode] = {}
+
+
 @lru_cache(maxsize=None)
 def reference_code(notebook: str) -> ReferenceCode:
     """The reference's documents for ``notebook``: read from its files (:func:`read_reference`),
     or, where that reading is not sure, as :func:`imported_reference` finds them."""
+    if notebook in _KNOWN:
+        return _KNOWN[notebook]
     try:
         return read_reference(notebook)
     except Exception:  # noqa: BLE001 - Unsure, or a file the reading did not expect: jgrade solve's way is right
         return imported_reference(notebook)
+
+
+# --- the documents kept, so that a rerun reads no file of the reference ------------------------
+
+#: How the documents are kept (:func:`kept_reference`): documents kept another way are not read.
+KEPT_AS = "reference-documents-1"
+
+
+@lru_cache(maxsize=None)
+def sources_key(package: Path = PACKAGE) -> str:
+    """What the reference's documents are read from, as a digest: every file of ``package`` (its
+    path and bytes), this module's own code (how they are read), the course's names and Python's
+    version. Any change to any of them gives another key.
+
+    Examples
+    --------
+    >>> len(sources_key()), sources_key() == sources_key(PACKAGE)
+    (64, True)
+    """
+    h = hashlib.sha256(f"{KEPT_AS}\0{sys.version}\0{sorted(NOTEBOOKS.items())!r}\0{sorted(GIVEN)!r}\0".encode())
+    h.update(Path(__file__).read_bytes())
+    for path in sorted(Path(package).rglob("*.py")):
+        h.update(b"\0" + path.relative_to(package).as_posix().encode("utf-8", "surrogateescape") + b"\0")
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def kept_reference(notebook: str, get, put) -> ReferenceCode:
+    """:func:`reference_code`, kept: ``get(key)`` gives the text kept under ``key`` (or
+    ``None``), ``put(key, text)`` keeps one (a gradebook's, :class:`~grader.similarity.store.SimilarityStore`).
+
+    The key is what the documents are read from (:func:`sources_key`, and the notebook); the
+    text also says which library modules the reading looked at and a digest of each one's file.
+    What is kept is used only when it is whole and well formed (the notebook's functions, in the
+    course's order, each document a file's name and its text) and every one of those library
+    files is as it was; else (a change, a text cut short or written by anything else) the
+    documents are read again, and kept in its place.
+    """
+    key = hashlib.sha256(f"{sources_key()}\0{notebook}".encode()).hexdigest()
+    try:
+        text = get(key)
+    except Exception:  # noqa: BLE001 - a store that cannot be read is a store with nothing in it
+        text = None
+    found = _from_kept(notebook, text) if text is not None else None
+    if found is None:
+        global _consulted
+        _consulted = []
+        try:
+            found = read_reference(notebook)
+            libraries = {m: _library_digest(m) for m in sorted(set(_consulted))}
+        except Exception:  # noqa: BLE001 - as reference_code: jgrade solve's way, not kept
+            found, libraries = imported_reference(notebook), None
+        finally:
+            _consulted = None
+        if libraries is not None:
+            put(key, _to_kept(found, libraries))
+    _KNOWN[notebook] = found
+    return found
+
+
+#: The library modules :func:`_library_function` looked at, while :func:`kept_reference` reads.
+_consulted: list | None = None
+
+
+def _to_kept(ref: ReferenceCode, libraries: dict[str, str]) -> str:
+    return json.dumps({"libraries": libraries,
+                       "functions": [[task, [[o.file, text] for o, text in docs.items()]]
+                                     for task, docs in ref.functions.items()],
+                       "whole": [[o.file, text] for o, text in ref.whole.items()]}, ensure_ascii=False)
+
+
+def _from_kept(notebook: str, text) -> ReferenceCode | None:
+    """The documents in ``text`` (:func:`_to_kept`), or ``None`` when it is not what
+    :func:`_to_kept` writes for ``notebook`` or a library file it names has changed."""
+    try:
+        kept = json.loads(text) if isinstance(text, str) else None
+    except (ValueError, RecursionError):
+        return None
+
+    def documents(rows) -> dict | None:
+        if not isinstance(rows, list) or not rows or not all(
+                isinstance(r, list) and len(r) == 2 and all(isinstance(x, str) for x in r) and r[0] for r in rows):
+            return None
+        found = {_owner(file): text for file, text in rows}
+        return found if len(found) == len(rows) else None
+
+    if not isinstance(kept, dict) or set(kept) != {"libraries", "functions", "whole"}:
+        return None
+    libraries, functions, whole = kept["libraries"], kept["functions"], kept["whole"]
+    if not isinstance(libraries, dict) or not isinstance(functions, list) or not all(
+            isinstance(m, str) and isinstance(d, str) for m, d in libraries.items()):
+        return None
+    if [f[0] if isinstance(f, list) and len(f) == 2 else None for f in functions] != list(NOTEBOOKS[notebook]):
+        return None
+    read = {task: documents(rows) for task, rows in functions}
+    whole_read = documents(whole)
+    if whole_read is None or any(d is None for d in read.values()):
+        return None
+    if any(_library_digest(m) != d for m, d in libraries.items()):
+        return None
+    return ReferenceCode(notebook, read, whole_read)
+
+
+@lru_cache(maxsize=None)
+def _library_digest(module: str) -> str:
+    """The SHA-256 of the file :func:`_library_function` reads for the library ``module`` (its
+    file as imported, or as found), or ``""`` when there is none."""
+    loaded = sys.modules.get(module)
+    origin = getattr(loaded, "__file__", None) if loaded is not None else None
+    if origin is None:
+        parts = module.split(".")
+        try:
+            spec = importlib.machinery.PathFinder.find_spec(parts[0])
+            for i in range(1, len(parts)):
+                if spec is None or not spec.submodule_search_locations:
+                    return ""
+                spec = importlib.machinery.PathFinder.find_spec(".".join(parts[:i + 1]), spec.submodule_search_locations)
+        except (ImportError, ValueError):
+            return ""
+        origin = spec.origin if spec is not None else None
+    try:
+        return hashlib.sha256(Path(origin).read_bytes()).hexdigest() if origin else ""
+    except OSError:
+        return ""
 
 
 class Unsure(Exception):
@@ -135,7 +267,10 @@ class _Binding:
 
 
 class _Module:
-    def __init__(self, path: Path, name: str):
+    """A module's file, read and parsed (and, ``compiled``, compiled: what :meth:`code_of` needs;
+    a library's module is only read for its bindings)."""
+
+    def __init__(self, path: Path, name: str, compiled: bool = True):
         self.path, self.name = path, name
         self.text = path.read_text(encoding="utf-8")
         self.lines = [line + "\n" for line in self.text.split("\n")]
@@ -143,7 +278,7 @@ class _Module:
         if not self.lines[-1]:
             self.lines.pop()
         tree = ast.parse(self.text, str(path))
-        self.code = compile(tree, str(path), "exec", dont_inherit=True)
+        self.code = compile(tree, str(path), "exec", dont_inherit=True) if compiled else None
         self.bindings: dict[str, _Binding] = {}
         self._sources: dict[int, str] = {}
         for statement in tree.body:
@@ -264,6 +399,8 @@ def _library_function(module: str, name: str) -> bool:
     """Whether ``name`` in the library module ``module`` is a plain function defined there (its
     ``__module__`` that module, its ``__name__`` ``name``), from the module itself when it is
     imported, else from its file (found, not imported); ``Unsure`` when neither tells."""
+    if _consulted is not None:
+        _consulted.append(module)
     loaded = sys.modules.get(module)
     if loaded is not None:
         value = getattr(loaded, name, None)
@@ -280,12 +417,19 @@ def _library_function(module: str, name: str) -> bool:
         spec = importlib.machinery.PathFinder.find_spec(".".join(parts[:i + 1]), spec.submodule_search_locations)
     if spec is None or not spec.origin or not spec.origin.endswith(".py"):
         raise Unsure(module)
-    found = _Module(Path(spec.origin), module).bindings.get(name)
+    found = _library_module(spec.origin, module).bindings.get(name)
     if found is not None and found.kind == "function":
         return True
     if found is not None and found.kind == "other" and isinstance(found.node, ast.ClassDef):
         return False  # a class: jgrade solve copies nothing of it
     raise Unsure(f"{module}.{name}")
+
+
+@lru_cache(maxsize=None)
+def _library_module(origin: str, module: str) -> _Module:
+    """The library module ``module``'s file ``origin``, read once for its bindings (not compiled:
+    nothing of it is run or copied)."""
+    return _Module(Path(origin), module, compiled=False)
 
 
 @lru_cache(maxsize=None)
@@ -357,6 +501,9 @@ def _dependencies(name: str, defined: set[str], package: Path) -> tuple[list[str
 
     seen.add(name)
     module, node = _function(_module(package / "__init__.py", package), name, package)
-    visit(module, node)
+    try:
+        visit(module, node)
+    finally:
+        del visit  # it refers to itself: a reference cycle, which a run leaves none of
     return [imports[k] for k in sorted(imports)], blocks
 

@@ -18,11 +18,15 @@ the grades:
 * ``similarity_codes``: each submission's own code as it was read (by the hash of the file's bytes,
   the released notebooks' and how a document is read), so that a rerun on unchanged files
   parses no notebook again;
+* ``similarity_kept``: what is worked out from the course's own files alone (the reference's
+  documents: :func:`~grader.similarity.reference.kept_reference`), by a digest of what it is
+  worked out from, with a digest of the text kept, so that a text cut short is not read;
 * ``similarity_latest``: what the last run found, in short, for the class report's section.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sqlite3
 import time
@@ -67,6 +71,11 @@ CREATE TABLE IF NOT EXISTS similarity_matches (
 CREATE TABLE IF NOT EXISTS similarity_codes (
     key  TEXT PRIMARY KEY,
     code TEXT NOT NULL
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS similarity_kept (
+    key   TEXT PRIMARY KEY,
+    text  TEXT NOT NULL,
+    check_digest TEXT NOT NULL
 ) WITHOUT ROWID;
 CREATE TABLE IF NOT EXISTS similarity_latest (
     id      INTEGER PRIMARY KEY CHECK (id = 1),
@@ -135,8 +144,10 @@ class SimilarityStore:
             b = self._basis(basis)
             self.db.executemany("INSERT OR REPLACE INTO similarity_documents VALUES (?, ?, ?)",
                                 [(b, bytes.fromhex(d), s) for d, s in sizes.items()])
+            blob = {d: bytes.fromhex(d) for d in {*(x for x, _, _ in overlaps), *(y for _, y, _ in overlaps)}}
             self.db.executemany("INSERT OR REPLACE INTO similarity_pairs VALUES (?, ?, ?, ?)",
-                                [(b, bytes.fromhex(x), bytes.fromhex(y), pack(o)) for x, y, o in overlaps])
+                                [(b, blob[x], blob[y], round(o.a_in_b * _SCALE) * _BASE + round(o.b_in_a * _SCALE))
+                                 for x, y, o in overlaps])  # pack(o), written out
 
     def matches(self, basis: str, docs: set[str]) -> dict[tuple[str, str], tuple[list, list]]:
         """Where the pairs of ``docs`` kept under ``basis`` match (:meth:`store_matches`)."""
@@ -189,6 +200,29 @@ class SimilarityStore:
             self.db.execute("BEGIN IMMEDIATE")
             self.db.execute("INSERT OR REPLACE INTO similarity_groups VALUES (?, ?, ?, ?)",
                             (self._basis(basis), function, docs, np.asarray(common, dtype="<i8").tobytes()))
+
+    def kept(self, key: str) -> str | None:
+        """The text kept under ``key`` (:meth:`keep`), or ``None``: none is, it is not whole (its
+        digest is not the one kept with it), or the table is not as this module makes it."""
+        try:
+            row = self.db.execute("SELECT text, check_digest FROM similarity_kept WHERE key = ?", (key,)).fetchone()
+        except sqlite3.Error:
+            return None
+        if row is None or not isinstance(row[0], str) or not isinstance(row[1], str):
+            return None
+        text, check = row
+        return text if hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest() == check else None
+
+    def keep(self, key: str, text: str) -> None:
+        """Keep ``text`` under ``key``, in place of anything kept there (a store that cannot take
+        it keeps nothing: what is kept is only ever saved work)."""
+        try:
+            with self.db:
+                self.db.execute("BEGIN IMMEDIATE")
+                self.db.execute("INSERT OR REPLACE INTO similarity_kept (key, text, check_digest) VALUES (?, ?, ?)",
+                                (key, text, hashlib.sha256(text.encode("utf-8", "surrogatepass")).hexdigest()))
+        except sqlite3.Error:
+            pass
 
     def set_latest(self, summary: dict) -> None:
         with self.db:

@@ -108,13 +108,9 @@ _ROOT = re.compile(rf"""
   | (?P<fixed>(?<!\.)(?:{_words(_BUILTINS + _EXCEPTIONS)})\b)
   | (?P<magic>(?:{_words(_MAGIC_FUNCTIONS)})\b)
   | (?P<magicvar>(?:{_words(_MAGIC_VARIABLES)})\b)
-  | (?P<decorator>@{_NAME})
-  | (?P<name>{_NAME})
-  | (?P<other>[\s\S])
-""", re.VERBOSE)
+""", re.VERBOSE)  # then a name (a decorator's, after an @), else one character: see tokens()
 _KIND = {"nl": LAYOUT, "comment": LAYOUT, "backslash": LAYOUT, "keyword": TEXT, "string": STRING, "open": STRING, "space": LAYOUT,
-         "number": TEXT, "operator": TEXT, "word": TEXT, "fixed": FIXED, "magic": FUNCTION, "magicvar": FIXED,
-         "decorator": DECORATOR, "name": NAME, "other": TEXT}
+         "number": TEXT, "operator": TEXT, "word": TEXT, "fixed": FIXED, "magic": FUNCTION, "magicvar": FIXED}
 # The tokens most code is made of, read without trying every rule of the root state: a line
 # break, spaces (not at a line's start, where `match` may follow), an operator (a dot not
 # before a digit), a string, and a name of ASCII letters not followed by a quote (a string's
@@ -130,18 +126,26 @@ _FIXED_WORDS = frozenset(_BUILTINS + _EXCEPTIONS)  # none of them in _WORD_KIND
 #: operator word its own text, a magic method's name a function's, a magic variable's fixed.
 _WORD_KIND = {**dict.fromkeys(_MAGIC_VARIABLES, FIXED), **dict.fromkeys(_MAGIC_FUNCTIONS, FUNCTION),
               **dict.fromkeys(("in", "is", "and", "or", "not"), TEXT), **dict.fromkeys(_KEYWORDS, TEXT)}
-_FUNCNAME = re.compile(rf"(?:{_words(_MAGIC_FUNCTIONS)})\b|{_NAME}")
+_MAGIC_NAME = re.compile(rf"(?:{_words(_MAGIC_FUNCTIONS)})\b")  # after def, tried before any name
 _CLASSNAME = re.compile(_NAME)
-_IMPORT = re.compile(rf"(?P<space>\s+)(?P<keyword>as)(?P<space2>\s+)|(?P<dot>\.)|(?P<name>{_NAME})"
-                     r"|(?P<space3>\s*)(?P<comma>,)(?P<space4>\s*)")
-_FROM = re.compile(rf"(?P<space>\s+)(?P<keyword>import)\b|(?P<dot>\.)|(?P<none>None)\b|(?P<name>{_NAME})")
+# After import: ` as `, a dot, a name, a comma, in that order; after from: ` import`, a dot,
+# None, a name. A name is read by _CLASSNAME, between the rules before it and after it: the
+# same order, and the names' pattern (most of this module's start-up) compiled once.
+_IMPORT = re.compile(r"(?P<space>\s+)(?P<keyword>as)(?P<space2>\s+)|(?P<dot>\.)")
+_IMPORT_AFTER_NAME = re.compile(r"(?P<space3>\s*)(?P<comma>,)(?P<space4>\s*)")
+_FROM = re.compile(r"(?P<space>\s+)(?P<keyword>import)\b|(?P<dot>\.)|(?P<none>None)\b")
 _SOFT_INNER = re.compile(r"(\s+)([^\n_]*)(_\b)")
 _SPACE_AT = re.compile(_SPACE)
 
 
-def tokens(source: str, pos: int = 0, end: int | None = None):
+def tokens(source: str, pos: int = 0, end: int | None = None, fresh: list | None = None, spaces: bool = True):
     """``(start, kind, text)`` for each token of ``source[pos:end]`` (``end`` a line's end or
-    the text's), ``kind`` one of :data:`KINDS`, as Pygments' Python lexer would read it.
+    the text's), ``kind`` one of :data:`KINDS`, as Pygments' Python lexer would read it;
+    ``fresh``, when given, gets the position after each line break read in the root state, where
+    reading starts again as it starts at the beginning of a text: nothing read before it changes
+    how what follows it is read (:func:`grader.similarity.compare.Reader` reads a function's code
+    from its notebook's that way); ``spaces=False``: the spaces between two tokens of a line are
+    not given (what :func:`~grader.similarity.compare.normalise` skips anyway).
 
     Examples
     --------
@@ -170,11 +174,28 @@ def tokens(source: str, pos: int = 0, end: int | None = None):
                     yield pos, kind, word
                     pos = stop
                     continue
-            elif group != "space" or (pos and source[pos - 1] != "\n"):
+            elif group != "space":
                 yield pos, _FAST_KIND[group], f.group()
+                if fresh is not None and group == "nl":
+                    fresh.append(stop)
+                pos = stop
+                continue
+            elif pos and source[pos - 1] != "\n":
+                if spaces:
+                    yield pos, LAYOUT, f.group()
                 pos = stop
                 continue
         m = match(source, pos, end)
+        if m is None:  # the root state's last rules: a name (a decorator's, after an @), else one character
+            at = pos + 1 if source[pos] == "@" else pos
+            n = _CLASSNAME.match(source, at, end)
+            if n is not None:
+                yield pos, DECORATOR if at > pos else NAME, source[pos:n.end()]
+                pos = n.end()
+            else:
+                yield pos, TEXT, source[pos]
+                pos += 1
+            continue
         group = m.lastgroup
         stop = m.end()
         if group in kinds:
@@ -207,7 +228,7 @@ def tokens(source: str, pos: int = 0, end: int | None = None):
         yield word_end, LAYOUT, source[word_end:stop]
         pos = stop
         if group == "def":
-            n = _FUNCNAME.match(source, pos, end)
+            n = _MAGIC_NAME.match(source, pos, end) or _CLASSNAME.match(source, pos, end)
             if n:
                 yield pos, FUNCTION, n.group()
                 pos = n.end()
@@ -235,10 +256,18 @@ def _classname(source: str, pos: int, end: int):
 def _module(source: str, pos: int, end: int, state: re.Pattern):
     """After ``import`` or ``from``: module names and their dots are names; ``as`` and ``,``
     (``import``) are their own text; ``import`` or ``None`` (``from``) ends it, as anything else does."""
+    after_name = _IMPORT_AFTER_NAME if state is _IMPORT else None
     while pos < end:
         m = state.match(source, pos, end)
         if not m:
-            return pos
+            n = _CLASSNAME.match(source, pos, end)
+            if n:
+                yield pos, NAME, n.group()
+                pos = n.end()
+                continue
+            m = after_name.match(source, pos, end) if after_name is not None else None
+            if not m:
+                return pos
         for group, value in m.groupdict().items():
             if value:
                 at = m.start(group)
