@@ -27,6 +27,7 @@ from markupsafe import Markup, escape
 from exercises.names import NOTEBOOKS, TITLES
 
 from grader.outputs import templates
+from grader.outputs.atomic import write_atomic
 from grader.similarity.code import SOLVE, WHOLE, Owner, boilerplate, digest, reference_code
 from grader.similarity.compare import Locator, Overlap
 from grader.untrusted import csv_cell
@@ -112,27 +113,6 @@ def pairs_csv(findings) -> str:
         w.writerow([csv_cell(p.a), csv_cell(p.b), f"{p.course:.3f}",
                     *(f"{p.notebooks[nb]:.3f}" if nb in p.notebooks else "" for nb in notebooks)])
     return buf.getvalue()
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` through a temporary file renamed into place, as
-    ``grader.outputs.gradebook.write_atomic`` does (that module is not imported here: it brings
-    the exercises, and with them SymPy, a third of this command's time on a small class)."""
-    import os
-    import tempfile
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def write(findings, out: Path, *, made_at: str, source: str) -> dict:
